@@ -1,0 +1,291 @@
+"""Dynamic programming on finite, undiscounted MDPs with absorbing final states.
+
+``value_iteration`` is Fig. 2.5 (in-place sweeps, stop when the largest change of a sweep
+falls below ``theta``, then the greedy policy of Eq. 2.12); ``policy_evaluation`` is
+Fig. 2.4, or an exact sparse linear solve. Both take a ``SparseMDP`` or a
+``SeparableGridMDP``.
+
+For ``SeparableGridMDP`` a sweep is Gauss-Seidel over grid rows and Jacobi within a row:
+every cell of a row is backed up from the values as they stand when the row starts, then the
+row is written. It reaches the same fixed point as the cell-by-cell sweep of Fig. 2.5 and
+lets each row reuse the x-convolution of the rows around it and run in parallel.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .mdp import SeparableGridMDP, SparseMDP
+
+_ORDERS = ("ascending", "descending")
+
+
+@dataclass
+class Result:
+    """Outcome of value iteration or iterative policy evaluation."""
+
+    V: np.ndarray
+    policy: np.ndarray
+    sweeps: int
+    residuals: np.ndarray
+    converged: bool
+    seconds: float
+
+
+# ----------------------------------------------------------------------------- kernels
+@numba.njit(cache=True)
+def _sparse_sweep(indptr, succ, prob, reward, terminal, V, fixed, descending):
+    N, M = reward.shape
+    delta = 0.0
+    for k in range(N):
+        s = N - 1 - k if descending else k
+        if terminal[s]:
+            continue
+        best = -np.inf
+        a0, a1 = (0, M) if fixed[s] < 0 else (fixed[s], fixed[s] + 1)
+        for a in range(a0, a1):
+            r = s * M + a
+            q = reward[s, a]
+            for j in range(indptr[r], indptr[r + 1]):
+                q += prob[j] * V[succ[j]]
+            if q > best:
+                best = q
+        d = abs(best - V[s])
+        if d > delta:
+            delta = d
+        V[s] = best
+    return delta
+
+
+@numba.njit(cache=True)
+def _sparse_q(indptr, succ, prob, reward, terminal, terminal_value, V):
+    N, M = reward.shape
+    Q = np.empty((N, M))
+    for s in range(N):
+        for a in range(M):
+            if terminal[s]:
+                Q[s, a] = terminal_value[s]
+                continue
+            r = s * M + a
+            q = reward[s, a]
+            for j in range(indptr[r], indptr[r + 1]):
+                q += prob[j] * V[succ[j]]
+            Q[s, a] = q
+    return Q
+
+
+@numba.njit(parallel=True, cache=True)
+def _x_convolve_row(H, V2, row, kxo, kxw):
+    """H[a, row, ix] = sum_j kxw[a, j] * V2[row, ix + kxo[a] + j], in-grid terms only."""
+    M, nx = kxo.size, V2.shape[1]
+    for ix in numba.prange(nx):
+        for a in range(M):
+            acc = 0.0
+            for j in range(kxw.shape[1]):
+                tx = ix + kxo[a] + j
+                if 0 <= tx < nx:
+                    acc += kxw[a, j] * V2[row, tx]
+            H[a, row, ix] = acc
+
+
+@numba.njit(parallel=True, cache=True)
+def _separable_row_backup(H, V, iy, kyo, kyw, bptr, bsucc, bprob, reward, terminal, fixed,
+                          out_value, out_q):
+    """Back up every cell of grid row iy; writes the new values (or Q when out_q is given)."""
+    M, ny, nx = H.shape
+    for ix in numba.prange(nx):
+        s = iy * nx + ix
+        if terminal[s]:
+            out_value[ix] = V[s]
+            for a in range(out_q.shape[1]):
+                out_q[ix, a] = V[s]
+            continue
+        best = -np.inf
+        a0, a1 = (0, M) if fixed[s] < 0 else (fixed[s], fixed[s] + 1)
+        for a in range(a0, a1):
+            q = reward[s, a]
+            for j in range(kyw.shape[1]):
+                ty = iy + kyo[a] + j
+                if 0 <= ty < ny:
+                    q += kyw[a, j] * H[a, ty, ix]
+            r = s * M + a
+            for k in range(bptr[r], bptr[r + 1]):
+                q += bprob[k] * V[bsucc[k]]
+            if out_q.shape[1] == M:
+                out_q[ix, a] = q
+            if q > best:
+                best = q
+        out_value[ix] = best
+
+
+def _separable_H(mdp: SeparableGridMDP, V: np.ndarray) -> np.ndarray:
+    ny, nx = mdp.shape
+    V2 = V.reshape(ny, nx)
+    H = np.empty((mdp.n_actions, ny, nx))
+    for row in range(ny):
+        _x_convolve_row(H, V2, row, mdp.kx_offsets, mdp.kx_weights)
+    return H
+
+
+def _separable_sweep(mdp: SeparableGridMDP, V, H, fixed, descending, row_buf, no_q):
+    ny, nx = mdp.shape
+    V2 = V.reshape(ny, nx)
+    delta = 0.0
+    for k in range(ny):
+        iy = ny - 1 - k if descending else k
+        _separable_row_backup(H, V, iy, mdp.ky_offsets, mdp.ky_weights, mdp.boundary_indptr,
+                              mdp.boundary_succ, mdp.boundary_prob, mdp.reward, mdp.terminal,
+                              fixed, row_buf, no_q)
+        delta = max(delta, float(np.max(np.abs(row_buf - V2[iy]))))
+        V2[iy] = row_buf
+        _x_convolve_row(H, V2, iy, mdp.kx_offsets, mdp.kx_weights)
+    return delta
+
+
+# ----------------------------------------------------------------------------- public API
+def _initial_values(mdp, V0):
+    if V0 is None:
+        V = np.zeros(mdp.n_states)
+    else:
+        V = np.array(V0, dtype=np.float64, copy=True)
+        if V.shape != (mdp.n_states,):
+            raise ValueError(f"V0 must have shape ({mdp.n_states},), got {V.shape}")
+        if not np.all(np.isfinite(V)):
+            raise ValueError(f"V0 is not finite at state {int(np.flatnonzero(~np.isfinite(V))[0])}")
+    V[mdp.terminal] = mdp.terminal_value[mdp.terminal]
+    return V
+
+
+def _check_policy(mdp, policy):
+    policy = np.ascontiguousarray(policy, dtype=np.int64)
+    if policy.shape != (mdp.n_states,):
+        raise ValueError(f"policy must have shape ({mdp.n_states},), got {policy.shape}")
+    bad = np.flatnonzero(((policy < 0) | (policy >= mdp.n_actions)) & ~mdp.terminal)
+    if bad.size:
+        s = int(bad[0])
+        raise ValueError(f"policy[{s}] = {policy[s]} is not an action index 0..{mdp.n_actions - 1}")
+    return np.where(mdp.terminal, 0, policy)
+
+
+def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback):
+    if order not in _ORDERS:
+        raise ValueError(f"order must be one of {_ORDERS}, got {order!r}")
+    if not theta > 0:
+        raise ValueError(f"theta must be positive, got {theta}")
+    descending = order == "descending"
+    residuals = []
+    if isinstance(mdp, SeparableGridMDP):
+        H = _separable_H(mdp, V)
+        row_buf = np.empty(mdp.shape[1])
+        no_q = np.empty((0, 0))
+        sweep = lambda: _separable_sweep(mdp, V, H, fixed, descending, row_buf, no_q)  # noqa: E731
+    elif isinstance(mdp, SparseMDP):
+        sweep = lambda: _sparse_sweep(mdp.indptr, mdp.succ, mdp.prob, mdp.reward,  # noqa: E731
+                                      mdp.terminal, V, fixed, descending)
+    else:
+        raise TypeError(f"not an MDP: {type(mdp).__name__}")
+    converged = False
+    while len(residuals) < max_sweeps:
+        delta = sweep()
+        residuals.append(delta)
+        if not np.isfinite(delta):
+            raise FloatingPointError(f"value iteration diverged at sweep {len(residuals)}")
+        if callback is not None:
+            callback(len(residuals), V, residuals)
+        if delta < theta:
+            converged = True
+            break
+    return np.asarray(residuals), converged
+
+
+def value_iteration(mdp, theta: float = 1e-6, max_sweeps: int = 100_000, V0=None,
+                    order: str = "ascending", callback=None) -> Result:
+    """Fig. 2.5: in-place sweeps of Eq. 2.11 until the largest change is below ``theta``.
+
+    ``V0`` starts from given values (a resumed run); ``callback(sweep, V, residuals)`` is
+    called after every sweep (progress, checkpoints). The policy is Eq. 2.12 on the final V,
+    ties going to the lowest action index.
+    """
+    t0 = time.perf_counter()
+    V = _initial_values(mdp, V0)
+    fixed = np.full(mdp.n_states, -1, dtype=np.int64)
+    residuals, converged = _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback)
+    policy = greedy(mdp, V)
+    return Result(V, policy, len(residuals), residuals, converged, time.perf_counter() - t0)
+
+
+def policy_evaluation(mdp, policy, theta: float = 1e-6, max_sweeps: int = 100_000, V0=None,
+                      method: str = "iterative", order: str = "ascending") -> Result:
+    """V^pi of a fixed policy: Fig. 2.4 (``iterative``) or a sparse linear solve (``direct``).
+
+    The direct solve needs every non-final state to reach a final state with probability 1
+    under ``policy``; otherwise (I - P_pi) is singular and a ValueError says so.
+    """
+    t0 = time.perf_counter()
+    policy = _check_policy(mdp, policy)
+    if method == "direct":
+        V = _direct_policy_values(mdp, policy)
+        return Result(V, policy, 0, np.zeros(0), True, time.perf_counter() - t0)
+    if method != "iterative":
+        raise ValueError(f"method must be 'iterative' or 'direct', got {method!r}")
+    V = _initial_values(mdp, V0)
+    residuals, converged = _sweep_loop(mdp, V, policy, theta, max_sweeps, order, None)
+    return Result(V, policy, len(residuals), residuals, converged, time.perf_counter() - t0)
+
+
+def _direct_policy_values(mdp, policy):
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    sparse = mdp.to_sparse() if isinstance(mdp, SeparableGridMDP) else mdp
+    N, M = sparse.n_states, sparse.n_actions
+    rows_all = sp.csr_matrix((sparse.prob, sparse.succ, sparse.indptr), shape=(N * M, N))
+    P = rows_all[np.arange(N) * M + policy]
+    free = np.flatnonzero(~sparse.terminal)
+    fixed = np.flatnonzero(sparse.terminal)
+    A = sp.identity(free.size, format="csc") - P[free][:, free].tocsc()
+    b = sparse.reward[free, policy[free]] + P[free][:, fixed] @ sparse.terminal_value[fixed]
+    with np.errstate(all="raise"):
+        try:
+            x = spla.spsolve(A, b)
+        except (FloatingPointError, RuntimeError) as err:
+            raise ValueError("policy does not reach a final state from every state") from err
+    if not np.all(np.isfinite(x)):
+        raise ValueError("policy does not reach a final state from every state")
+    V = sparse.terminal_value.copy()
+    V[free] = x
+    return V
+
+
+def q_values(mdp, V) -> np.ndarray:
+    """Q(s, a) = R(s, a) + sum_s' P V(s'), shape (N, M); final states carry their value."""
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    if V.shape != (mdp.n_states,):
+        raise ValueError(f"V must have shape ({mdp.n_states},), got {V.shape}")
+    if not np.all(np.isfinite(V)):
+        raise ValueError(f"V is not finite at state {int(np.flatnonzero(~np.isfinite(V))[0])}")
+    if isinstance(mdp, SparseMDP):
+        return _sparse_q(mdp.indptr, mdp.succ, mdp.prob, mdp.reward, mdp.terminal,
+                         mdp.terminal_value, V)
+    if not isinstance(mdp, SeparableGridMDP):
+        raise TypeError(f"not an MDP: {type(mdp).__name__}")
+    ny, nx = mdp.shape
+    H = _separable_H(mdp, V)
+    Q = np.empty((mdp.n_states, mdp.n_actions))
+    fixed = np.full(mdp.n_states, -1, dtype=np.int64)
+    row_buf = np.empty(nx)
+    for iy in range(ny):
+        _separable_row_backup(H, V, iy, mdp.ky_offsets, mdp.ky_weights, mdp.boundary_indptr,
+                              mdp.boundary_succ, mdp.boundary_prob, mdp.reward, mdp.terminal,
+                              fixed, row_buf, Q[iy * nx:(iy + 1) * nx])
+    return Q
+
+
+def greedy(mdp, V) -> np.ndarray:
+    """Eq. 2.12: argmax_a Q(s, a), the lowest action index on ties; 0 at final states."""
+    policy = np.argmax(q_values(mdp, V), axis=1).astype(np.int64)
+    policy[mdp.terminal] = 0
+    return policy

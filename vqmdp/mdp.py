@@ -1,0 +1,238 @@
+"""Finite MDPs as plain data.
+
+``SparseMDP`` holds every (s, a) row in CSR form (row r = s * M + a). ``SeparableGridMDP``
+holds a task on a uniform 2-D grid whose noise is separable and the same in every cell
+(the puddle world, Eq. 2.13): one 1-D kernel per axis and action, plus explicit rows for
+the probability mass that the task's wall rule moves (App. A.2). It never materialises
+the interior rows, which at N = 400^2 would hold hundreds of successors each.
+
+Both are undiscounted with absorbing final states whose values are fixed (Eq. 2.9).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+
+def _check_terminal(terminal, terminal_value, n_states):
+    terminal = np.ascontiguousarray(terminal, dtype=np.bool_)
+    if terminal.shape != (n_states,):
+        raise ValueError(f"terminal must have shape ({n_states},), got {terminal.shape}")
+    terminal_value = np.ascontiguousarray(
+        np.broadcast_to(np.asarray(terminal_value, dtype=np.float64), (n_states,)))
+    if not np.all(np.isfinite(terminal_value[terminal])):
+        raise ValueError("terminal_value must be finite at final states")
+    return terminal, terminal_value
+
+
+@dataclass
+class SparseMDP:
+    """N states, M actions; successors of (s, a) are succ[indptr[r]:indptr[r+1]], r = s*M + a.
+
+    ``reward[s, a]`` is the expected reward of a step (Eq. 2.18 averages it over the cell);
+    ``dropped[s, a]`` is the probability mass that the cut-off removed before renormalising.
+    Rows of final states may be empty: they are never backed up.
+    """
+
+    n_states: int
+    n_actions: int
+    indptr: np.ndarray
+    succ: np.ndarray
+    prob: np.ndarray
+    reward: np.ndarray
+    terminal: np.ndarray
+    terminal_value: np.ndarray = 0.0
+    dropped: np.ndarray | None = None
+
+    def __post_init__(self):
+        N, M = int(self.n_states), int(self.n_actions)
+        if N < 1 or M < 1:
+            raise ValueError("n_states and n_actions must be positive")
+        self.n_states, self.n_actions = N, M
+        self.indptr = np.ascontiguousarray(self.indptr, dtype=np.int64)
+        self.succ = np.ascontiguousarray(self.succ, dtype=np.int32)
+        self.prob = np.ascontiguousarray(self.prob, dtype=np.float64)
+        self.reward = np.ascontiguousarray(self.reward, dtype=np.float64)
+        if self.indptr.shape != (N * M + 1,):
+            raise ValueError(f"indptr must have length N*M+1 = {N * M + 1}, got {self.indptr.size}")
+        if self.indptr[0] != 0 or np.any(np.diff(self.indptr) < 0):
+            raise ValueError("indptr must start at 0 and never decrease")
+        nnz = int(self.indptr[-1])
+        if self.succ.shape != (nnz,) or self.prob.shape != (nnz,):
+            raise ValueError(f"succ and prob must have length indptr[-1] = {nnz}")
+        if nnz and (self.succ.min() < 0 or self.succ.max() >= N):
+            bad = int(np.flatnonzero((self.succ < 0) | (self.succ >= N))[0])
+            raise ValueError(f"succ[{bad}] = {self.succ[bad]} is not a state index 0..{N - 1}")
+        if np.any(~np.isfinite(self.prob)) or np.any(self.prob < 0):
+            bad = int(np.flatnonzero(~(self.prob >= 0) | ~np.isfinite(self.prob))[0])
+            raise ValueError(f"prob[{bad}] = {self.prob[bad]} is not a probability")
+        if self.reward.shape != (N, M):
+            raise ValueError(f"reward must have shape ({N}, {M}), got {self.reward.shape}")
+        self.terminal, self.terminal_value = _check_terminal(self.terminal, self.terminal_value, N)
+        if self.dropped is not None:
+            self.dropped = np.ascontiguousarray(self.dropped, dtype=np.float64).reshape(N, M)
+
+    @property
+    def nnz(self) -> int:
+        return int(self.indptr[-1])
+
+    def row_sums(self) -> np.ndarray:
+        """Sum of probabilities of every (s, a) row, shape (N, M)."""
+        rows = np.repeat(np.arange(self.n_states * self.n_actions), np.diff(self.indptr))
+        sums = np.bincount(rows, weights=self.prob, minlength=self.n_states * self.n_actions)
+        return sums.reshape(self.n_states, self.n_actions)
+
+    def check_stochastic(self, atol: float = 1e-9) -> None:
+        """Raise ValueError naming the first non-final row whose probabilities do not sum to 1."""
+        sums = self.row_sums()
+        bad = np.argwhere((np.abs(sums - 1.0) > atol) & ~self.terminal[:, None])
+        if bad.size:
+            s, a = map(int, bad[0])
+            raise ValueError(f"row (s={s}, a={a}) sums to {sums[s, a]!r}, not 1")
+
+
+@dataclass
+class SeparableGridMDP:
+    """A 2-D uniform-grid MDP with translation-invariant, separable noise.
+
+    For action a, the in-grid successors of cell (iy, ix) are (iy + dy, ix + dx) with
+    probability ky[a][dy] * kx[a][dx], for the offsets of the kernels that land inside the
+    grid. The mass of offsets that land outside has been moved by the task's wall rule into
+    ``boundary_*``, a CSR over rows r = s * M + a (empty for most rows).
+
+    ``kx_offsets[a]`` is the offset of ``kx_weights[a, 0]``; kernels are zero-padded to a
+    common length ``kx_len[a]``.
+    """
+
+    shape: tuple[int, int]
+    kx_offsets: np.ndarray
+    kx_weights: np.ndarray
+    ky_offsets: np.ndarray
+    ky_weights: np.ndarray
+    boundary_indptr: np.ndarray
+    boundary_succ: np.ndarray
+    boundary_prob: np.ndarray
+    reward: np.ndarray
+    terminal: np.ndarray
+    terminal_value: np.ndarray = 0.0
+    dropped: np.ndarray | None = None
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        ny, nx = map(int, self.shape)
+        self.shape = (ny, nx)
+        N = ny * nx
+        self.kx_offsets = np.ascontiguousarray(self.kx_offsets, dtype=np.int64)
+        self.ky_offsets = np.ascontiguousarray(self.ky_offsets, dtype=np.int64)
+        self.kx_weights = np.ascontiguousarray(self.kx_weights, dtype=np.float64)
+        self.ky_weights = np.ascontiguousarray(self.ky_weights, dtype=np.float64)
+        M = self.kx_offsets.size
+        for nm in ("ky_offsets", "kx_weights", "ky_weights"):
+            if getattr(self, nm).shape[0] != M:
+                raise ValueError(f"{nm} must have one entry per action ({M})")
+        self.boundary_indptr = np.ascontiguousarray(self.boundary_indptr, dtype=np.int64)
+        self.boundary_succ = np.ascontiguousarray(self.boundary_succ, dtype=np.int32)
+        self.boundary_prob = np.ascontiguousarray(self.boundary_prob, dtype=np.float64)
+        if self.boundary_indptr.shape != (N * M + 1,):
+            raise ValueError(f"boundary_indptr must have length N*M+1 = {N * M + 1}")
+        self.reward = np.ascontiguousarray(self.reward, dtype=np.float64)
+        if self.reward.shape != (N, M):
+            raise ValueError(f"reward must have shape ({N}, {M}), got {self.reward.shape}")
+        self.terminal, self.terminal_value = _check_terminal(self.terminal, self.terminal_value, N)
+        if self.dropped is not None:
+            self.dropped = np.ascontiguousarray(self.dropped, dtype=np.float64).reshape(N, M)
+
+    @property
+    def n_states(self) -> int:
+        return self.shape[0] * self.shape[1]
+
+    @property
+    def n_actions(self) -> int:
+        return int(self.kx_offsets.size)
+
+    def to_sparse(self) -> SparseMDP:
+        """Materialise every row (in-grid kernel products merged with boundary mass)."""
+        if "sparse" not in self._cache:
+            indptr, succ, prob = _materialise(
+                self.shape[0], self.shape[1], self.kx_offsets, self.kx_weights,
+                self.ky_offsets, self.ky_weights, self.boundary_indptr, self.boundary_succ,
+                self.boundary_prob, self.terminal)
+            self._cache["sparse"] = SparseMDP(
+                self.n_states, self.n_actions, indptr, succ, prob, self.reward,
+                self.terminal, self.terminal_value, self.dropped)
+        return self._cache["sparse"]
+
+
+@numba.njit(cache=True)
+def _materialise(ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal):
+    N, M = ny * nx, kxo.size
+    # first pass: row lengths
+    counts = np.zeros(N * M, dtype=np.int64)
+    scratch = np.zeros(N, dtype=np.float64)
+    mark = np.full(N, -1, dtype=np.int64)
+    for s in range(N):
+        if terminal[s]:
+            continue
+        iy, ix = s // nx, s % nx
+        for a in range(M):
+            r = s * M + a
+            c = 0
+            for jy in range(kyw.shape[1]):
+                ty = iy + kyo[a] + jy
+                if ty < 0 or ty >= ny or kyw[a, jy] == 0.0:
+                    continue
+                for jx in range(kxw.shape[1]):
+                    tx = ix + kxo[a] + jx
+                    if tx < 0 or tx >= nx or kxw[a, jx] == 0.0:
+                        continue
+                    t = ty * nx + tx
+                    if mark[t] != r:
+                        mark[t] = r
+                        c += 1
+            for k in range(bptr[r], bptr[r + 1]):
+                t = bsucc[k]
+                if mark[t] != r:
+                    mark[t] = r
+                    c += 1
+            counts[r] = c
+    indptr = np.zeros(N * M + 1, dtype=np.int64)
+    for r in range(N * M):
+        indptr[r + 1] = indptr[r] + counts[r]
+    succ = np.empty(indptr[-1], dtype=np.int32)
+    prob = np.empty(indptr[-1], dtype=np.float64)
+    mark[:] = -1
+    for s in range(N):
+        if terminal[s]:
+            continue
+        iy, ix = s // nx, s % nx
+        for a in range(M):
+            r = s * M + a
+            pos = indptr[r]
+            for jy in range(kyw.shape[1]):
+                ty = iy + kyo[a] + jy
+                if ty < 0 or ty >= ny or kyw[a, jy] == 0.0:
+                    continue
+                for jx in range(kxw.shape[1]):
+                    tx = ix + kxo[a] + jx
+                    if tx < 0 or tx >= nx or kxw[a, jx] == 0.0:
+                        continue
+                    t = ty * nx + tx
+                    if mark[t] != r:
+                        mark[t] = r
+                        succ[pos] = t
+                        scratch[t] = 0.0
+                        pos += 1
+                    scratch[t] += kyw[a, jy] * kxw[a, jx]
+            for k in range(bptr[r], bptr[r + 1]):
+                t = bsucc[k]
+                if mark[t] != r:
+                    mark[t] = r
+                    succ[pos] = t
+                    scratch[t] = 0.0
+                    pos += 1
+                scratch[t] += bprob[k]
+            for k in range(indptr[r], pos):
+                prob[k] = scratch[succ[k]]
+    return indptr, succ, prob

@@ -1,0 +1,171 @@
+"""Continuous puddle world: maps are run as the thesis runs them (Sec. 2.3.4).
+
+The agent starts at a point, looks its action up in the map cell that holds it, moves by
+x' = x + u + N(0, sigma^2 I) (Eq. 2.13) and, if x' is outside the world, stops where the
+segment x -> x' meets the wall (Fig. 2.7, read literally: an agent on a wall stepping
+outward stays put). A run ends when the agent is in X_f, taken as x > 0.9 and y > 0.9 with
+the wall included, or at the step cap.
+
+Two conventions for the puddle penalty of a step are reported (see ../shared/NOTES.md):
+``return_reached`` charges each step the penalty of the point it reaches, which reproduces
+the thesis's -J; ``return_left`` charges the point it leaves (Eq. 2.14 read literally). They
+differ by the start point's penalty. The greedy policy of the MDP is the same under both.
+
+Randomness: one 64-bit key per start, drawn from ``numpy.random.Generator(seed)``, feeds a
+splitmix64 stream inside the kernel, so results do not depend on the number of threads.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import cos, log, pi, sin, sqrt
+
+import numba
+import numpy as np
+
+from ..tasks.puddle import PuddleParams, puddle_penalty
+
+
+@numba.njit(cache=True, inline="always")
+def _splitmix(state):
+    state = state + np.uint64(0x9E3779B97F4A7C15)
+    z = state
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return state, z
+
+
+@numba.njit(cache=True, inline="always")
+def _normal_pair(state):
+    """Two independent N(0, 1) by Box-Muller."""
+    state, z1 = _splitmix(state)
+    state, z2 = _splitmix(state)
+    u1 = ((z1 >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740992.0)  # (0, 1]
+    u2 = (z2 >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+    r = sqrt(-2.0 * log(u1))
+    return state, r * cos(2.0 * pi * u2), r * sin(2.0 * pi * u2)
+
+
+@numba.njit(cache=True, inline="always")
+def wall_step(x, y, nx, ny):
+    """Fig. 2.7: end of the segment (x, y) -> (nx, ny) clipped at the first wall it meets."""
+    t = 1.0
+    if nx > 1.0:
+        t = min(t, (1.0 - x) / (nx - x))
+    elif nx < 0.0:
+        t = min(t, (0.0 - x) / (nx - x))
+    if ny > 1.0:
+        t = min(t, (1.0 - y) / (ny - y))
+    elif ny < 0.0:
+        t = min(t, (0.0 - y) / (ny - y))
+    if t >= 1.0:
+        return nx, ny
+    return (min(1.0, max(0.0, x + t * (nx - x))), min(1.0, max(0.0, y + t * (ny - y))))
+
+
+@numba.njit(cache=True, inline="always")
+def _cell(x, y, n):
+    ix = min(n - 1, int(x * n))
+    iy = min(n - 1, int(y * n))
+    return iy * n + ix
+
+
+@numba.njit(parallel=True, cache=True)
+def _run(policy, n, starts, keys, controls, sigma, goal, radius, factor, max_steps,
+         ret_reached, ret_left, steps, capped):
+    for k in numba.prange(starts.shape[0]):
+        x, y = starts[k, 0], starts[k, 1]
+        state = keys[k]
+        acc_reached, acc_left, t = 0.0, 0.0, 0
+        while t < max_steps and not (x > goal and y > goal):
+            a = policy[_cell(x, y, n)]
+            state, ex, ey = _normal_pair(state)
+            acc_left += -1.0 - puddle_penalty(x, y, radius, factor)
+            x, y = wall_step(x, y, x + controls[a, 0] + sigma * ex, y + controls[a, 1] + sigma * ey)
+            acc_reached += -1.0 - puddle_penalty(x, y, radius, factor)
+            t += 1
+        ret_reached[k], ret_left[k], steps[k] = acc_reached, acc_left, t
+        capped[k] = not (x > goal and y > goal)
+
+
+@dataclass
+class Evaluation:
+    """Returns of every run and their summary; J is the mean return (Eq. 2.3)."""
+
+    return_reached: np.ndarray
+    return_left: np.ndarray
+    steps: np.ndarray
+    capped: np.ndarray
+    starts_in_goal: np.ndarray
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.steps.size)
+
+    def summary(self) -> dict:
+        n = self.n_runs
+        return {
+            "n_runs": n,
+            "minus_J_steps": float(-self.return_reached.mean()),
+            "minus_J_stderr": float(self.return_reached.std(ddof=1) / np.sqrt(n)),
+            "minus_J_steps_penalty_left": float(-self.return_left.mean()),
+            "minus_J_steps_outside_goal": float(-self.return_reached[~self.starts_in_goal].mean()),
+            "mean_steps": float(self.steps.mean()),
+            "capped_runs": int(self.capped.sum()),
+            "starts_in_goal": int(self.starts_in_goal.sum()),
+        }
+
+
+def start_points(per_axis: int = 1000) -> np.ndarray:
+    """The thesis's initial points ((n - 0.5)/k, (m - 0.5)/k), n, m = 1..k, as (x, y) rows."""
+    c = (np.arange(per_axis) + 0.5) / per_axis
+    xx, yy = np.meshgrid(c, c, indexing="xy")
+    return np.stack([xx.ravel(), yy.ravel()], axis=1)
+
+
+def _check_map(policy, n):
+    policy = np.ascontiguousarray(policy, dtype=np.int64)
+    if policy.shape != (n * n,):
+        raise ValueError(f"policy must have n*n = {n * n} entries, got {policy.shape}")
+    bad = np.flatnonzero((policy < 0) | (policy > 3))
+    if bad.size:
+        raise ValueError(f"policy[{bad[0]}] = {policy[bad[0]]} is not a puddle action 0..3")
+    return policy
+
+
+def evaluate(policy, n: int, starts=None, seed: int = 0, max_steps: int = 1000,
+             params: PuddleParams = PuddleParams()) -> Evaluation:
+    """Run the map ``policy`` (n*n action indices) from every start point (x, y)."""
+    policy = _check_map(policy, int(n))
+    starts = start_points() if starts is None else np.ascontiguousarray(starts, dtype=np.float64)
+    if starts.ndim != 2 or starts.shape[1] != 2:
+        raise ValueError(f"starts must have shape (K, 2), got {starts.shape}")
+    if max_steps < 1:
+        raise ValueError(f"max_steps must be >= 1, got {max_steps}")
+    keys = np.random.default_rng(seed).integers(0, 2**63, size=starts.shape[0], dtype=np.uint64)
+    K = starts.shape[0]
+    ret_reached, ret_left = np.empty(K), np.empty(K)
+    steps = np.empty(K, dtype=np.int64)
+    capped = np.empty(K, dtype=np.bool_)
+    _run(policy, int(n), starts, keys, params.controls(), params.sigma, params.goal_low,
+         params.puddle_radius, params.puddle_penalty, int(max_steps), ret_reached, ret_left, steps, capped)
+    in_goal = (starts[:, 0] > params.goal_low) & (starts[:, 1] > params.goal_low)
+    return Evaluation(ret_reached, ret_left, steps, capped, in_goal)
+
+
+def trajectory(policy, n: int, start, seed: int = 0, max_steps: int = 1000,
+               params: PuddleParams = PuddleParams()) -> np.ndarray:
+    """Points visited from ``start`` (x, y) until the goal or the cap, shape (T + 1, 2)."""
+    policy = _check_map(policy, int(n))
+    rng = np.random.default_rng(seed)
+    controls = params.controls()
+    x, y = map(float, start)
+    path = [(x, y)]
+    g = params.goal_low
+    while len(path) <= max_steps and not (x > g and y > g):
+        a = policy[_cell(x, y, int(n))]
+        ex, ey = rng.standard_normal(2)
+        x, y = wall_step(x, y, x + controls[a, 0] + params.sigma * ex,
+                         y + controls[a, 1] + params.sigma * ey)
+        path.append((x, y))
+    return np.array(path)
