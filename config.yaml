@@ -1,0 +1,23 @@
+# Default experiment: the puddle world of thesis ch. 2 at every N of Fig. 2.9-2.13.
+# About 2 minutes on 2 cores. Other configs live in config/.
+puddle:
+  n: [10, 20, 40, 100, 200, 400]      # cells per axis: N = n^2
+  transitions:
+    eta: 1.0e-7                  # per-axis cut-off of transition probabilities
+    renormalise: true
+    reward_points_per_axis: 10   # 10 x 10 reticular points per cell (Eq. 2.18)
+  value_iteration:
+    theta: 1.0e-6
+    max_sweeps: 100000
+    order: ascending             # the thesis's "for each s", state 0 first
+  evaluation:
+    starts_per_axis: 1000        # the thesis's 10^6 initial points
+    seed: 20040
+    max_steps: 1000
+  figures:
+    bitstring_n: 10
+    trajectory_n: 400
+    trajectory_starts:           # Fig. 2.11's A, B, C (the thesis gives no coordinates)
+      A: [0.05, 0.55]
+      B: [0.35, 0.15]
+      C: [0.3, 0.95]

@@ -1,0 +1,70 @@
+"""Fingerprints of the library code a job runs, so Snakemake reruns a job when it changes.
+
+Snakemake tracks a rule's script file, not the package the script imports. A rule passes
+``code_hash("vqmdp.dp", ...)`` as a param: the hash covers those modules and every vqmdp
+module they import, found by reading their import statements.
+"""
+from __future__ import annotations
+
+import ast
+import hashlib
+import importlib.util
+from functools import lru_cache
+from pathlib import Path
+
+PACKAGE = "vqmdp"
+_ROOT = Path(__file__).resolve().parent
+
+
+def _module_file(name: str) -> Path | None:
+    rel = name.split(".")[1:]
+    base = _ROOT.joinpath(*rel)
+    for cand in (base.with_suffix(".py"), base / "__init__.py"):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    is_pkg = path.name == "__init__.py"
+    package = name if is_pkg else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name.split(".")[0] == PACKAGE)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = importlib.util.resolve_name("." * node.level + (node.module or ""), package)
+            elif node.module and node.module.split(".")[0] == PACKAGE:
+                base = node.module
+            else:
+                continue
+            found.add(base)
+            found.update(f"{base}.{a.name}" for a in node.names)
+    return {m for m in found if _module_file(m) is not None}
+
+
+def module_closure(*names: str) -> list[str]:
+    """The named vqmdp modules and every vqmdp module they import, transitively."""
+    seen, todo = set(), [n for n in names]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        path = _module_file(name)
+        if path is None:
+            raise ValueError(f"no module {name!r} in {PACKAGE}")
+        seen.add(name)
+        todo.extend(_imports(name, path) - seen)
+    return sorted(seen)
+
+
+@lru_cache(maxsize=None)
+def code_hash(*names: str) -> str:
+    """SHA-256 (first 16 hex digits) over the source of ``module_closure(*names)``."""
+    h = hashlib.sha256()
+    for name in module_closure(*names):
+        h.update(name.encode())
+        h.update(_module_file(name).read_bytes())
+    return h.hexdigest()[:16]

@@ -1,0 +1,68 @@
+"""Validation of workflow configs: the JSON schema, then the checks a schema cannot state.
+
+Errors name the offending key as a dotted path and what is allowed, before any job runs.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+
+
+class ConfigError(ValueError):
+    """A config value that is not allowed; the message names its key."""
+
+
+def _key(path) -> str:
+    return ".".join(str(p) for p in path) or "(top level)"
+
+
+def _schema_message(err: jsonschema.ValidationError) -> str:
+    key = _key(err.absolute_path)
+    if err.validator == "additionalProperties":
+        allowed = sorted(err.schema.get("properties", {}))
+        extra = sorted(set(err.instance) - set(allowed)) if isinstance(err.instance, dict) else []
+        where = key if err.absolute_path else "top level"
+        return f"config key {where!r}: unknown key(s) {extra}; allowed: {allowed}"
+    if err.validator == "enum":
+        return f"config key {key!r}: {err.instance!r} is not one of {err.validator_value}"
+    if err.validator == "required":
+        return f"config key {key!r}: {err.message}"
+    desc = err.schema.get("description")
+    return f"config key {key!r}: {err.message}" + (f" ({desc})" if desc else "")
+
+
+def load_schema(path=None) -> dict:
+    with open(path or DEFAULT_SCHEMA, encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+def validate_config(config: dict, schema_path=None) -> dict:
+    """Raise ConfigError for the first problem found; return the config unchanged."""
+    schema = load_schema(schema_path)
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(config), key=lambda e: (len(e.absolute_path), str(e.absolute_path)))
+    if errors:
+        raise ConfigError(_schema_message(errors[0]))
+    _check_puddle(config["puddle"])
+    return config
+
+
+def _check_puddle(cfg: dict) -> None:
+    from .tasks.puddle import final_states
+
+    for n in cfg["n"]:
+        if not final_states(n).any():
+            raise ConfigError(f"config key 'puddle.n': n = {n} puts no cell inside the goal")
+    for key in ("bitstring_n", "trajectory_n"):
+        if cfg["figures"][key] not in cfg["n"]:
+            raise ConfigError(f"config key 'puddle.figures.{key}': {cfg['figures'][key]} "
+                              f"is not one of puddle.n = {cfg['n']}")
+
+
+def load_config(path) -> dict:
+    with open(path, encoding="utf-8") as fh:
+        return validate_config(yaml.safe_load(fh) or {})

@@ -1,0 +1,84 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: Configuration of the vqmdp workflow (see config.yaml for the defaults).
+type: object
+additionalProperties: false
+required: [puddle]
+properties:
+  puddle:
+    description: Puddle world, thesis ch. 2.
+    type: object
+    additionalProperties: false
+    required: [n, transitions, value_iteration, evaluation, figures]
+    properties:
+      n:
+        description: Cells per axis (sqrt N) of each map; every n needs cells inside the goal (n >= 10).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 10, maximum: 2000}
+      transitions:
+        type: object
+        additionalProperties: false
+        required: [eta, renormalise, reward_points_per_axis]
+        properties:
+          eta:
+            description: Per-axis cut-off of transition probabilities (Sec. 2.2.2).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 0.01
+          renormalise:
+            description: Scale the kept probabilities back to 1 after the cut-off.
+            type: boolean
+          reward_points_per_axis:
+            description: Reticular points per cell axis for the reward average (Eq. 2.18).
+            type: integer
+            minimum: 1
+            maximum: 100
+      value_iteration:
+        type: object
+        additionalProperties: false
+        required: [theta, max_sweeps, order]
+        properties:
+          theta:
+            description: Stop when the largest change of a sweep is below this (Fig. 2.5).
+            type: number
+            exclusiveMinimum: 0
+          max_sweeps: {type: integer, minimum: 1}
+          order:
+            description: Order of states within a sweep.
+            enum: [ascending, descending]
+      evaluation:
+        type: object
+        additionalProperties: false
+        required: [starts_per_axis, seed, max_steps]
+        properties:
+          starts_per_axis:
+            description: Start points per axis ((n - 0.5)/k, (m - 0.5)/k); the thesis uses 1000.
+            type: integer
+            minimum: 1
+            maximum: 10000
+          seed: {type: integer, minimum: 0}
+          max_steps:
+            description: Step cap of a run; capped runs are counted in the tables.
+            type: integer
+            minimum: 1
+      figures:
+        type: object
+        additionalProperties: false
+        required: [bitstring_n, trajectory_n, trajectory_starts]
+        properties:
+          bitstring_n:
+            description: The n whose raw map is printed (Fig. 2.12); must be one of puddle.n.
+            type: integer
+          trajectory_n:
+            description: The n whose map drives the paths of Fig. 2.11; must be one of puddle.n.
+            type: integer
+          trajectory_starts:
+            description: Named start points (x, y) of Fig. 2.11.
+            type: object
+            minProperties: 1
+            additionalProperties:
+              type: array
+              items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+              minItems: 2
+              maxItems: 2
