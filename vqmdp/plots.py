@@ -26,7 +26,8 @@ def _puddle_outline(ax, radius=0.1):
 def _panel_grid(count):
     cols = min(3, count)
     rows = int(np.ceil(count / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.4 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.5 * rows), squeeze=False,
+                             layout="constrained")
     for ax in axes.ravel()[count:]:
         ax.set_visible(False)
     return fig, axes.ravel()[:count]
@@ -66,18 +67,20 @@ def puddle_maps(policies: dict, path, terminal: dict | None = None):
         ax.set_xlabel("x")
         ax.set_ylabel("y")
     fig.legend(handles=[Patch(color=c, label=f"a_{a}") for c, a in zip(PUDDLE_ACTION_COLOURS, ACTIONS)],
-               loc="lower center", ncol=4, frameon=False)
+               loc="outside lower center", ncol=4, frameon=False)
     fig.suptitle("State-action maps (Fig. 2.10); goal cells blank")
-    fig.subplots_adjust(bottom=0.12)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
 
-def puddle_trajectories(policy, n, paths: dict, path):
+def puddle_trajectories(policy, n, paths: dict, path, terminal=None):
     """Fig. 2.11: paths of the agent over the map (name -> (T, 2) points)."""
     cmap = ListedColormap(PUDDLE_ACTION_COLOURS)
     fig, ax = plt.subplots(figsize=(6, 6))
-    ax.imshow(policy.reshape(n, n), origin="lower", extent=(0, 1, 0, 1), cmap=cmap, vmin=-0.5,
+    img = policy.reshape(n, n).astype(float)
+    if terminal is not None:
+        img = np.where(terminal.reshape(n, n), np.nan, img)
+    ax.imshow(img, origin="lower", extent=(0, 1, 0, 1), cmap=cmap, vmin=-0.5,
               vmax=3.5, interpolation="nearest", alpha=0.45)
     _puddle_outline(ax)
     for name, pts in paths.items():

@@ -1,0 +1,17 @@
+# vqmdp workflow: every thesis table and figure is a target under results/ (results/README.md).
+configfile: "config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/discretise.smk"
+include: "workflow/rules/transitions.smk"
+include: "workflow/rules/value_iteration.smk"
+include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/tabulate.smk"
+include: "workflow/rules/report.smk"
+
+
+rule all:
+    input:
+        ALL_TARGETS,
+    default_target: True

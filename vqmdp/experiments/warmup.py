@@ -1,0 +1,30 @@
+"""Compile every numba kernel once, before parallel jobs start.
+
+numba's on-disk cache can race when several jobs compile the same function at once; the
+workflow runs this first so that later jobs only load compiled code.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import dp
+from ..sim import puddle as sim
+from ..tasks import puddle
+
+
+def compile_kernels(path=None) -> float:
+    t0 = time.perf_counter()
+    model = puddle.build_model(10, reward_points_per_axis=2)
+    sparse = model.to_sparse()
+    for mdp in (model, sparse):
+        result = dp.value_iteration(mdp, theta=1e-3)
+        dp.policy_evaluation(mdp, result.policy, theta=1e-3)
+        dp.q_values(mdp, result.V)
+    sim.evaluate(result.policy, 10, np.array([[0.5, 0.5]]), max_steps=5)
+    seconds = time.perf_counter() - t0
+    if path is not None:
+        Path(path).write_text(f"numba kernels compiled or loaded in {seconds:.1f} s\n")
+    return seconds

@@ -1,0 +1,16 @@
+rule puddle_evaluate:
+    input:
+        vi=f"{PUDDLE_DIR}/n{{n}}/vi.zarr",
+        kernels=rules.compile_kernels.output,
+    output:
+        f"{PUDDLE_DIR}/n{{n}}/evaluation.json",
+    params:
+        evaluation=PUDDLE["evaluation"],
+        code=code_hash("vqmdp.experiments.puddle"),
+    threads: 2
+    log:
+        f"{LOGS}/puddle/evaluate_n{{n}}.log",
+    benchmark:
+        f"{BENCH}/puddle/evaluate_n{{n}}.tsv"
+    script:
+        "../scripts/puddle_evaluate.py"
