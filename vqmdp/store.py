@@ -12,6 +12,7 @@ import datetime as _dt
 import itertools
 import os
 import shutil
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,9 @@ from zarr.codecs import Crc32cCodec, ZstdCodec
 from . import __version__
 
 _CHUNK_ELEMENTS = 1 << 20
+# Snakemake leaves a .snakemake_timestamp file inside directory outputs; zarr ignores it
+# but warns when it lists a group.
+warnings.filterwarnings("ignore", message=r"Object at \.snakemake_timestamp")
 
 
 class StoreError(ValueError):

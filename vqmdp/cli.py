@@ -1,0 +1,97 @@
+"""Command line: ``vqmdp validate``, ``vqmdp inspect``, ``vqmdp puddle``."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+
+def _validate(args) -> int:
+    from .config import ConfigError, load_config
+
+    try:
+        load_config(args.config)
+    except ConfigError as err:
+        print(f"{args.config}: {err}", file=sys.stderr)
+        return 2
+    print(f"{args.config}: valid")
+    return 0
+
+
+def _inspect(args) -> int:
+    from . import store
+
+    group = store.open_store(args.store)
+    attrs = dict(group.attrs)
+    print(f"store: {args.store}")
+    print(f"kind: {attrs.get('kind', '?')}   task: {attrs.get('task', '?')}")
+    for key in ("n", "n_states", "n_actions", "size_bits", "sweeps", "vqmdp_version", "created"):
+        if key in attrs:
+            print(f"{key}: {attrs[key]}")
+    other = {k: v for k, v in attrs.items() if k not in
+             ("kind", "task", "n", "n_states", "n_actions", "size_bits", "sweeps",
+              "vqmdp_version", "created")}
+    if other:
+        print("parameters: " + json.dumps(other, sort_keys=True))
+    print("arrays:")
+    for name in sorted(group.array_keys()):
+        arr = group[name]
+        nbytes = int(np.prod(arr.shape)) * arr.dtype.itemsize
+        print(f"  {name:<18} {str(arr.dtype):<8} shape {tuple(arr.shape)} chunks {tuple(arr.chunks)}"
+              f" {nbytes * 8:,} bit")
+    if args.verify:
+        report = store.verify_store(args.store)
+        bad = [r for r in report if r[2] != "ok"]
+        for name, chunk, status in bad:
+            print(f"  {name} chunk {chunk}: {status}")
+        print(f"checksums: {len(report) - len(bad)} of {len(report)} chunks ok")
+        return 1 if bad else 0
+    return 0
+
+
+def _puddle(args) -> int:
+    from . import dp
+    from .samap import StateActionMap
+    from .sim import puddle as sim
+    from .tasks import puddle
+
+    model = puddle.build_model(args.n, eta=args.eta)
+    result = dp.value_iteration(model, theta=args.theta)
+    ev = sim.evaluate(result.policy, args.n, sim.start_points(args.starts_per_axis),
+                      seed=args.seed, max_steps=args.max_steps)
+    out = {"N": args.n ** 2, "size_bits": StateActionMap(result.policy, 4).size_bits,
+           "sweeps": result.sweeps, "value_iteration_s": round(result.seconds, 3), **ev.summary()}
+    print(json.dumps(out, indent=1))
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="vqmdp", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("validate", help="check a workflow config against the schema")
+    p.add_argument("config")
+    p.set_defaults(func=_validate)
+    p = sub.add_parser("inspect", help="print what a store holds")
+    p.add_argument("store")
+    p.add_argument("--verify", action="store_true", help="read every chunk and check its checksum")
+    p.set_defaults(func=_inspect)
+    p = sub.add_parser("puddle", help="solve and evaluate one puddle-world map")
+    p.add_argument("--n", type=int, default=40, help="cells per axis (N = n^2)")
+    p.add_argument("--eta", type=float, default=1e-7)
+    p.add_argument("--theta", type=float, default=1e-6)
+    p.add_argument("--starts-per-axis", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--max-steps", type=int, default=1000)
+    p.set_defaults(func=_puddle)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, OSError) as err:
+        print(f"vqmdp {args.command}: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
