@@ -244,6 +244,16 @@ def _direct_policy_values(mdp, policy):
     N, M = sparse.n_states, sparse.n_actions
     rows_all = sp.csr_matrix((sparse.prob, sparse.succ, sparse.indptr), shape=(N * M, N))
     P = rows_all[np.arange(N) * M + policy]
+    # states from which the policy reaches a final state: otherwise I - P_pi is singular
+    reach = sparse.terminal.copy()
+    while True:
+        grown = reach | (np.asarray(P[:, reach].sum(axis=1)).ravel() > 0)
+        if np.array_equal(grown, reach):
+            break
+        reach = grown
+    if not reach.all():
+        s = int(np.flatnonzero(~reach)[0])
+        raise ValueError(f"policy never reaches a final state from state {s}")
     free = np.flatnonzero(~sparse.terminal)
     fixed = np.flatnonzero(sparse.terminal)
     A = sp.identity(free.size, format="csc") - P[free][:, free].tocsc()
@@ -281,6 +291,7 @@ def q_values(mdp, V) -> np.ndarray:
         _separable_row_backup(H, V, iy, mdp.ky_offsets, mdp.ky_weights, mdp.boundary_indptr,
                               mdp.boundary_succ, mdp.boundary_prob, mdp.reward, mdp.terminal,
                               fixed, row_buf, Q[iy * nx:(iy + 1) * nx])
+    Q[mdp.terminal] = mdp.terminal_value[mdp.terminal, None]
     return Q
 
 

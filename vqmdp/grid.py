@@ -63,7 +63,8 @@ class Axis:
             span = self.high - self.low
             x = self.low + np.mod(x - self.low, span)
         if self.is_uniform:
-            idx = np.floor((x - self.low) / self.widths[0]).astype(np.int64)
+            # floor((x - low) * cells / span): exactly floor(x sqrt N) of Eq. 2.15 on (0, 1)
+            idx = np.floor((x - self.low) * (self.size / (self.high - self.low))).astype(np.int64)
         else:
             idx = np.searchsorted(self.edges, x, side="right").astype(np.int64) - 1
         below, above = x < self.low, x >= self.high

@@ -12,18 +12,33 @@ import numpy as np
 
 
 def bits_per_action(n_actions: int) -> int:
-    """ceil(log2 M), at least 1 bit (Eq. 2.2)."""
+    """ceil(log2 M) (Eq. 2.2); 0 when there is only one choice (Eq. 3.18 with N_c = 1)."""
     if n_actions < 1:
         raise ValueError(f"n_actions must be positive, got {n_actions}")
-    return max(1, int(n_actions - 1).bit_length())
+    return int(n_actions - 1).bit_length()
 
 
 def pack_indices(values: np.ndarray, bits: int) -> bytes:
     """Concatenate ``bits``-bit unsigned fields MSB first and pack them into bytes."""
     values = np.asarray(values, dtype=np.uint64)
+    return np.packbits(index_bits(values, bits)).tobytes()
+
+
+def index_bits(values: np.ndarray, bits: int) -> np.ndarray:
+    """The bit sequence (uint8 0/1) of ``bits``-bit fields, MSB first."""
+    values = np.asarray(values, dtype=np.uint64).ravel()
+    if bits and values.size and int(values.max()) >> bits:
+        raise ValueError(f"value {int(values.max())} does not fit in {bits} bits")
     shifts = np.arange(bits - 1, -1, -1, dtype=np.uint64)
-    fields = ((values[:, None] >> shifts[None, :]) & np.uint64(1)).astype(np.uint8)
-    return np.packbits(fields.ravel()).tobytes()
+    return ((values[:, None] >> shifts[None, :]) & np.uint64(1)).astype(np.uint8).ravel()
+
+
+def bits_to_indices(flat: np.ndarray, count: int, bits: int) -> np.ndarray:
+    """Inverse of ``index_bits``."""
+    if bits == 0:
+        return np.zeros(count, dtype=np.int64)
+    weights = (np.uint64(1) << np.arange(bits - 1, -1, -1, dtype=np.uint64))
+    return (flat[: count * bits].reshape(count, bits).astype(np.uint64) * weights).sum(axis=1).astype(np.int64)
 
 
 def unpack_indices(data: bytes, count: int, bits: int) -> np.ndarray:
@@ -31,9 +46,7 @@ def unpack_indices(data: bytes, count: int, bits: int) -> np.ndarray:
     need = (count * bits + 7) // 8
     if len(data) != need:
         raise ValueError(f"{count} fields of {bits} bits need {need} bytes, got {len(data)}")
-    flat = np.unpackbits(np.frombuffer(data, dtype=np.uint8))[: count * bits]
-    weights = (np.uint64(1) << np.arange(bits - 1, -1, -1, dtype=np.uint64))
-    return (flat.reshape(count, bits).astype(np.uint64) * weights).sum(axis=1).astype(np.int64)
+    return bits_to_indices(np.unpackbits(np.frombuffer(data, dtype=np.uint8)), count, bits)
 
 
 @dataclass
@@ -79,7 +92,7 @@ class StateActionMap:
     def to_bitstring(self, row_length: int | None = None) -> str:
         """The raw bit sequence; with ``row_length`` states per line, as Fig. 2.12 lays it out."""
         b = self.bits_per_state
-        bits = "".join(format(int(a), f"0{b}b") for a in self.actions)
+        bits = "".join(map(str, index_bits(self.actions, b)))
         if not row_length:
             return bits
         step = row_length * b

@@ -63,7 +63,7 @@ def write_store(path, arrays: dict, attrs: dict | None = None, chunks: dict | No
             value = np.ascontiguousarray(value)
         arr = group.create_array(
             name, shape=value.shape, dtype=value.dtype, compressors=_compressors(),
-            chunks=(chunks or {}).get(name, _default_chunks(value.shape)) if value.shape else None)
+            chunks=(chunks or {}).get(name, _default_chunks(value.shape)))
         arr[...] = value
     group.attrs.update(_jsonable(attrs or {}))
     if path.exists():

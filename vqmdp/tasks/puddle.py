@@ -157,24 +157,32 @@ def _wall_share(n, iy, ix, ty, tx):
     elif ty < 0:
         t_y = (0.0 - cy) / dy
     if t_x <= t_y:  # vertical wall x = 0 or 1: the segment runs along y
+        c1, p1, c2, p2 = _split_unit_segment((cy + t_x * dy) * n, n)
         col = n - 1 if tx >= n else 0
-        py = cy + t_x * dy
-        lo, hi = py - 0.5 * w, py + 0.5 * w
-        r1 = min(n - 1, max(0, int(floor(lo * n))))
-        r2 = min(n - 1, max(0, int(floor(hi * n))))
-        if r1 == r2:
-            return r1 * n + col, 1.0, r1 * n + col, 0.0
-        q = r2 * w
-        return r1 * n + col, (q - lo) * n, r2 * n + col, (hi - q) * n
+        return c1 * n + col, p1, c2 * n + col, p2
+    c1, p1, c2, p2 = _split_unit_segment((cx + t_y * dx) * n, n)
     row = n - 1 if ty >= n else 0
-    px = cx + t_y * dx
-    lo, hi = px - 0.5 * w, px + 0.5 * w
-    c1 = min(n - 1, max(0, int(floor(lo * n))))
-    c2 = min(n - 1, max(0, int(floor(hi * n))))
-    if c1 == c2:
-        return row * n + c1, 1.0, row * n + c1, 0.0
-    q = c2 * w
-    return row * n + c1, (q - lo) * n, row * n + c2, (hi - q) * n
+    return row * n + c1, p1, row * n + c2, p2
+
+
+@numba.njit(cache=True)
+def _split_unit_segment(m, n):
+    """Cells (along a wall, in cell units) under the segment [m - 1/2, m + 1/2], and shares.
+
+    It covers at most two cells; the share of each is its overlap. Cells beyond a corner are
+    the nearest in the world (App. A.2 step 3).
+    """
+    r = int(floor(m))
+    if m - r >= 0.5:
+        r1, r2 = r, r + 1
+    else:
+        r1, r2 = r - 1, r
+    share1 = r2 + 0.5 - m
+    r1 = min(n - 1, max(0, r1))
+    r2 = min(n - 1, max(0, r2))
+    if r1 == r2:
+        return r1, 1.0, r1, 0.0
+    return r1, share1, r2, 1.0 - share1
 
 
 @numba.njit(cache=True)

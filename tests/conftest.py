@@ -1,0 +1,161 @@
+"""Shared fixtures and independent reference implementations for the vqmdp tests.
+
+Everything here is written from the thesis (Ueda, ch. 2 and App. A), not from the library's
+code, so that tests compare the library against a second implementation.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vqmdp import dp
+from vqmdp.tasks import puddle
+
+# ----------------------------------------------------------------------------- puddle geometry
+L1 = (0.45, 0.4, 0.45, 0.8)   # x0, y0, x1, y1 (Sec. 2.3.1)
+L2 = (0.1, 0.75, 0.45, 0.75)
+
+
+def _dist_to_segment(px, py, seg):
+    x0, y0, x1, y1 = seg
+    px, py = np.asarray(px, float), np.asarray(py, float)
+    vx, vy = x1 - x0, y1 - y0
+    t = np.clip(((px - x0) * vx + (py - y0) * vy) / (vx * vx + vy * vy), 0.0, 1.0)
+    return np.hypot(px - (x0 + t * vx), py - (y0 + t * vy))
+
+
+def ref_penalty(x, y):
+    """400 max{0.1 - l(x), 0} of Eq. 2.14, l = distance to the centre segments L1, L2."""
+    d = np.minimum(_dist_to_segment(x, y, L1), _dist_to_segment(x, y, L2))
+    return 400.0 * np.maximum(0.1 - d, 0.0)
+
+
+# ----------------------------------------------------------------------------- wall rule (App. A.2)
+def ref_wall_share(n, iy, ix, ty, tx):
+    """App. A.2 written out from the thesis.
+
+    Returns a list of (state index, share) for the out-of-world cell (ty, tx) reached from
+    (iy, ix) on the n x n grid (axes (y, x), index iy * n + ix). Steps 3-5 are computed as
+    overlaps: the states nearest the points of the wall segment [p1, p2] are the wall cells
+    whose extent along the wall (the first and last extended to infinity) contains them, so
+    A.5 / A.6 give each wall cell n times the length of the segment it is nearest to.
+    """
+    w = 1.0 / n
+    c = np.array([(ix + 0.5) * w, (iy + 0.5) * w])      # (x, y)
+    t = np.array([(tx + 0.5) * w, (ty + 0.5) * w])
+    assert not (0 <= tx < n and 0 <= ty < n), "target must be out of the world"
+    crossings = []
+    for k in (0, 1):
+        if t[k] > 1.0:
+            crossings.append(((1.0 - c[k]) / (t[k] - c[k]), k, 1.0))
+        elif t[k] < 0.0:
+            crossings.append(((0.0 - c[k]) / (t[k] - c[k]), k, 0.0))
+    tau, k, wall = min(crossings)
+    p0 = c + tau * (t - c)                                 # step 1: p0 on the wall
+    along = 1 - k
+    lo, hi = p0[along] - 0.5 * w, p0[along] + 0.5 * w      # step 2: p1, p2
+    out = []
+    for j in range(n):
+        a = -np.inf if j == 0 else j * w
+        b = np.inf if j == n - 1 else (j + 1) * w
+        length = min(hi, b) - max(lo, a)
+        if length > 0:
+            fixed = n - 1 if wall == 1.0 else 0
+            state = j * n + fixed if k == 0 else fixed * n + j
+            out.append((state, n * length))
+    return out
+
+
+def ref_kernels(n, eta=1e-7, renormalise=True, sigma=puddle.SIGMA):
+    """Per action: ({dx: px}, {dy: py}) from puddle.axis_kernel, optionally renormalised."""
+    out = []
+    for a in range(len(puddle.ACTIONS)):
+        ux, uy = puddle.CONTROLS[a]
+        pair = []
+        for shift in (ux, uy):
+            off, wts, _ = puddle.axis_kernel(n, shift, sigma, eta)
+            if renormalise:
+                wts = wts / wts.sum()
+            pair.append({off + j: p for j, p in enumerate(wts) if p > 0})
+        out.append(tuple(pair))
+    return out
+
+
+def ref_row(n, s, a, kernels):
+    """Dense row P(. | s, a) with the wall rule applied by ref_wall_share."""
+    iy, ix = divmod(s, n)
+    kx, ky = kernels[a]
+    row = np.zeros(n * n)
+    for dy, py in ky.items():
+        for dx, px in kx.items():
+            ty, tx = iy + dy, ix + dx
+            p = py * px
+            if 0 <= ty < n and 0 <= tx < n:
+                row[ty * n + tx] += p
+            else:
+                for cell, share in ref_wall_share(n, iy, ix, ty, tx):
+                    row[cell] += share * p
+    return row
+
+
+def dense_row(mdp, s, a):
+    """Row (s, a) of a SparseMDP as a dense vector."""
+    r = s * mdp.n_actions + a
+    lo, hi = mdp.indptr[r], mdp.indptr[r + 1]
+    row = np.zeros(mdp.n_states)
+    np.add.at(row, mdp.succ[lo:hi], mdp.prob[lo:hi])
+    return row
+
+
+def exact_policy_values(mdp, policy):
+    """V^pi by assembling (I - P_pi) from the CSR arrays and a sparse direct solve."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    N, M = mdp.n_states, mdp.n_actions
+    free = np.flatnonzero(~mdp.terminal)
+    pos = -np.ones(N, dtype=np.int64)
+    pos[free] = np.arange(free.size)
+    rows, cols, vals = [], [], []
+    b = np.empty(free.size)
+    for i, s in enumerate(free):
+        r = s * M + int(policy[s])
+        lo, hi = mdp.indptr[r], mdp.indptr[r + 1]
+        rhs = mdp.reward[s, policy[s]]
+        for t, p in zip(mdp.succ[lo:hi], mdp.prob[lo:hi]):
+            if mdp.terminal[t]:
+                rhs += p * mdp.terminal_value[t]
+            else:
+                rows.append(i)
+                cols.append(pos[t])
+                vals.append(-p)
+        b[i] = rhs
+    A = sp.coo_matrix((vals, (rows, cols)), shape=(free.size, free.size)).tocsc()
+    A = A + sp.identity(free.size, format="csc")
+    V = mdp.terminal_value.astype(float).copy()
+    V[free] = spla.spsolve(A, b)
+    return V
+
+
+# ----------------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="session")
+def model10():
+    return puddle.build_model(10)
+
+
+@pytest.fixture(scope="session")
+def model20():
+    return puddle.build_model(20)
+
+
+@pytest.fixture(scope="session")
+def vi10(model10):
+    """Value iteration on the SeparableGridMDP and on its SparseMDP, n = 10."""
+    return (dp.value_iteration(model10, theta=1e-10),
+            dp.value_iteration(model10.to_sparse(), theta=1e-10))
+
+
+@pytest.fixture(scope="session")
+def vi20(model20):
+    return (dp.value_iteration(model20, theta=1e-10),
+            dp.value_iteration(model20.to_sparse(), theta=1e-10))

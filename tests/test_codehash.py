@@ -1,0 +1,72 @@
+"""vqmdp.codehash: the module closure a job imports and the hash over its source."""
+from __future__ import annotations
+
+import hashlib
+import shutil
+
+import pytest
+
+from vqmdp import codehash
+
+
+@pytest.fixture
+def package_copy(tmp_path, monkeypatch):
+    """A private copy of the vqmdp sources with codehash pointed at it."""
+    root = tmp_path / "vqmdp"
+    shutil.copytree(codehash._ROOT, root, ignore=shutil.ignore_patterns("__pycache__", "*.nb?"))
+    monkeypatch.setattr(codehash, "_ROOT", root)
+    codehash.code_hash.cache_clear()
+    yield root
+    codehash.code_hash.cache_clear()
+
+
+def test_closure_of_the_simulator():
+    mods = codehash.module_closure("vqmdp.sim.puddle")
+    assert "vqmdp.sim.puddle" in mods
+    assert "vqmdp.tasks.puddle" in mods      # from ..tasks.puddle import ...
+    assert "vqmdp.grid" in mods and "vqmdp.mdp" in mods   # imported by tasks.puddle
+    assert "vqmdp.dp" not in mods and "vqmdp.samap" not in mods
+    assert mods == sorted(mods)
+
+
+def test_closure_follows_function_level_and_package_imports():
+    mods = codehash.module_closure("vqmdp.store")
+    assert "vqmdp.mdp" in mods   # imported inside save_mdp / load_mdp
+    assert "vqmdp" in mods       # from . import __version__
+    assert codehash.module_closure("vqmdp.dp") == ["vqmdp.dp", "vqmdp.mdp"]
+
+
+def test_unknown_module():
+    with pytest.raises(ValueError, match="no module 'vqmdp.nope'"):
+        codehash.module_closure("vqmdp.nope")
+
+
+def test_hash_is_sha256_over_the_closure(package_copy):
+    h = hashlib.sha256()
+    for name in codehash.module_closure("vqmdp.sim.puddle"):
+        rel = name.split(".")[1:]
+        path = package_copy.joinpath(*rel).with_suffix(".py")
+        h.update(name.encode())
+        h.update(path.read_bytes())
+    assert codehash.code_hash("vqmdp.sim.puddle") == h.hexdigest()[:16]
+
+
+def test_hash_changes_with_the_code(package_copy):
+    before = codehash.code_hash("vqmdp.sim.puddle")
+    assert len(before) == 16 and int(before, 16) >= 0
+    # a module outside the closure does not matter
+    (package_copy / "samap.py").write_text((package_copy / "samap.py").read_text() + "\n# x\n")
+    codehash.code_hash.cache_clear()
+    assert codehash.code_hash("vqmdp.sim.puddle") == before
+    # a module the simulator imports indirectly (tasks.puddle -> grid) does
+    (package_copy / "grid.py").write_text((package_copy / "grid.py").read_text() + "\n# x\n")
+    assert codehash.code_hash("vqmdp.sim.puddle") == before     # cached until cleared
+    codehash.code_hash.cache_clear()
+    after = codehash.code_hash("vqmdp.sim.puddle")
+    assert after != before
+    # a new import adds a module to the closure
+    sim = package_copy / "sim" / "puddle.py"
+    sim.write_text(sim.read_text() + "\nfrom .. import samap  # noqa\n")
+    assert "vqmdp.samap" in codehash.module_closure("vqmdp.sim.puddle")
+    codehash.code_hash.cache_clear()
+    assert codehash.code_hash("vqmdp.sim.puddle") not in (before, after)

@@ -1,0 +1,124 @@
+"""vqmdp.config: the schema and the checks it cannot state, with dotted keys in the messages."""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from vqmdp.config import ConfigError, _check_puddle, load_config, load_schema, validate_config
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_config(ROOT / "config.yaml")
+
+
+def test_shipped_configs_pass():
+    for path in ("config.yaml", "config/test.yaml"):
+        cfg = load_config(ROOT / path)
+        assert set(cfg) == {"puddle"}
+        assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]
+    default = load_config(ROOT / "config.yaml")["puddle"]
+    assert default["n"] == [10, 20, 40, 100, 200, 400]          # Fig. 2.9 - 2.13
+    assert default["evaluation"]["starts_per_axis"] == 1000      # 10^6 starts, Sec. 2.3.4
+    assert default["value_iteration"]["theta"] == 1e-6
+
+
+def _set(cfg, dotted, value):
+    *head, last = dotted.split(".")
+    node = cfg
+    for k in head:
+        node = node[k]
+    node[last] = value
+
+
+@pytest.mark.parametrize("dotted, value, key, words", [
+    ("puddle.transitions.foo", 1, "puddle.transitions", ["unknown", "foo"]),
+    ("puddle.evaluation.starts", 5, "puddle.evaluation", ["unknown", "starts"]),
+    ("puddle.value_iteration.theta", "small", "puddle.value_iteration.theta", ["number"]),
+    ("puddle.transitions.renormalise", "yes", "puddle.transitions.renormalise", ["boolean"]),
+    ("puddle.evaluation.seed", 1.5, "puddle.evaluation.seed", ["integer"]),
+    ("puddle.transitions.eta", 0.5, "puddle.transitions.eta", ["maximum"]),
+    ("puddle.transitions.eta", 0.0, "puddle.transitions.eta", ["minimum"]),
+    ("puddle.evaluation.max_steps", 0, "puddle.evaluation.max_steps", ["minimum"]),
+    ("puddle.value_iteration.order", "random", "puddle.value_iteration.order", ["ascending"]),
+    ("puddle.n", [5, 10], "puddle.n", ["minimum of 10"]),
+    ("puddle.n", [], "puddle.n", ["non-empty"]),
+    ("puddle.n", [10, 10], "puddle.n", ["non-unique"]),
+    ("puddle.figures.trajectory_n", 30, "puddle.figures.trajectory_n", ["puddle.n"]),
+    ("puddle.figures.bitstring_n", 15, "puddle.figures.bitstring_n", ["puddle.n"]),
+    ("puddle.figures.trajectory_starts.D", [0.5, 1.0], "puddle.figures.trajectory_starts.D",
+     ["maximum"]),
+])
+def test_bad_values_name_the_key(base, dotted, value, key, words):
+    cfg = copy.deepcopy(base)
+    _set(cfg, dotted, value)
+    with pytest.raises(ConfigError) as info:
+        validate_config(cfg)
+    msg = str(info.value)
+    assert f"'{key}" in msg, msg
+    for w in words:
+        assert w in msg, msg
+
+
+def test_unknown_top_level_key(base):
+    cfg = copy.deepcopy(base)
+    cfg["acrobot"] = {}
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['acrobot'\]"):
+        validate_config(cfg)
+
+
+def test_missing_section(base):
+    cfg = copy.deepcopy(base)
+    del cfg["puddle"]["evaluation"]
+    with pytest.raises(ConfigError, match="'puddle'.*evaluation"):
+        validate_config(cfg)
+
+
+def test_config_error_is_value_error():
+    assert issubclass(ConfigError, ValueError)
+
+
+def test_load_config_from_file(tmp_path, base):
+    cfg = copy.deepcopy(base)
+    cfg["puddle"]["n"] = [10, 20]
+    cfg["puddle"]["figures"]["trajectory_n"] = 20
+    good = tmp_path / "good.yaml"
+    good.write_text(yaml.safe_dump(cfg))
+    assert load_config(good)["puddle"]["n"] == [10, 20]
+    cfg["puddle"]["figures"]["trajectory_n"] = 400
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ConfigError, match="puddle.figures.trajectory_n"):
+        load_config(bad)
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("")
+    with pytest.raises(ConfigError, match="puddle"):
+        load_config(empty)
+
+
+def test_n_without_goal_cells(tmp_path, base):
+    """The schema refuses n < 10; the goal check behind it names puddle.n as well."""
+    cfg = copy.deepcopy(base)
+    cfg["puddle"]["n"] = [9]
+    with pytest.raises(ConfigError, match="puddle.n"):
+        validate_config(cfg)
+    # with a schema that lets n = 9 through, the semantic check refuses it
+    schema = load_schema()
+    schema["properties"]["puddle"]["properties"]["n"]["items"]["minimum"] = 1
+    loose = tmp_path / "schema.yaml"
+    loose.write_text(yaml.safe_dump(schema))
+    cfg["puddle"]["figures"]["trajectory_n"] = 9
+    cfg["puddle"]["figures"]["bitstring_n"] = 9
+    with pytest.raises(ConfigError, match=r"'puddle\.n': n = 9 puts no cell inside the goal"):
+        validate_config(cfg, schema_path=loose)
+    cfg["puddle"]["n"] = [10, 11, 19]
+    cfg["puddle"]["figures"]["trajectory_n"] = 11
+    cfg["puddle"]["figures"]["bitstring_n"] = 19
+    validate_config(cfg, schema_path=loose)
+    with pytest.raises(ConfigError, match="n = 3"):
+        _check_puddle({"n": [10, 3], "figures": {"bitstring_n": 10, "trajectory_n": 10}})
