@@ -21,3 +21,13 @@ puddle:
       A: [0.05, 0.55]
       B: [0.35, 0.15]
       C: [0.3, 0.95]
+vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
+  maps: [10, 20, 40, 100, 200, 400]
+  blockings: [[0, 1]]            # (w_x, w_y); 0 = the whole axis: (sqrt N, 1), Eq. 3.31
+  distortions: [state_value, difference_count, control_input]
+  n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
+  lloyd_max_iterations: 100
+  figures:
+    fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
+    fig7_2: {n: 100, n_codewords: 4}
+    fig3_13: {uncompressed: [20, 40], cells_per_axis: 100}

@@ -48,6 +48,8 @@ def validate_config(config: dict, schema_path=None) -> dict:
     if errors:
         raise ConfigError(_schema_message(errors[0]))
     _check_puddle(config["puddle"])
+    if "vq" in config:
+        _check_vq(config["vq"], config["puddle"]["n"])
     return config
 
 
@@ -66,3 +68,39 @@ def _check_puddle(cfg: dict) -> None:
 def load_config(path) -> dict:
     with open(path, encoding="utf-8") as fh:
         return validate_config(yaml.safe_load(fh) or {})
+
+
+def _check_widths(key, n, blocking):
+    for axis, w in zip(("w_x", "w_y"), blocking):
+        if w and n % w:
+            allowed = [0] + [d for d in range(1, n + 1) if n % d == 0]
+            raise ConfigError(f"config key {key!r}: {axis} = {w} does not divide the {n} cells of "
+                              f"map n = {n}; allowed: {allowed} (0 = the whole axis)")
+
+
+def _check_vq(cfg: dict, puddle_n) -> None:
+    for n in cfg["maps"]:
+        if n not in puddle_n:
+            raise ConfigError(f"config key 'vq.maps': {n} is not one of puddle.n = {puddle_n}")
+        for k, b in enumerate(cfg["blockings"]):
+            _check_widths(f"vq.blockings.{k}", n, b)
+    figs = cfg["figures"]
+    for name in ("fig3_10", "fig7_2"):
+        if figs[name]["n"] not in cfg["maps"]:
+            raise ConfigError(f"config key 'vq.figures.{name}.n': {figs[name]['n']} is not one of "
+                              f"vq.maps = {cfg['maps']}")
+        if figs[name]["n_codewords"] not in cfg["n_codewords"]:
+            raise ConfigError(f"config key 'vq.figures.{name}.n_codewords': "
+                              f"{figs[name]['n_codewords']} is not one of vq.n_codewords")
+    n10 = figs["fig3_10"]["n"]
+    for k, b in enumerate(figs["fig3_10"]["blockings"]):
+        _check_widths(f"vq.figures.fig3_10.blockings.{k}", n10, b)
+        n_vectors = (n10 // (b[0] or n10)) * (n10 // (b[1] or n10))
+        if figs["fig3_10"]["n_codewords"] > n_vectors:
+            raise ConfigError(f"config key 'vq.figures.fig3_10.n_codewords': "
+                              f"{figs['fig3_10']['n_codewords']} exceeds the {n_vectors} vectors "
+                              f"of blocking {b} on n = {n10}")
+    for n in figs["fig3_13"]["uncompressed"]:
+        if n not in puddle_n:
+            raise ConfigError(f"config key 'vq.figures.fig3_13.uncompressed': {n} is not one of "
+                              f"puddle.n = {puddle_n}")

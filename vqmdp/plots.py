@@ -50,24 +50,34 @@ def puddle_value_functions(values: dict, path):
     plt.close(fig)
 
 
-def puddle_maps(policies: dict, path, terminal: dict | None = None):
-    """Fig. 2.10: the action of every cell for each N (n -> policy)."""
+def _map_image(ax, policy, n, terminal=None, title=None, alpha=1.0, outline=True):
+    """One puddle-world map: a colour per action, goal cells blank."""
+    img = np.asarray(policy).reshape(n, n).astype(float)
+    if terminal is not None:
+        img = np.where(np.asarray(terminal).reshape(n, n), np.nan, img)
+    ax.imshow(img, origin="lower", extent=(0, 1, 0, 1), cmap=ListedColormap(PUDDLE_ACTION_COLOURS),
+              vmin=-0.5, vmax=3.5, interpolation="nearest", alpha=alpha)
+    if outline:
+        _puddle_outline(ax)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.set_xticks([0, 0.5, 1])
+    ax.set_yticks([0, 0.5, 1])
+
+
+def _action_legend(fig):
     from .tasks.puddle import ACTIONS
 
-    cmap = ListedColormap(PUDDLE_ACTION_COLOURS)
-    fig, axes = _panel_grid(len(policies))
-    for ax, (n, pol) in zip(axes, sorted(policies.items())):
-        img = pol.reshape(n, n).astype(float)
-        if terminal is not None:
-            img = np.where(terminal[n].reshape(n, n), np.nan, img)
-        ax.imshow(img, origin="lower", extent=(0, 1, 0, 1), cmap=cmap, vmin=-0.5, vmax=3.5,
-                  interpolation="nearest")
-        _puddle_outline(ax)
-        ax.set_title(f"N = {n}$^2$")
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
     fig.legend(handles=[Patch(color=c, label=f"a_{a}") for c, a in zip(PUDDLE_ACTION_COLOURS, ACTIONS)],
                loc="outside lower center", ncol=4, frameon=False)
+
+
+def puddle_maps(policies: dict, path, terminal: dict | None = None):
+    """Fig. 2.10: the action of every cell for each N (n -> policy)."""
+    fig, axes = _panel_grid(len(policies))
+    for ax, (n, pol) in zip(axes, sorted(policies.items())):
+        _map_image(ax, pol, n, None if terminal is None else terminal[n], f"N = {n}$^2$")
+    _action_legend(fig)
     fig.suptitle("State-action maps (Fig. 2.10); goal cells blank")
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -75,14 +85,8 @@ def puddle_maps(policies: dict, path, terminal: dict | None = None):
 
 def puddle_trajectories(policy, n, paths: dict, path, terminal=None):
     """Fig. 2.11: paths of the agent over the map (name -> (T, 2) points)."""
-    cmap = ListedColormap(PUDDLE_ACTION_COLOURS)
     fig, ax = plt.subplots(figsize=(6, 6))
-    img = policy.reshape(n, n).astype(float)
-    if terminal is not None:
-        img = np.where(terminal.reshape(n, n), np.nan, img)
-    ax.imshow(img, origin="lower", extent=(0, 1, 0, 1), cmap=cmap, vmin=-0.5,
-              vmax=3.5, interpolation="nearest", alpha=0.45)
-    _puddle_outline(ax)
+    _map_image(ax, policy, n, terminal, alpha=0.45)
     for name, pts in paths.items():
         ax.plot(pts[:, 0], pts[:, 1], "-o", ms=2.5, lw=1.2, color="k")
         ax.annotate(name, pts[0], textcoords="offset points", xytext=(4, 4), fontsize=12,
@@ -120,5 +124,158 @@ def size_efficiency(table, path, thesis: dict | None = None):
         ax.legend()
     fig.suptitle("Size and efficiency of state-action maps (Fig. 2.13)")
     fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- VQ maps (ch. 3)
+MEASURE_STYLE = {"state_value": ("o", "C0", "state-value (Eq. 3.22)"),
+                 "difference_count": ("s", "C1", "difference count (Eq. 7.1)"),
+                 "control_input": ("^", "C2", "control input (Eq. 7.3)")}
+
+
+def _uncompressed_curve(ax, plain):
+    p = plain.sort_values("size_bits")
+    ax.plot(p["size_bits"], p["minus_J_steps"], "k:", marker="D", ms=4, label="uncompressed maps")
+
+
+def _size_axes(ax, plain):
+    ax.set_xscale("log")
+    ax.set_xlabel("L [bit]")
+    ax.set_ylabel("-J [step]")
+    lo = float(plain["minus_J_steps"].min())
+    ax.set_ylim(lo - 0.15, lo + 2.0)
+    ax.grid(alpha=0.3)
+
+
+def vq_size_efficiency(table, path, title):
+    """Fig. 3.11: per original map, its VQ maps against the uncompressed size-efficiency curve."""
+    plain = table[table["kind"] == "uncompressed"]
+    vq = table[table["kind"] == "vq"]
+    Ns = sorted(vq["N"].unique())
+    fig, axes = _panel_grid(len(Ns))
+    for ax, N in zip(axes, Ns):
+        _uncompressed_curve(ax, plain)
+        g = vq[vq["N"] == N].sort_values("n_codewords")
+        ax.plot(g["size_bits"], g["minus_J_steps"], "o-", color="C0", ms=4,
+                label=f"VQ maps of N = {int(round(np.sqrt(N)))}$^2$")
+        for _, r in g.iterrows():
+            if r["n_codewords"] <= 10 or r["n_codewords"] in (16, 32, 64, 128, 256):
+                ax.annotate(str(int(r["n_codewords"])), (r["size_bits"], r["minus_J_steps"]),
+                            fontsize=6, textcoords="offset points", xytext=(2, 3))
+        _size_axes(ax, plain)
+        ax.legend(fontsize=7)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def distortion_measures(table, path):
+    """Fig. 7.1: the three distortion measures on every N."""
+    plain = table[table["distortion"] == "uncompressed"]
+    vq = table[table["distortion"] != "uncompressed"]
+    Ns = sorted(vq["N"].unique())
+    fig, axes = _panel_grid(len(Ns))
+    for ax, N in zip(axes, Ns):
+        _uncompressed_curve(ax, plain)
+        for m, (marker, colour, label) in MEASURE_STYLE.items():
+            g = vq[(vq["N"] == N) & (vq["distortion"] == m)].sort_values("n_codewords")
+            if len(g):
+                ax.plot(g["size_bits"], g["minus_J_steps"], marker=marker, color=colour, ms=4,
+                        lw=0.8, label=label)
+        _size_axes(ax, plain)
+        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
+        ax.legend(fontsize=6)
+    fig.suptitle("Three distortion measures: PNN + Lloyd, horizontal blocking (Fig. 7.1)")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _cluster_strip(ax, vqmap, n):
+    """The quantisation table of a blocked 2-D map: the codeword of each block."""
+    by, bx = vqmap.blocking.blocks_shape
+    img = vqmap.omega.reshape(by, bx)
+    ax.imshow(img, origin="lower", extent=(0, 1, 0, 1), cmap="tab20", interpolation="nearest",
+              vmin=-0.5, vmax=19.5, aspect="auto")
+    ax.set_xticks([])
+    ax.set_yticks([0, 0.5, 1])
+
+
+def _codebook_image(ax, vqmap):
+    wy, wx = vqmap.blocking.widths
+    cb = vqmap.codebook.reshape(-1, wy, wx)
+    # stack codewords side by side, each drawn as its block
+    img = np.concatenate([np.pad(c.astype(float), ((0, 0), (0, 1)), constant_values=np.nan)
+                          for c in cb], axis=1)
+    ax.imshow(img, origin="lower", cmap=ListedColormap(PUDDLE_ACTION_COLOURS), vmin=-0.5,
+              vmax=3.5, interpolation="nearest", aspect="auto")
+    ax.set_yticks([])
+    ax.set_xticks([(wx + 1) * k + wx / 2 - 0.5 for k in range(len(cb))])
+    ax.set_xticklabels([f"c{k}" for k in range(len(cb))], fontsize=6)
+
+
+def vq_structure(original, terminal, n, vqmaps: dict, path, title):
+    """Fig. 3.10: original map, then per blocking its quantisation table, codebook and policy."""
+    rows = len(vqmaps)
+    fig = plt.figure(figsize=(12, 3.6 * rows), layout="constrained")
+    grid = fig.add_gridspec(rows, 4, width_ratios=[1, 0.35, 1.3, 1])
+    for r, (label, vqmap) in enumerate(vqmaps.items()):
+        ax = fig.add_subplot(grid[r, 0])
+        _map_image(ax, original, n, terminal, f"(a) uncompressed, N = {n}$^2$, {2 * n * n} bit")
+        ax = fig.add_subplot(grid[r, 1])
+        _cluster_strip(ax, vqmap, n)
+        ax.set_title(f"(b) quantisation table\n{label}", fontsize=8)
+        ax = fig.add_subplot(grid[r, 2])
+        _codebook_image(ax, vqmap)
+        ax.set_title(f"(b) codebook, N_c = {vqmap.n_codewords}", fontsize=8)
+        ax = fig.add_subplot(grid[r, 3])
+        _map_image(ax, vqmap.to_policy(), n, terminal, f"(c) VQ map, {vqmap.size_bits} bit")
+    _action_legend(fig)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def map_pairs(pairs, path, title):
+    """Fig. 3.12: columns of (uncompressed map, efficiency-equivalent VQ map)."""
+    fig, axes = plt.subplots(2, len(pairs), figsize=(4 * len(pairs), 8), squeeze=False,
+                             layout="constrained")
+    for k, (top, bottom) in enumerate(pairs):
+        for r, (pol, n, term, label) in enumerate((top, bottom)):
+            _map_image(axes[r, k], pol, n, term, label)
+    _action_legend(fig)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def visit_trails(counts: dict, path, title):
+    """Fig. 3.13: visit frequencies on a fine grid, darker = more visits."""
+    fig, axes = plt.subplots(1, len(counts), figsize=(4.2 * len(counts), 4.4), squeeze=False,
+                             layout="constrained")
+    for ax, (label, c) in zip(axes[0], counts.items()):
+        m = int(round(np.sqrt(c.size)))
+        ax.imshow(np.log1p(c.reshape(m, m)), origin="lower", extent=(0, 1, 0, 1), cmap="Greys",
+                  interpolation="nearest")
+        _puddle_outline(ax)
+        ax.set_title(label, fontsize=9)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def measure_maps(original, terminal, n, vqmaps: dict, path, title):
+    """Fig. 7.2: one map compressed with each measure, with the cluster of each vector."""
+    cols = 1 + len(vqmaps)
+    fig = plt.figure(figsize=(4.2 * cols, 4.3), layout="constrained")
+    grid = fig.add_gridspec(1, 2 * cols - 1, width_ratios=[1] + [0.12, 1] * len(vqmaps))
+    _map_image(fig.add_subplot(grid[0, 0]), original, n, terminal, f"(a) N = {n}$^2$ map")
+    for k, (label, vqmap) in enumerate(vqmaps.items()):
+        _cluster_strip(fig.add_subplot(grid[0, 1 + 2 * k]), vqmap, n)
+        ax = fig.add_subplot(grid[0, 2 + 2 * k])
+        _map_image(ax, vqmap.to_policy(), n, terminal, label)
+        ax.set_yticks([])
+    _action_legend(fig)
+    fig.suptitle(title)
     fig.savefig(path, dpi=130)
     plt.close(fig)

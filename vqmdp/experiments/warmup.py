@@ -13,6 +13,8 @@ import numpy as np
 from .. import dp
 from ..sim import puddle as sim
 from ..tasks import puddle
+from ..vq.lloyd import lloyd
+from ..vq.pnn import pnn, pnn_bruteforce
 
 
 def compile_kernels(path=None) -> float:
@@ -24,6 +26,10 @@ def compile_kernels(path=None) -> float:
         dp.policy_evaluation(mdp, result.policy, theta=1e-3)
         dp.q_values(mdp, result.V)
     sim.evaluate(result.policy, 10, np.array([[0.5, 0.5]]), max_steps=5)
+    sim.visit_counts(result.policy, 10, np.array([[0.5, 0.5]]), max_steps=5)
+    table = np.random.default_rng(0).random((6, 3, 4))
+    for clustering in (pnn(table, [2]), pnn_bruteforce(table, [2])):
+        lloyd(table, clustering[2].codebook)
     seconds = time.perf_counter() - t0
     if path is not None:
         Path(path).write_text(f"numba kernels compiled or loaded in {seconds:.1f} s\n")

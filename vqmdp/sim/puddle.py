@@ -169,3 +169,33 @@ def trajectory(policy, n: int, start, seed: int = 0, max_steps: int = 1000,
                          y + controls[a, 1] + params.sigma * ey)
         path.append((x, y))
     return np.array(path)
+
+
+@numba.njit(cache=True)
+def _visits(policy, n, starts, keys, controls, sigma, goal, max_steps, m, counts):
+    for k in range(starts.shape[0]):
+        x, y = starts[k, 0], starts[k, 1]
+        state = keys[k]
+        counts[_cell(x, y, m)] += 1
+        t = 0
+        while t < max_steps and not (x > goal and y > goal):
+            a = policy[_cell(x, y, n)]
+            state, ex, ey = _normal_pair(state)
+            x, y = wall_step(x, y, x + controls[a, 0] + sigma * ex, y + controls[a, 1] + sigma * ey)
+            counts[_cell(x, y, m)] += 1
+            t += 1
+
+
+def visit_counts(policy, n: int, starts=None, seed: int = 0, max_steps: int = 1000,
+                 cells_per_axis: int = 100, params: PuddleParams = PuddleParams()) -> np.ndarray:
+    """How often the agent is in each of cells_per_axis^2 cells over all runs (Fig. 3.13).
+
+    The runs are those of ``evaluate`` with the same seed: the same noise, the same paths.
+    """
+    policy = _check_map(policy, int(n))
+    starts = start_points() if starts is None else np.ascontiguousarray(starts, dtype=np.float64)
+    keys = np.random.default_rng(seed).integers(0, 2**63, size=starts.shape[0], dtype=np.uint64)
+    counts = np.zeros(cells_per_axis * cells_per_axis, dtype=np.int64)
+    _visits(policy, int(n), starts, keys, params.controls(), params.sigma, params.goal_low,
+            int(max_steps), int(cells_per_axis), counts)
+    return counts

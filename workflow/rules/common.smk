@@ -1,6 +1,9 @@
 # Shared by every stage: config validation, target lists, code hashes, kernel warm-up.
 import os
 
+import pandas as pd
+from snakemake.utils import Paramspace
+
 from vqmdp.codehash import code_hash
 from vqmdp.config import validate_config
 
@@ -14,6 +17,9 @@ BENCH = "results/benchmarks"
 
 wildcard_constraints:
     n=r"\d+",
+    wx=r"\d+",
+    wy=r"\d+",
+    distortion=r"[a-z_]+",
 
 PUDDLE_TARGETS = [
     f"{PUDDLE_DIR}/fig2_9.png",
@@ -24,6 +30,37 @@ PUDDLE_TARGETS = [
     f"{PUDDLE_DIR}/fig2_13.png",
 ]
 ALL_TARGETS = PUDDLE_TARGETS
+
+
+def _vq_grid(cfg):
+    """(n, w_x, w_y, distortion) of every VQ store: the configured grid plus Fig. 3.10's."""
+    rows = [(n, b[0] or n, b[1] or n, m) for n in cfg["maps"] for b in cfg["blockings"]
+            for m in cfg["distortions"]]
+    f = cfg["figures"]["fig3_10"]
+    rows += [(f["n"], b[0] or f["n"], b[1] or f["n"], "state_value") for b in f["blockings"]]
+    rows = sorted(set(rows))
+    return pd.DataFrame(rows, columns=["n", "wx", "wy", "distortion"])
+
+
+VQ = config.get("vq")
+VQ_DIR = f"{PUDDLE_DIR}/vq"
+if VQ:
+    VQ_SPACE = Paramspace(_vq_grid(VQ))
+    VQ_TARGETS = [
+        f"{PUDDLE_DIR}/{name}"
+        for name in ("fig3_10.png", "fig3_11.csv", "fig3_11.png", "table3_1.csv", "fig3_12.png",
+                     "fig3_13.png", "fig7_1.csv", "fig7_1.png", "fig7_2.png", "vq_maps.csv")
+    ]
+    ALL_TARGETS = ALL_TARGETS + VQ_TARGETS
+
+
+def vq_store(kind, **select):
+    """Paths of one kind of VQ output for the grid rows matching ``select``."""
+    df = VQ_SPACE.dataframe
+    for key, value in select.items():
+        df = df[df[key] == value]
+    return [f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern.format(**row)}/{kind}" for row in
+            df.to_dict("records")]
 
 
 def puddle_store(kind):

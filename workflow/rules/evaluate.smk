@@ -14,3 +14,23 @@ rule puddle_evaluate:
         f"{BENCH}/puddle/evaluate_n{{n}}.tsv"
     script:
         "../scripts/puddle_evaluate.py"
+
+
+if VQ:
+
+    rule puddle_evaluate_vq:
+        input:
+            vq=f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/vqmaps.zarr",
+            kernels=rules.compile_kernels.output,
+        output:
+            f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/evaluation.csv",
+        params:
+            evaluation=PUDDLE["evaluation"],
+            code=code_hash("vqmdp.experiments.puddle_vq"),
+        threads: 2
+        log:
+            f"{LOGS}/puddle/vq/{VQ_SPACE.wildcard_pattern}/evaluate.log",
+        benchmark:
+            f"{BENCH}/puddle/vq/{VQ_SPACE.wildcard_pattern}/evaluate.tsv"
+        script:
+            "../scripts/puddle_evaluate_vq.py"

@@ -26,3 +26,37 @@ rule puddle_fig2_12:
         f"{BENCH}/puddle/fig2_12.tsv"
     script:
         "../scripts/puddle_bitstring.py"
+
+
+if VQ:
+
+    rule puddle_vq_maps_table:
+        input:
+            vq_store("evaluation.csv"),
+        output:
+            f"{PUDDLE_DIR}/vq_maps.csv",
+        params:
+            code=code_hash("vqmdp.experiments.puddle_vq"),
+        log:
+            f"{LOGS}/puddle/vq_maps_table.log",
+        benchmark:
+            f"{BENCH}/puddle/vq_maps_table.tsv"
+        script:
+            "../scripts/puddle_vq_collect.py"
+
+    rule puddle_vq_tables:
+        input:
+            vq=f"{PUDDLE_DIR}/vq_maps.csv",
+            plain=f"{PUDDLE_DIR}/fig2_13.csv",
+        output:
+            fig3_11=f"{PUDDLE_DIR}/fig3_11.csv",
+            table3_1=f"{PUDDLE_DIR}/table3_1.csv",
+            fig7_1=f"{PUDDLE_DIR}/fig7_1.csv",
+        params:
+            code=code_hash("vqmdp.experiments.puddle_vq"),
+        log:
+            f"{LOGS}/puddle/vq_tables.log",
+        benchmark:
+            f"{BENCH}/puddle/vq_tables.tsv"
+        script:
+            "../scripts/puddle_vq_tables.py"

@@ -4,6 +4,8 @@ type: object
 additionalProperties: false
 required: [puddle]
 properties:
+  vq:
+    $ref: "#/$defs/vq"
   puddle:
     description: Puddle world, thesis ch. 2.
     type: object
@@ -82,3 +84,68 @@ properties:
               items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
               minItems: 2
               maxItems: 2
+$defs:
+  blocking:
+    description: Block widths (w_x, w_y) in cells; 0 means the whole axis (sqrt N), so [0, 1] is Eq. 3.31.
+    type: array
+    items: {type: integer, minimum: 0}
+    minItems: 2
+    maxItems: 2
+  vq:
+    description: VQ maps of the puddle world, thesis ch. 3 and Sec. 7.2.
+    type: object
+    additionalProperties: false
+    required: [maps, blockings, distortions, n_codewords, lloyd_max_iterations, figures]
+    properties:
+      maps:
+        description: The uncompressed maps (n = sqrt N) to compress; each must be one of puddle.n.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer}
+      blockings:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/blocking"}
+      distortions:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [state_value, difference_count, control_input]}
+      n_codewords:
+        description: N_c grid; values above a map's N_nu are skipped for that map.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 1}
+      lloyd_max_iterations: {type: integer, minimum: 1}
+      figures:
+        type: object
+        additionalProperties: false
+        required: [fig3_10, fig7_2, fig3_13]
+        properties:
+          fig3_10:
+            description: One map compressed with several blockings (Fig. 3.10).
+            type: object
+            additionalProperties: false
+            required: [n, n_codewords, blockings]
+            properties:
+              n: {type: integer}
+              n_codewords: {type: integer, minimum: 1}
+              blockings: {type: array, minItems: 1, items: {$ref: "#/$defs/blocking"}}
+          fig7_2:
+            description: One map compressed with each distortion measure (Fig. 7.2).
+            type: object
+            additionalProperties: false
+            required: [n, n_codewords]
+            properties:
+              n: {type: integer}
+              n_codewords: {type: integer, minimum: 1}
+          fig3_13:
+            description: Visit trails on a fine grid (Fig. 3.13) of two uncompressed maps and the VQ map of Table 3.1 for the first.
+            type: object
+            additionalProperties: false
+            required: [uncompressed, cells_per_axis]
+            properties:
+              uncompressed: {type: array, minItems: 2, maxItems: 2, items: {type: integer}}
+              cells_per_axis: {type: integer, minimum: 1, maximum: 1000}

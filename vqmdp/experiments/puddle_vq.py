@@ -1,0 +1,174 @@
+"""VQ maps of the puddle world (thesis ch. 3, Sec. 7.2) as store-to-store steps.
+
+distortions (per map, blocking and measure) -> PNN then Lloyd for every N_c -> evaluation in
+the continuous world -> tables. Blockings are (w_x, w_y) on the grid's axes (y, x).
+"""
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+
+from .. import store
+from ..sim import puddle as sim
+from ..tasks import puddle
+from ..vq import distortion as vqd
+from ..vq.blocking import Blocking
+from ..vq.lloyd import lloyd
+from ..vq.pnn import pnn
+from ..vq.vqmap import VQMap
+from .puddle import load_solution
+
+log = logging.getLogger(__name__)
+
+# Table 3.1: (uncompressed N, size, -J) -> (VQ map N, N_c, size, -J, effective ratio)
+THESIS_TABLE3_1 = [
+    {"N": 20 ** 2, "size_bits": 800, "minus_J_steps": 20.87,
+     "vq_N": 40 ** 2, "vq_n_codewords": 5, "vq_size_bits": 520, "vq_minus_J_steps": 20.79,
+     "effective_compression_ratio": 0.65},
+    {"N": 100 ** 2, "size_bits": 20_000, "minus_J_steps": 20.35,
+     "vq_N": 200 ** 2, "vq_n_codewords": 32, "vq_size_bits": 13_800, "vq_minus_J_steps": 20.32,
+     "effective_compression_ratio": 0.69},
+    {"N": 200 ** 2, "size_bits": 80_000, "minus_J_steps": 20.30,
+     "vq_N": 400 ** 2, "vq_n_codewords": 64, "vq_size_bits": 53_600, "vq_minus_J_steps": 20.29,
+     "effective_compression_ratio": 0.67},
+]
+
+
+def blocking_for(n: int, wx: int, wy: int) -> Blocking:
+    """Eq. 3.30 blocks of w_x by w_y cells on the n x n grid (axes y, x)."""
+    return Blocking((n, n), (wy, wx))
+
+
+def distortions(mdp_path, vi_path, path, measure: str, wx: int, wy: int):
+    model = store.load_mdp(mdp_path)
+    n, V, policy, _ = load_solution(vi_path)
+    d = vqd.distortion_table(measure, model, V, policy, controls=puddle.CONTROLS)
+    blocking = blocking_for(n, wx, wy)
+    table = vqd.blocked(d, blocking)
+    per_chunk = max(1, (1 << 20) // (blocking.n_elements * model.n_actions))
+    store.write_store(path, {"distortion": table},
+                      store.provenance(kind="distortion", task="puddle", n=n, measure=measure,
+                                       blocking=blocking.to_dict(), n_actions=model.n_actions),
+                      chunks={"distortion": (per_chunk, blocking.n_elements, model.n_actions)})
+    log.info("n=%d %s (w_x, w_y) = (%d, %d): N_nu = %d, N_eps = %d", n, measure, wx, wy,
+             blocking.n_vectors, blocking.n_elements)
+    return table
+
+
+def cluster(dist_path, path, n_codewords, lloyd_max_iterations: int):
+    """PNN down through every N_c (one pass), then Lloyd from each PNN codebook."""
+    table = store.read_array(dist_path, "distortion")
+    attrs = store.read_attrs(dist_path)
+    blocking = Blocking(**{k: tuple(v) for k, v in attrs["blocking"].items()})
+    M = int(attrs["n_actions"])
+    grid = sorted({int(c) for c in n_codewords if int(c) <= blocking.n_vectors})
+    start = pnn(table, grid)
+    arrays, rows = {}, []
+    for c in grid:
+        refined = lloyd(table, start[c].codebook, max_iterations=lloyd_max_iterations)
+        vqmap = VQMap.from_clustering(refined.clustering, blocking, M)
+        arrays[f"omega_{c}"] = vqmap.omega.astype(np.uint32)
+        arrays[f"codebook_{c}"] = vqmap.codebook.astype(np.uint8)
+        arrays[f"lloyd_history_{c}"] = refined.history
+        rows.append({"n_codewords": c, "size_bits": vqmap.size_bits,
+                     "pnn_distortion": start[c].total, "lloyd_distortion": refined.clustering.total,
+                     "lloyd_iterations": refined.iterations})
+        log.info("N_c=%d: %d bit, distortion PNN %.4g -> Lloyd %.4g (%d iterations)", c,
+                 vqmap.size_bits, start[c].total, refined.clustering.total, refined.iterations)
+    store.write_store(path, arrays, store.provenance(
+        kind="vq_maps", task="puddle", n=attrs["n"], measure=attrs["measure"],
+        blocking=attrs["blocking"], n_actions=M, n_codewords=grid, summary=rows))
+    return rows
+
+
+def load_vqmaps(path) -> dict[int, VQMap]:
+    attrs = store.read_attrs(path)
+    blocking = Blocking(**{k: tuple(v) for k, v in attrs["blocking"].items()})
+    return {c: VQMap(store.read_array(path, f"omega_{c}"), store.read_array(path, f"codebook_{c}"),
+                     blocking, attrs["n_actions"]) for c in attrs["n_codewords"]}
+
+
+def evaluate(vq_path, path, starts_per_axis: int, seed: int, max_steps: int) -> pd.DataFrame:
+    """Every VQ map of a store run in the continuous world, as the uncompressed maps are."""
+    attrs = store.read_attrs(vq_path)
+    n = int(attrs["n"])
+    starts = sim.start_points(starts_per_axis)
+    summary = {r["n_codewords"]: r for r in attrs["summary"]}
+    rows = []
+    for c, vqmap in load_vqmaps(vq_path).items():
+        ev = sim.evaluate(vqmap.to_policy(), n, starts, seed=seed, max_steps=max_steps).summary()
+        rows.append({"N": n * n, "w_x": attrs["blocking"]["widths"][1],
+                     "w_y": attrs["blocking"]["widths"][0], "distortion": attrs["measure"],
+                     **summary[c], "minus_J_steps": ev["minus_J_steps"],
+                     "minus_J_stderr": ev["minus_J_stderr"], "capped_runs": ev["capped_runs"],
+                     "minus_J_steps_penalty_left": ev["minus_J_steps_penalty_left"]})
+        log.info("N_c=%d: -J = %.3f, %d capped", c, ev["minus_J_steps"], ev["capped_runs"])
+    df = pd.DataFrame(rows)
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def collect(paths, path) -> pd.DataFrame:
+    df = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
+    df = df.sort_values(["distortion", "w_x", "w_y", "N", "n_codewords"])
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def uncompressed_table(fig2_13_csv) -> pd.DataFrame:
+    return pd.read_csv(fig2_13_csv)[["N", "size_bits", "minus_J_steps", "minus_J_stderr",
+                                     "capped_runs"]]
+
+
+def fig3_11_table(vq: pd.DataFrame, plain: pd.DataFrame, path, measure="state_value",
+                  horizontal=True) -> pd.DataFrame:
+    """VQ maps (one measure, horizontal blocking) and uncompressed maps on the same axes."""
+    sel = vq[vq["distortion"] == measure]
+    if horizontal:
+        sel = sel[(sel["w_y"] == 1) & (sel["w_x"] ** 2 == sel["N"])]
+    out = pd.concat([plain.assign(kind="uncompressed", n_codewords=np.nan),
+                     sel.assign(kind="vq")[["N", "n_codewords", "size_bits", "minus_J_steps",
+                                            "minus_J_stderr", "capped_runs", "kind"]]],
+                    ignore_index=True)[["kind", "N", "n_codewords", "size_bits", "minus_J_steps",
+                                        "minus_J_stderr", "capped_runs"]]
+    out.to_csv(path, index=False, float_format="%.6g")
+    return out
+
+
+def effective_compression(vq: pd.DataFrame, plain: pd.DataFrame, path,
+                          measure="state_value") -> pd.DataFrame:
+    """Table 3.1: for each uncompressed map, the smallest VQ map compressed from a finer map
+    whose -J is no worse; effective ratio = its size / the uncompressed size."""
+    sel = vq[(vq["distortion"] == measure) & (vq["w_y"] == 1) & (vq["w_x"] ** 2 == vq["N"])]
+    thesis = {r["N"]: r for r in THESIS_TABLE3_1}
+    rows = []
+    for _, u in plain.sort_values("N").iterrows():
+        cand = sel[(sel["N"] > u["N"]) & (sel["minus_J_steps"] <= u["minus_J_steps"])]
+        row = {"N": int(u["N"]), "size_bits": int(u["size_bits"]),
+               "minus_J_steps": u["minus_J_steps"]}
+        if len(cand):
+            best = cand.sort_values(["size_bits", "minus_J_steps"]).iloc[0]
+            row.update(vq_N=int(best["N"]), vq_n_codewords=int(best["n_codewords"]),
+                       vq_size_bits=int(best["size_bits"]), vq_minus_J_steps=best["minus_J_steps"],
+                       vq_capped_runs=int(best["capped_runs"]),
+                       effective_compression_ratio=best["size_bits"] / u["size_bits"])
+        t = thesis.get(int(u["N"]))
+        if t:
+            row.update({f"thesis_{k}": v for k, v in t.items() if k != "N"})
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def distortion_comparison(vq: pd.DataFrame, plain: pd.DataFrame, path) -> pd.DataFrame:
+    """Fig. 7.1: every measure on every N (horizontal blocking), with the uncompressed maps,
+    and for each N and measure the smallest map that is no worse than the uncompressed one."""
+    sel = vq[(vq["w_y"] == 1) & (vq["w_x"] ** 2 == vq["N"])]
+    out = pd.concat([plain.assign(distortion="uncompressed", n_codewords=np.nan), sel],
+                    ignore_index=True)[["distortion", "N", "n_codewords", "size_bits",
+                                        "minus_J_steps", "minus_J_stderr", "capped_runs"]]
+    out.to_csv(path, index=False, float_format="%.6g")
+    return out

@@ -1,0 +1,19 @@
+if VQ:
+
+    rule puddle_cluster:
+        input:
+            distortion=f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/distortion.zarr",
+            kernels=rules.compile_kernels.output,
+        output:
+            directory(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/vqmaps.zarr"),
+        params:
+            n_codewords=VQ["n_codewords"] + [VQ["figures"]["fig3_10"]["n_codewords"]],
+            lloyd_max_iterations=VQ["lloyd_max_iterations"],
+            code=code_hash("vqmdp.experiments.puddle_vq"),
+        threads: 2
+        log:
+            f"{LOGS}/puddle/vq/{VQ_SPACE.wildcard_pattern}/cluster.log",
+        benchmark:
+            f"{BENCH}/puddle/vq/{VQ_SPACE.wildcard_pattern}/cluster.tsv"
+        script:
+            "../scripts/puddle_cluster.py"
