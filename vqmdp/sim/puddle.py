@@ -17,7 +17,7 @@ splitmix64 stream inside the kernel, so results do not depend on the number of t
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import cos, log, pi, sin, sqrt
+from math import cos, erfc, exp, log, pi, sin, sqrt
 
 import numba
 import numpy as np
@@ -44,6 +44,86 @@ def _normal_pair(state):
     u2 = (z2 >> np.uint64(11)) * (1.0 / 9007199254740992.0)
     r = sqrt(-2.0 * log(u1))
     return state, r * cos(2.0 * pi * u2), r * sin(2.0 * pi * u2)
+
+
+@numba.njit(cache=True)
+def _uniform(state):
+    state, z = _splitmix(state)
+    return state, ((z >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740992.0)  # (0, 1]
+
+
+@numba.njit(cache=True)
+def _norm_cdf(z):
+    return 0.5 * erfc(-z / sqrt(2.0))
+
+
+@numba.njit(cache=True)
+def _norm_ppf(p):
+    """Inverse normal cdf: Acklam's approximation refined by one Halley step (~1e-15)."""
+    a = (-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+         1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00)
+    b = (-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+         6.680131188771972e+01, -1.328068155288572e+01)
+    c = (-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+         -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00)
+    d = (7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+         3.754408661907416e+00)
+    if p < 0.02425:
+        q = sqrt(-2.0 * log(p))
+        x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / \
+            ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+    elif p > 1.0 - 0.02425:
+        q = sqrt(-2.0 * log(1.0 - p))
+        x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / \
+            ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+    else:
+        q = p - 0.5
+        r = q * q
+        x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q / \
+            (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0)
+    e = _norm_cdf(x) - p
+    u = e * sqrt(2.0 * pi) * exp(0.5 * x * x)
+    return x - u / (1.0 + 0.5 * x * u)
+
+
+@numba.njit(cache=True)
+def _inward_noise(state, on_low, on_high, shift):
+    """Noise of one axis given that the step does not leave through this axis's wall.
+
+    The agent sits on the wall at 0 (``on_low``) or 1 (``on_high``); the step moves it by
+    shift + sigma * e; inward means e >= -shift/sigma at 0 and e <= -shift/sigma at 1.
+    Off the walls the noise is unconstrained. Returns (state, e, P(inward)).
+    """
+    state, u = _uniform(state)
+    if on_high:
+        p = _norm_cdf(-shift)
+        return state, _norm_ppf(u * p), p
+    if on_low:
+        p = _norm_cdf(shift)
+        return state, -_norm_ppf(u * p), p
+    state, u2 = _uniform(state)
+    return state, sqrt(-2.0 * log(u)) * cos(2.0 * pi * u2), 1.0
+
+
+@numba.njit(cache=True)
+def _leave_wall(state, x, y, ux, uy, sigma):
+    """The agent stayed put on a wall (its step pointed out of the world, Fig. 2.7).
+
+    Until a step points inward it keeps staying, independently each step; rather than
+    simulate those steps one by one, draw how many there are (geometric) and the noise of
+    the first inward step (truncated normals). Same distribution as step-by-step simulation.
+    Returns (state, further stays, noise x, noise y).
+    """
+    if sigma <= 0.0:  # no noise: the same step points out again, for ever
+        return state, np.int64(1) << 62, 0.0, 0.0
+    state, ex, px = _inward_noise(state, x == 0.0, x == 1.0, ux / sigma)
+    state, ey, py = _inward_noise(state, y == 0.0, y == 1.0, uy / sigma)
+    move = px * py
+    state, u = _uniform(state)
+    if move <= 0.0:
+        return state, np.int64(1) << 62, ex, ey
+    stays = log(u) / np.log1p(-move) if move < 1.0 else 0.0
+    return state, np.int64(min(stays, 4.0e18)), ex, ey
 
 
 @numba.njit(cache=True, inline="always")
@@ -77,13 +157,27 @@ def _run(policy, n, starts, keys, controls, sigma, goal, radius, factor, max_ste
         x, y = starts[k, 0], starts[k, 1]
         state = keys[k]
         acc_reached, acc_left, t = 0.0, 0.0, 0
+        stuck = False
         while t < max_steps and not (x > goal and y > goal):
             a = policy[_cell(x, y, n)]
-            state, ex, ey = _normal_pair(state)
+            if stuck:  # skip the further stays, then take the first step that moves
+                state, stays, ex, ey = _leave_wall(state, x, y, controls[a, 0], controls[a, 1], sigma)
+                stays = min(stays, max_steps - t)
+                r = -1.0 - puddle_penalty(x, y, radius, factor)
+                acc_left += stays * r
+                acc_reached += stays * r
+                t += stays
+                stuck = False
+                if t >= max_steps:
+                    break
+            else:
+                state, ex, ey = _normal_pair(state)
+            px, py = x, y
             acc_left += -1.0 - puddle_penalty(x, y, radius, factor)
             x, y = wall_step(x, y, x + controls[a, 0] + sigma * ex, y + controls[a, 1] + sigma * ey)
             acc_reached += -1.0 - puddle_penalty(x, y, radius, factor)
             t += 1
+            stuck = x == px and y == py
         ret_reached[k], ret_left[k], steps[k] = acc_reached, acc_left, t
         capped[k] = not (x > goal and y > goal)
 
@@ -178,12 +272,24 @@ def _visits(policy, n, starts, keys, controls, sigma, goal, max_steps, m, counts
         state = keys[k]
         counts[_cell(x, y, m)] += 1
         t = 0
+        stuck = False
         while t < max_steps and not (x > goal and y > goal):
             a = policy[_cell(x, y, n)]
-            state, ex, ey = _normal_pair(state)
+            if stuck:  # as in _run
+                state, stays, ex, ey = _leave_wall(state, x, y, controls[a, 0], controls[a, 1], sigma)
+                stays = min(stays, max_steps - t)
+                counts[_cell(x, y, m)] += stays
+                t += stays
+                stuck = False
+                if t >= max_steps:
+                    break
+            else:
+                state, ex, ey = _normal_pair(state)
+            px, py = x, y
             x, y = wall_step(x, y, x + controls[a, 0] + sigma * ex, y + controls[a, 1] + sigma * ey)
             counts[_cell(x, y, m)] += 1
             t += 1
+            stuck = x == px and y == py
 
 
 def visit_counts(policy, n: int, starts=None, seed: int = 0, max_steps: int = 1000,
