@@ -8,7 +8,8 @@ Fig. 2.4, or an exact sparse linear solve. Both take a ``SparseMDP`` or a
 For ``SeparableGridMDP`` a sweep is Gauss-Seidel over grid rows and Jacobi within a row:
 every cell of a row is backed up from the values as they stand when the row starts, then the
 row is written. It reaches the same fixed point as the cell-by-cell sweep of Fig. 2.5 and
-lets each row reuse the x-convolution of the rows around it and run in parallel.
+lets each row reuse the x-convolution of the rows around it. Sweeps run serially: per row the
+work is too small for threads to pay (and oversubscribed threads stall at every row).
 """
 from __future__ import annotations
 
@@ -77,11 +78,11 @@ def _sparse_q(indptr, succ, prob, reward, terminal, terminal_value, V):
     return Q
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(cache=True)
 def _x_convolve_row(H, V2, row, kxo, kxw):
     """H[a, row, ix] = sum_j kxw[a, j] * V2[row, ix + kxo[a] + j], in-grid terms only."""
     M, nx = kxo.size, V2.shape[1]
-    for ix in numba.prange(nx):
+    for ix in range(nx):
         for a in range(M):
             acc = 0.0
             for j in range(kxw.shape[1]):
@@ -91,12 +92,12 @@ def _x_convolve_row(H, V2, row, kxo, kxw):
             H[a, row, ix] = acc
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(cache=True)
 def _separable_row_backup(H, V, iy, kyo, kyw, bptr, bsucc, bprob, reward, terminal, fixed,
                           out_value, out_q):
     """Back up every cell of grid row iy; writes the new values (or Q when out_q is given)."""
     M, ny, nx = H.shape
-    for ix in numba.prange(nx):
+    for ix in range(nx):
         s = iy * nx + ix
         if terminal[s]:
             out_value[ix] = V[s]
@@ -121,28 +122,42 @@ def _separable_row_backup(H, V, iy, kyo, kyw, bptr, bsucc, bprob, reward, termin
         out_value[ix] = best
 
 
-def _separable_H(mdp: SeparableGridMDP, V: np.ndarray) -> np.ndarray:
-    ny, nx = mdp.shape
-    V2 = V.reshape(ny, nx)
-    H = np.empty((mdp.n_actions, ny, nx))
-    for row in range(ny):
-        _x_convolve_row(H, V2, row, mdp.kx_offsets, mdp.kx_weights)
+@numba.njit(cache=True)
+def _separable_H_kernel(V2, kxo, kxw):
+    H = np.empty((kxo.size, V2.shape[0], V2.shape[1]))
+    for row in range(V2.shape[0]):
+        _x_convolve_row(H, V2, row, kxo, kxw)
     return H
 
 
-def _separable_sweep(mdp: SeparableGridMDP, V, H, fixed, descending, row_buf, no_q):
-    ny, nx = mdp.shape
+@numba.njit(cache=True)
+def _separable_sweep_kernel(H, V, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, reward, terminal,
+                            fixed, descending, row_buf, no_q):
+    ny, nx = H.shape[1], H.shape[2]
     V2 = V.reshape(ny, nx)
     delta = 0.0
     for k in range(ny):
         iy = ny - 1 - k if descending else k
-        _separable_row_backup(H, V, iy, mdp.ky_offsets, mdp.ky_weights, mdp.boundary_indptr,
-                              mdp.boundary_succ, mdp.boundary_prob, mdp.reward, mdp.terminal,
-                              fixed, row_buf, no_q)
-        delta = max(delta, float(np.max(np.abs(row_buf - V2[iy]))))
-        V2[iy] = row_buf
-        _x_convolve_row(H, V2, iy, mdp.kx_offsets, mdp.kx_weights)
+        _separable_row_backup(H, V, iy, kyo, kyw, bptr, bsucc, bprob, reward, terminal, fixed,
+                              row_buf, no_q)
+        for ix in range(nx):
+            d = abs(row_buf[ix] - V2[iy, ix])
+            if d > delta:
+                delta = d
+            V2[iy, ix] = row_buf[ix]
+        _x_convolve_row(H, V2, iy, kxo, kxw)
     return delta
+
+
+def _separable_H(mdp: SeparableGridMDP, V: np.ndarray) -> np.ndarray:
+    return _separable_H_kernel(V.reshape(mdp.shape), mdp.kx_offsets, mdp.kx_weights)
+
+
+def _separable_sweep(mdp: SeparableGridMDP, V, H, fixed, descending, row_buf, no_q):
+    return _separable_sweep_kernel(H, V, mdp.kx_offsets, mdp.kx_weights, mdp.ky_offsets,
+                                   mdp.ky_weights, mdp.boundary_indptr, mdp.boundary_succ,
+                                   mdp.boundary_prob, mdp.reward, mdp.terminal, fixed,
+                                   descending, row_buf, no_q)
 
 
 # ----------------------------------------------------------------------------- public API

@@ -202,16 +202,25 @@ def _cluster_strip(ax, vqmap, n):
 
 
 def _codebook_image(ax, vqmap):
+    """Codewords as their blocks: rows stacked for row vectors, else side by side."""
     wy, wx = vqmap.blocking.widths
+    cmap = ListedColormap(PUDDLE_ACTION_COLOURS)
+    labels = [f"c{k}" for k in range(vqmap.n_codewords)]
+    if wy == 1:
+        ax.imshow(vqmap.codebook.astype(float), origin="lower", cmap=cmap, vmin=-0.5, vmax=3.5,
+                  interpolation="nearest", aspect="auto")
+        ax.set_xticks([])
+        ax.set_yticks(range(vqmap.n_codewords))
+        ax.set_yticklabels(labels, fontsize=6)
+        return
     cb = vqmap.codebook.reshape(-1, wy, wx)
-    # stack codewords side by side, each drawn as its block
     img = np.concatenate([np.pad(c.astype(float), ((0, 0), (0, 1)), constant_values=np.nan)
                           for c in cb], axis=1)
-    ax.imshow(img, origin="lower", cmap=ListedColormap(PUDDLE_ACTION_COLOURS), vmin=-0.5,
-              vmax=3.5, interpolation="nearest", aspect="auto")
+    ax.imshow(img, origin="lower", cmap=cmap, vmin=-0.5, vmax=3.5, interpolation="nearest",
+              aspect="auto")
     ax.set_yticks([])
     ax.set_xticks([(wx + 1) * k + wx / 2 - 0.5 for k in range(len(cb))])
-    ax.set_xticklabels([f"c{k}" for k in range(len(cb))], fontsize=6)
+    ax.set_xticklabels(labels, fontsize=6)
 
 
 def vq_structure(original, terminal, n, vqmaps: dict, path, title):
