@@ -14,13 +14,22 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.fixture(scope="module")
 def base():
+    """The default config without its VQ part: the puddle checks alone."""
+    cfg = load_config(ROOT / "config.yaml")
+    cfg.pop("vq")
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def full():
     return load_config(ROOT / "config.yaml")
 
 
 def test_shipped_configs_pass():
     for path in ("config.yaml", "config/test.yaml"):
         cfg = load_config(ROOT / path)
-        assert set(cfg) == {"puddle"}
+        assert set(cfg) == {"puddle", "vq"}
+        assert set(cfg["vq"]["maps"]) <= set(cfg["puddle"]["n"])
         assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]
     default = load_config(ROOT / "config.yaml")["puddle"]
     assert default["n"] == [10, 20, 40, 100, 200, 400]          # Fig. 2.9 - 2.13
@@ -122,3 +131,33 @@ def test_n_without_goal_cells(tmp_path, base):
     validate_config(cfg, schema_path=loose)
     with pytest.raises(ConfigError, match="n = 3"):
         _check_puddle({"n": [10, 3], "figures": {"bitstring_n": 10, "trajectory_n": 10}})
+
+
+@pytest.mark.parametrize("dotted, value, key", [
+    ("vq.colour", 1, "'vq'"),
+    ("vq.maps", [10, 30], "vq.maps"),
+    ("vq.blockings", [[3, 1]], "vq.blockings.0"),
+    ("vq.blockings", [[0, 1, 2]], "vq.blockings.0"),
+    ("vq.distortions", ["euclid"], "vq.distortions.0"),
+    ("vq.n_codewords", [0, 2], "vq.n_codewords.0"),
+    ("vq.lloyd_max_iterations", 0, "vq.lloyd_max_iterations"),
+    ("vq.figures.fig3_10.n", 30, "vq.figures.fig3_10.n"),
+    ("vq.figures.fig3_10.n_codewords", 11, "vq.figures.fig3_10.n_codewords"),
+    ("vq.figures.fig3_10.blockings", [[7, 7]], "vq.figures.fig3_10.blockings.0"),
+    ("vq.figures.fig7_2.n_codewords", 12, "vq.figures.fig7_2.n_codewords"),
+    ("vq.figures.fig3_13.uncompressed", [20, 30], "vq.figures.fig3_13.uncompressed"),
+])
+def test_bad_vq_values_are_refused_naming_the_key(full, dotted, value, key):
+    cfg = copy.deepcopy(full)
+    _set(cfg, dotted, value)
+    with pytest.raises(ConfigError) as err:
+        validate_config(cfg)
+    assert key in str(err.value)
+
+
+def test_codewords_beyond_the_vectors_of_a_figure_blocking(full):
+    """(50, 50) blocks on n = 100 give 4 vectors: Fig. 3.10 cannot show N_c = 10 of them."""
+    cfg = copy.deepcopy(full)
+    cfg["vq"]["figures"]["fig3_10"]["blockings"] = [[50, 50]]
+    with pytest.raises(ConfigError, match=r"fig3_10.n_codewords.*exceeds the 4 vectors"):
+        validate_config(cfg)

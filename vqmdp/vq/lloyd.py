@@ -19,7 +19,8 @@ from .pnn import Clustering
 @dataclass
 class LloydResult:
     clustering: Clustering
-    history: np.ndarray  # (iterations, 2): totals after composition and after computation
+    history: np.ndarray  # (iterations, 2): totals after composition and after computation;
+    # the returned clustering is the last one that lowered the total
     iterations: int
 
 
@@ -75,9 +76,11 @@ def lloyd(dist, codebook, max_iterations: int = 1000, tol: float = 0.0) -> Lloyd
         raise ValueError(f"codebook {codebook.shape} does not fit distortions {dist.shape}")
     if codebook.min() < 0 or codebook.max() >= dist.shape[2]:
         raise ValueError(f"codebook holds an action outside 0..{dist.shape[2] - 1}")
+    if max_iterations < 1:
+        raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
     history = []
     best = np.inf
-    assignment = None
+    kept = None
     for it in range(max_iterations):
         assignment, composed = _compose(dist, codebook)
         T = _tables(dist, assignment, codebook.shape[0])
@@ -85,7 +88,8 @@ def lloyd(dist, codebook, max_iterations: int = 1000, tol: float = 0.0) -> Lloyd
         computed = float(T.min(axis=2).sum())
         history.append((composed, computed))
         if not computed < best - tol:
-            break
+            break  # with ties the last pass may re-pick codewords: keep the last improvement
         best = computed
-    return LloydResult(Clustering(assignment, codebook, history[-1][1]), np.array(history),
-                       len(history))
+        kept = (assignment, codebook)
+    assignment, codebook = kept
+    return LloydResult(Clustering(assignment, codebook, best), np.array(history), len(history))

@@ -188,7 +188,8 @@ def _run(kernel, dist, n_codewords):
         raise ValueError(f"distortions must be (N_nu, N_eps, M), got shape {dist.shape}")
     if not np.all(np.isfinite(dist)):
         bad = np.argwhere(~np.isfinite(dist))[0]
-        raise ValueError(f"distortion at (vector, element, action) = {tuple(bad)} is not finite")
+        raise ValueError(f"distortion at (vector, element, action) = {tuple(int(k) for k in bad)} "
+                         "is not finite")
     stops = sorted({int(c) for c in n_codewords}, reverse=True)
     if not stops or stops[-1] < 1 or stops[0] > dist.shape[0]:
         raise ValueError(f"N_c must lie in 1..N_nu = {dist.shape[0]}, got {sorted(stops)}")
