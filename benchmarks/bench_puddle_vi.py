@@ -7,25 +7,16 @@ The CSR peer is the same MDP with every row materialised and swept by Fig. 2.5 c
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 from pathlib import Path
 
 import numba
 import pandas as pd
 
+from _timing import median_time
+
 from vqmdp import dp
 from vqmdp.experiments.warmup import compile_kernels
 from vqmdp.tasks import puddle
-
-
-def timed(fn, repeats):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main():
@@ -40,15 +31,15 @@ def main():
     compile_kernels()
     rows = []
     for n in args.sizes:
-        t_build, model = timed(lambda: puddle.build_model(n), args.repeats)
-        t_vi, res = timed(lambda: dp.value_iteration(model, theta=1e-6), args.repeats)
+        t_build, model = median_time(lambda: puddle.build_model(n), args.repeats)
+        t_vi, res = median_time(lambda: dp.value_iteration(model, theta=1e-6), args.repeats)
         rows.append({"n": n, "N": n * n, "method": "separable", "threads": args.threads,
                      "transitions_s": t_build, "value_iteration_s": t_vi,
                      "total_s": t_build + t_vi, "sweeps": res.sweeps,
                      "s_per_sweep": t_vi / res.sweeps})
         if n <= args.csr_max_n:
-            t_mat, sparse = timed(lambda: puddle.build_model(n).to_sparse(), 1)
-            t_vi2, res2 = timed(lambda: dp.value_iteration(sparse, theta=1e-6), args.repeats)
+            t_mat, sparse = median_time(lambda: puddle.build_model(n).to_sparse(), 1)
+            t_vi2, res2 = median_time(lambda: dp.value_iteration(sparse, theta=1e-6), args.repeats)
             rows.append({"n": n, "N": n * n, "method": "csr", "threads": 1,
                          "transitions_s": t_mat, "value_iteration_s": t_vi2,
                          "total_s": t_mat + t_vi2, "sweeps": res2.sweeps,

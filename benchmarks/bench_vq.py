@@ -7,12 +7,12 @@ Writes results/bench/vq.csv. Medians over repeats; numba compilation excluded.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 from pathlib import Path
 
 import numba
 import pandas as pd
+
+from _timing import median_time
 
 from vqmdp import dp
 from vqmdp.experiments.warmup import compile_kernels
@@ -23,15 +23,6 @@ from vqmdp.vq.lloyd import lloyd
 from vqmdp.vq.pnn import pnn, pnn_bruteforce
 
 GRID = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
-
-
-def median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main():

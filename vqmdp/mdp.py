@@ -16,15 +16,23 @@ import numba
 import numpy as np
 
 
-def _check_terminal(terminal, terminal_value, n_states):
-    terminal = np.ascontiguousarray(terminal, dtype=np.bool_)
-    if terminal.shape != (n_states,):
-        raise ValueError(f"terminal must have shape ({n_states},), got {terminal.shape}")
-    terminal_value = np.ascontiguousarray(
-        np.broadcast_to(np.asarray(terminal_value, dtype=np.float64), (n_states,)))
-    if not np.all(np.isfinite(terminal_value[terminal])):
+def _check_rewards_and_finals(mdp, N, M):
+    """Shared by both MDP kinds: reward (N, M), terminal mask, terminal values, dropped mass."""
+    mdp.reward = np.ascontiguousarray(mdp.reward, dtype=np.float64)
+    if mdp.reward.shape != (N, M):
+        raise ValueError(f"reward must have shape ({N}, {M}), got {mdp.reward.shape}")
+    if not np.all(np.isfinite(mdp.reward)):
+        s, a = map(int, np.argwhere(~np.isfinite(mdp.reward))[0])
+        raise ValueError(f"reward[{s}, {a}] = {mdp.reward[s, a]} is not finite")
+    mdp.terminal = np.ascontiguousarray(mdp.terminal, dtype=np.bool_)
+    if mdp.terminal.shape != (N,):
+        raise ValueError(f"terminal must have shape ({N},), got {mdp.terminal.shape}")
+    mdp.terminal_value = np.ascontiguousarray(
+        np.broadcast_to(np.asarray(mdp.terminal_value, dtype=np.float64), (N,)))
+    if not np.all(np.isfinite(mdp.terminal_value[mdp.terminal])):
         raise ValueError("terminal_value must be finite at final states")
-    return terminal, terminal_value
+    if mdp.dropped is not None:
+        mdp.dropped = np.ascontiguousarray(mdp.dropped, dtype=np.float64).reshape(N, M)
 
 
 @dataclass
@@ -54,7 +62,6 @@ class SparseMDP:
         self.indptr = np.ascontiguousarray(self.indptr, dtype=np.int64)
         self.succ = np.ascontiguousarray(self.succ, dtype=np.int32)
         self.prob = np.ascontiguousarray(self.prob, dtype=np.float64)
-        self.reward = np.ascontiguousarray(self.reward, dtype=np.float64)
         if self.indptr.shape != (N * M + 1,):
             raise ValueError(f"indptr must have length N*M+1 = {N * M + 1}, got {self.indptr.size}")
         if self.indptr[0] != 0 or np.any(np.diff(self.indptr) < 0):
@@ -68,11 +75,7 @@ class SparseMDP:
         if np.any(~np.isfinite(self.prob)) or np.any(self.prob < 0):
             bad = int(np.flatnonzero(~(self.prob >= 0) | ~np.isfinite(self.prob))[0])
             raise ValueError(f"prob[{bad}] = {self.prob[bad]} is not a probability")
-        if self.reward.shape != (N, M):
-            raise ValueError(f"reward must have shape ({N}, {M}), got {self.reward.shape}")
-        self.terminal, self.terminal_value = _check_terminal(self.terminal, self.terminal_value, N)
-        if self.dropped is not None:
-            self.dropped = np.ascontiguousarray(self.dropped, dtype=np.float64).reshape(N, M)
+        _check_rewards_and_finals(self, N, M)
 
     @property
     def nnz(self) -> int:
@@ -137,12 +140,7 @@ class SeparableGridMDP:
         self.boundary_prob = np.ascontiguousarray(self.boundary_prob, dtype=np.float64)
         if self.boundary_indptr.shape != (N * M + 1,):
             raise ValueError(f"boundary_indptr must have length N*M+1 = {N * M + 1}")
-        self.reward = np.ascontiguousarray(self.reward, dtype=np.float64)
-        if self.reward.shape != (N, M):
-            raise ValueError(f"reward must have shape ({N}, {M}), got {self.reward.shape}")
-        self.terminal, self.terminal_value = _check_terminal(self.terminal, self.terminal_value, N)
-        if self.dropped is not None:
-            self.dropped = np.ascontiguousarray(self.dropped, dtype=np.float64).reshape(N, M)
+        _check_rewards_and_finals(self, N, M)
 
     @property
     def n_states(self) -> int:
@@ -166,10 +164,10 @@ class SeparableGridMDP:
 
 
 @numba.njit(cache=True)
-def _materialise(ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal):
+def _materialise_pass(ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal, fill,
+                      counts, indptr, succ, prob):
+    """Count (fill=False) or write (fill=True) every row's distinct successors."""
     N, M = ny * nx, kxo.size
-    # first pass: row lengths
-    counts = np.zeros(N * M, dtype=np.int64)
     scratch = np.zeros(N, dtype=np.float64)
     mark = np.full(N, -1, dtype=np.int64)
     for s in range(N):
@@ -190,49 +188,35 @@ def _materialise(ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal):
                     t = ty * nx + tx
                     if mark[t] != r:
                         mark[t] = r
+                        if fill:
+                            succ[indptr[r] + c] = t
+                            scratch[t] = 0.0
                         c += 1
+                    if fill:
+                        scratch[t] += kyw[a, jy] * kxw[a, jx]
             for k in range(bptr[r], bptr[r + 1]):
                 t = bsucc[k]
                 if mark[t] != r:
                     mark[t] = r
-                    c += 1
-            counts[r] = c
-    indptr = np.zeros(N * M + 1, dtype=np.int64)
-    for r in range(N * M):
-        indptr[r + 1] = indptr[r] + counts[r]
-    succ = np.empty(indptr[-1], dtype=np.int32)
-    prob = np.empty(indptr[-1], dtype=np.float64)
-    mark[:] = -1
-    for s in range(N):
-        if terminal[s]:
-            continue
-        iy, ix = s // nx, s % nx
-        for a in range(M):
-            r = s * M + a
-            pos = indptr[r]
-            for jy in range(kyw.shape[1]):
-                ty = iy + kyo[a] + jy
-                if ty < 0 or ty >= ny or kyw[a, jy] == 0.0:
-                    continue
-                for jx in range(kxw.shape[1]):
-                    tx = ix + kxo[a] + jx
-                    if tx < 0 or tx >= nx or kxw[a, jx] == 0.0:
-                        continue
-                    t = ty * nx + tx
-                    if mark[t] != r:
-                        mark[t] = r
-                        succ[pos] = t
+                    if fill:
+                        succ[indptr[r] + c] = t
                         scratch[t] = 0.0
-                        pos += 1
-                    scratch[t] += kyw[a, jy] * kxw[a, jx]
-            for k in range(bptr[r], bptr[r + 1]):
-                t = bsucc[k]
-                if mark[t] != r:
-                    mark[t] = r
-                    succ[pos] = t
-                    scratch[t] = 0.0
-                    pos += 1
-                scratch[t] += bprob[k]
-            for k in range(indptr[r], pos):
-                prob[k] = scratch[succ[k]]
+                    c += 1
+                if fill:
+                    scratch[t] += bprob[k]
+            if fill:
+                for k in range(indptr[r], indptr[r] + c):
+                    prob[k] = scratch[succ[k]]
+            else:
+                counts[r] = c
+
+
+def _materialise(ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal):
+    counts = np.zeros(ny * nx * kxo.size, dtype=np.int64)
+    args = (ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal)
+    _materialise_pass(*args, False, counts, np.zeros(1, np.int64), np.zeros(1, np.int32), np.zeros(1))
+    indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    succ = np.empty(indptr[-1], dtype=np.int32)
+    prob = np.empty(indptr[-1])
+    _materialise_pass(*args, True, counts, indptr, succ, prob)
     return indptr, succ, prob

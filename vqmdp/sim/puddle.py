@@ -150,6 +150,26 @@ def _cell(x, y, n):
     return iy * n + ix
 
 
+@numba.njit(cache=True, inline="always")
+def _advance(state, x, y, ux, uy, sigma, stuck, budget):
+    """One decision of an agent at (x, y) whose action moves it by (ux, uy).
+
+    If its last step left it where it was (``stuck``), first skip the further steps that
+    would too (at most ``budget``). Returns (state, skipped stays, x', y', moved): moved is
+    False when the skipped stays used the whole budget.
+    """
+    stays = 0
+    if stuck:
+        state, stays, ex, ey = _leave_wall(state, x, y, ux, uy, sigma)
+        stays = min(stays, budget)
+        if stays >= budget:
+            return state, stays, x, y, False
+    else:
+        state, ex, ey = _normal_pair(state)
+    nx, ny = wall_step(x, y, x + ux + sigma * ex, y + uy + sigma * ey)
+    return state, stays, nx, ny, True
+
+
 @numba.njit(parallel=True, cache=True)
 def _run(policy, n, starts, keys, controls, sigma, goal, radius, factor, max_steps,
          ret_reached, ret_left, steps, capped):
@@ -160,24 +180,19 @@ def _run(policy, n, starts, keys, controls, sigma, goal, radius, factor, max_ste
         stuck = False
         while t < max_steps and not (x > goal and y > goal):
             a = policy[_cell(x, y, n)]
-            if stuck:  # skip the further stays, then take the first step that moves
-                state, stays, ex, ey = _leave_wall(state, x, y, controls[a, 0], controls[a, 1], sigma)
-                stays = min(stays, max_steps - t)
-                r = -1.0 - puddle_penalty(x, y, radius, factor)
-                acc_left += stays * r
-                acc_reached += stays * r
-                t += stays
-                stuck = False
-                if t >= max_steps:
-                    break
-            else:
-                state, ex, ey = _normal_pair(state)
-            px, py = x, y
-            acc_left += -1.0 - puddle_penalty(x, y, radius, factor)
-            x, y = wall_step(x, y, x + controls[a, 0] + sigma * ex, y + controls[a, 1] + sigma * ey)
+            state, stays, nx, ny, moved = _advance(state, x, y, controls[a, 0], controls[a, 1],
+                                                   sigma, stuck, max_steps - t)
+            r = -1.0 - puddle_penalty(x, y, radius, factor)
+            acc_left += stays * r
+            acc_reached += stays * r
+            t += stays
+            if not moved:
+                break
+            acc_left += r
+            stuck = nx == x and ny == y
+            x, y = nx, ny
             acc_reached += -1.0 - puddle_penalty(x, y, radius, factor)
             t += 1
-            stuck = x == px and y == py
         ret_reached[k], ret_left[k], steps[k] = acc_reached, acc_left, t
         capped[k] = not (x > goal and y > goal)
 
@@ -275,21 +290,16 @@ def _visits(policy, n, starts, keys, controls, sigma, goal, max_steps, m, counts
         stuck = False
         while t < max_steps and not (x > goal and y > goal):
             a = policy[_cell(x, y, n)]
-            if stuck:  # as in _run
-                state, stays, ex, ey = _leave_wall(state, x, y, controls[a, 0], controls[a, 1], sigma)
-                stays = min(stays, max_steps - t)
-                counts[_cell(x, y, m)] += stays
-                t += stays
-                stuck = False
-                if t >= max_steps:
-                    break
-            else:
-                state, ex, ey = _normal_pair(state)
-            px, py = x, y
-            x, y = wall_step(x, y, x + controls[a, 0] + sigma * ex, y + controls[a, 1] + sigma * ey)
+            state, stays, nx, ny, moved = _advance(state, x, y, controls[a, 0], controls[a, 1],
+                                                   sigma, stuck, max_steps - t)
+            counts[_cell(x, y, m)] += stays
+            t += stays
+            if not moved:
+                break
+            stuck = nx == x and ny == y
+            x, y = nx, ny
             counts[_cell(x, y, m)] += 1
             t += 1
-            stuck = x == px and y == py
 
 
 def visit_counts(policy, n: int, starts=None, seed: int = 0, max_steps: int = 1000,

@@ -68,15 +68,41 @@ def _rescan(T, D, active, k, nn, nnd):
 
 
 @numba.njit(cache=True)
-def _pnn_kernel(dist, stops, labels_out):
-    """Merge down to each N_c in ``stops`` (descending); writes labels per stop."""
+def _start(dist):
+    """Cluster tables T, costs D, active flags and labels of the N_nu singleton clusters."""
     Nv = dist.shape[0]
     T = dist.copy()
     D = np.empty(Nv)
     for k in range(Nv):
         D[k] = _cost(T, k)
-    active = np.ones(Nv, dtype=np.bool_)
-    labels = np.arange(Nv)
+    return T, D, np.ones(Nv, dtype=np.bool_), np.arange(Nv)
+
+
+@numba.njit(cache=True)
+def _merge(T, D, active, labels, i, j):
+    """K_i <- K_i u K_j, K_j <- empty (Fig. 3.8 lines 15-18)."""
+    T[i] += T[j]
+    D[i] = _cost(T, i)
+    active[j] = False
+    for v in range(labels.size):
+        if labels[v] == j:
+            labels[v] = i
+
+
+@numba.njit(cache=True)
+def _record(stops, stop, n, labels, labels_out):
+    """Store the labels for every requested N_c that the count n has reached."""
+    while stop < stops.size and stops[stop] >= n:
+        labels_out[stop] = labels
+        stop += 1
+    return stop
+
+
+@numba.njit(cache=True)
+def _pnn_kernel(dist, stops, labels_out):
+    """Merge down to each N_c in ``stops`` (descending); writes labels per stop."""
+    Nv = dist.shape[0]
+    T, D, active, labels = _start(dist)
     nn = np.full(Nv, -1, dtype=np.int64)
     nnd = np.full(Nv, np.inf)
     stale = np.zeros(Nv, dtype=np.bool_)
@@ -88,10 +114,7 @@ def _pnn_kernel(dist, stops, labels_out):
             if c < nnd[j]:
                 nnd[j], nn[j] = c, i
     n = Nv
-    stop = 0
-    while stop < stops.size and stops[stop] >= n:  # stops at or above N_nu: nothing merged
-        labels_out[stop] = labels
-        stop += 1
+    stop = _record(stops, 0, n, labels, labels_out)
     while n > 1 and stop < stops.size:
         # the pair with the smallest cost, ties to the smallest (i, j)
         bi, bj, bc = -1, -1, np.inf
@@ -102,12 +125,7 @@ def _pnn_kernel(dist, stops, labels_out):
             if nnd[k] < bc or (nnd[k] == bc and (lo < bi or (lo == bi and hi < bj))):
                 bc, bi, bj = nnd[k], lo, hi
         i, j = bi, bj
-        T[i] += T[j]
-        D[i] = _cost(T, i)
-        active[j] = False
-        for v in range(Nv):
-            if labels[v] == j:
-                labels[v] = i
+        _merge(T, D, active, labels, i, j)
         n -= 1
         # clusters that pointed at either part must look again; the others only compare
         # their neighbour with the merged cluster
@@ -126,27 +144,16 @@ def _pnn_kernel(dist, stops, labels_out):
         for k in range(Nv):
             if stale[k]:
                 _rescan(T, D, active, k, nn, nnd)
-        while stop < stops.size and stops[stop] >= n:
-            labels_out[stop] = labels
-            stop += 1
-    while stop < stops.size:
-        labels_out[stop] = labels
-        stop += 1
+        stop = _record(stops, stop, n, labels, labels_out)
+    _record(stops, stop, 0, labels, labels_out)
 
 
 @numba.njit(cache=True)
 def _bruteforce_kernel(dist, stops, labels_out):
     Nv = dist.shape[0]
-    T = dist.copy()
-    D = np.empty(Nv)
-    for k in range(Nv):
-        D[k] = _cost(T, k)
-    active = np.ones(Nv, dtype=np.bool_)
-    labels = np.arange(Nv)
-    n, stop = Nv, 0
-    while stop < stops.size and stops[stop] >= n:
-        labels_out[stop] = labels
-        stop += 1
+    T, D, active, labels = _start(dist)
+    n = Nv
+    stop = _record(stops, 0, n, labels, labels_out)
     while n > 1 and stop < stops.size:
         bi, bj, bc = -1, -1, np.inf
         for i in range(Nv - 1):
@@ -157,19 +164,10 @@ def _bruteforce_kernel(dist, stops, labels_out):
                     c = _merge_cost(T, D, i, j)
                     if c < bc:
                         bc, bi, bj = c, i, j
-        T[bi] += T[bj]
-        D[bi] = _cost(T, bi)
-        active[bj] = False
-        for v in range(Nv):
-            if labels[v] == bj:
-                labels[v] = bi
+        _merge(T, D, active, labels, bi, bj)
         n -= 1
-        while stop < stops.size and stops[stop] >= n:
-            labels_out[stop] = labels
-            stop += 1
-    while stop < stops.size:
-        labels_out[stop] = labels
-        stop += 1
+        stop = _record(stops, stop, n, labels, labels_out)
+    _record(stops, stop, 0, labels, labels_out)
 
 
 def clustering_from_labels(dist, labels) -> Clustering:
