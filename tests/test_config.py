@@ -26,7 +26,7 @@ def full():
 
 
 def test_shipped_configs_pass():
-    for path in ("config.yaml", "config/test.yaml"):
+    for path in ("config.yaml", "config/test.yaml", "config/full.yaml"):
         cfg = load_config(ROOT / path)
         assert set(cfg) == {"puddle", "vq"}
         assert set(cfg["vq"]["maps"]) <= set(cfg["puddle"]["n"])

@@ -1,0 +1,35 @@
+# Thesis scale and a little beyond: every N of ch. 2, the whole N_c grid of ch. 3 (1 ... 10 and
+# the powers of two up to N_nu), the three distortion measures, and besides the horizontal
+# blocking of Eq. 3.31 the vertical blocking (1, sqrt N) and square 10 x 10 blocks that ch. 4
+# compares. Runs of 10^6 starts with a 10,000-step cap. About 15 minutes on 2 cores.
+puddle:
+  n: [10, 20, 40, 100, 200, 400]
+  transitions:
+    eta: 1.0e-7
+    renormalise: true
+    reward_points_per_axis: 10
+  value_iteration:
+    theta: 1.0e-6
+    max_sweeps: 100000
+    order: ascending
+  evaluation:
+    starts_per_axis: 1000
+    seed: 20040
+    max_steps: 10000
+  figures:
+    bitstring_n: 10
+    trajectory_n: 400
+    trajectory_starts:
+      A: [0.05, 0.55]
+      B: [0.35, 0.15]
+      C: [0.3, 0.95]
+vq:
+  maps: [10, 20, 40, 100, 200, 400]
+  blockings: [[0, 1], [1, 0], [10, 10]]
+  distortions: [state_value, difference_count, control_input]
+  n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
+  lloyd_max_iterations: 1000
+  figures:
+    fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
+    fig7_2: {n: 100, n_codewords: 4}
+    fig3_13: {uncompressed: [20, 40], cells_per_axis: 100}
