@@ -10,6 +10,8 @@ puddle:
     theta: 1.0e-6
     max_sweeps: 100000
     order: ascending             # the thesis's "for each s", state 0 first
+    checkpoint_every_sweeps: null   # progress saved beside the output, by time
+    checkpoint_every_seconds: 60
   evaluation:
     starts_per_axis: 1000        # the thesis's 10^6 initial points
     seed: 20040
@@ -27,6 +29,7 @@ vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
   distortions: [state_value, difference_count, control_input]
   n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
   lloyd_max_iterations: 100
+  checkpoint_every_seconds: 60
   figures:
     fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 100, n_codewords: 4}

@@ -12,6 +12,8 @@ puddle:
     theta: 1.0e-6
     max_sweeps: 100000
     order: ascending
+    checkpoint_every_sweeps: null
+    checkpoint_every_seconds: 60
   evaluation:
     starts_per_axis: 1000
     seed: 20040
@@ -29,6 +31,7 @@ vq:
   distortions: [state_value, difference_count, control_input]
   n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
   lloyd_max_iterations: 1000
+  checkpoint_every_seconds: 60
   figures:
     fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 100, n_codewords: 4}

@@ -2,7 +2,8 @@
 puddle:
   n: [10, 20]
   transitions: {eta: 1.0e-7, renormalise: true, reward_points_per_axis: 4}
-  value_iteration: {theta: 1.0e-6, max_sweeps: 10000, order: ascending}
+  value_iteration: {theta: 1.0e-6, max_sweeps: 10000, order: ascending,
+                    checkpoint_every_sweeps: null, checkpoint_every_seconds: 60}
   evaluation: {starts_per_axis: 100, seed: 7, max_steps: 500}
   figures:
     bitstring_n: 10
@@ -14,6 +15,7 @@ vq:
   distortions: [state_value, difference_count, control_input]
   n_codewords: [1, 2, 3, 4, 8]
   lloyd_max_iterations: 20
+  checkpoint_every_seconds: 60
   figures:
     fig3_10: {n: 20, n_codewords: 4, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 20, n_codewords: 4}

@@ -185,13 +185,15 @@ def _check_policy(mdp, policy):
     return np.where(mdp.terminal, 0, policy)
 
 
-def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback):
+def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback, residuals0=None):
     if order not in _ORDERS:
         raise ValueError(f"order must be one of {_ORDERS}, got {order!r}")
     if not theta > 0:
         raise ValueError(f"theta must be positive, got {theta}")
     descending = order == "descending"
-    residuals = []
+    residuals = [float(r) for r in residuals0] if residuals0 is not None else []
+    if residuals and residuals[-1] < theta:  # resumed after the last sweep
+        return np.asarray(residuals), True
     if isinstance(mdp, SeparableGridMDP):
         H = _separable_H(mdp, V)
         row_buf = np.empty(mdp.shape[1])
@@ -217,17 +219,19 @@ def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback):
 
 
 def value_iteration(mdp, theta: float = 1e-6, max_sweeps: int = 100_000, V0=None,
-                    order: str = "ascending", callback=None) -> Result:
+                    order: str = "ascending", callback=None, residuals0=None) -> Result:
     """Fig. 2.5: in-place sweeps of Eq. 2.11 until the largest change is below ``theta``.
 
-    ``V0`` starts from given values (a resumed run); ``callback(sweep, V, residuals)`` is
-    called after every sweep (progress, checkpoints). The policy is Eq. 2.12 on the final V,
-    ties going to the lowest action index.
+    ``V0`` starts from given values; with ``residuals0``, the residuals of the sweeps that
+    produced V0, a run resumes where it stopped and ends exactly as an uninterrupted run.
+    ``callback(sweep, V, residuals)`` is called after every sweep (progress, checkpoints).
+    The policy is Eq. 2.12 on the final V, ties going to the lowest action index.
     """
     t0 = time.perf_counter()
     V = _initial_values(mdp, V0)
     fixed = np.full(mdp.n_states, -1, dtype=np.int64)
-    residuals, converged = _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback)
+    residuals, converged = _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback,
+                                       residuals0)
     policy = greedy(mdp, V)
     return Result(V, policy, len(residuals), residuals, converged, time.perf_counter() - t0)
 

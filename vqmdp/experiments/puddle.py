@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, store
+from ..checkpoint import Checkpoint, fingerprint
 from ..samap import StateActionMap
 from ..sim import puddle as sim
 from ..tasks import puddle
@@ -45,16 +46,32 @@ def transitions(n: int, path, eta: float, renormalise: bool, reward_points_per_a
     return model
 
 
-def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str):
+def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
+                  checkpoint_every_sweeps: int | None = None,
+                  checkpoint_every_seconds: float | None = 60.0, code: str = ""):
+    """Value iteration of a stored MDP, checkpointed beside ``path`` and resumed after a kill.
+
+    The checkpoint's fingerprint covers the MDP store's provenance, the parameters and
+    ``code`` (the caller's hash of the library): any change starts afresh.
+    """
     model = store.load_mdp(mdp_path)
     attrs = store.read_attrs(mdp_path)
+    ckpt = Checkpoint(path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps,
+                                        order=order, code=code),
+                      checkpoint_every_sweeps, checkpoint_every_seconds)
+    V0, residuals0 = None, None
+    saved = ckpt.load()
+    if saved is not None:
+        V0, residuals0 = saved[0]["V"], saved[0]["residuals"]
+        log.info("resuming after sweep %d from %s", len(residuals0), ckpt.dir)
 
     def progress(sweep, V, residuals):
         if sweep % 10 == 0 or residuals[-1] < theta:
             log.info("sweep %d: residual %.3g", sweep, residuals[-1])
+        ckpt.maybe_save(sweep, lambda: {"V": V, "residuals": np.asarray(residuals)})
 
     result = dp.value_iteration(model, theta=theta, max_sweeps=max_sweeps, order=order,
-                                callback=progress)
+                                callback=progress, V0=V0, residuals0=residuals0)
     if not result.converged:
         raise RuntimeError(f"value iteration did not reach theta={theta} in {max_sweeps} sweeps")
     samap = StateActionMap(result.policy, model.n_actions)
@@ -67,8 +84,10 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str):
                         n_states=model.n_states, n_actions=model.n_actions,
                         theta=theta, order=order, sweeps=result.sweeps,
                         seconds=round(result.seconds, 4), size_bits=samap.size_bits,
+                        resumed_after_sweep=0 if residuals0 is None else len(residuals0),
                         transitions={k: attrs[k] for k in ("eta", "renormalise",
                                                            "reward_points_per_axis")}))
+    ckpt.clear()
     log.info("converged after %d sweeps in %.2f s", result.sweeps, result.seconds)
     return result
 

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from .. import store
+from ..checkpoint import Checkpoint, fingerprint
 from ..sim import puddle as sim
 from ..tasks import puddle
 from ..vq import distortion as vqd
@@ -57,17 +58,47 @@ def distortions(mdp_path, vi_path, path, measure: str, wx: int, wy: int):
     return table
 
 
-def cluster(dist_path, path, n_codewords, lloyd_max_iterations: int):
-    """PNN down through every N_c (one pass), then Lloyd from each PNN codebook."""
+def cluster(dist_path, path, n_codewords, lloyd_max_iterations: int,
+            checkpoint_every_seconds: float | None = 60.0, code: str = ""):
+    """PNN down through every N_c (one pass), then Lloyd from each PNN codebook.
+
+    Finished N_c and the Lloyd run in progress are checkpointed beside ``path``; a restarted
+    job redoes the (deterministic) PNN and carries on, ending exactly as an uninterrupted one.
+    """
     table = store.read_array(dist_path, "distortion")
     attrs = store.read_attrs(dist_path)
     blocking = Blocking(**{k: tuple(v) for k, v in attrs["blocking"].items()})
     M = int(attrs["n_actions"])
     grid = sorted({int(c) for c in n_codewords if int(c) <= blocking.n_vectors})
+    ckpt = Checkpoint(path, fingerprint(distortion=attrs, grid=grid, code=code,
+                                        lloyd_max_iterations=lloyd_max_iterations),
+                      every_seconds=checkpoint_every_seconds)
+    arrays, rows, current = {}, [], {}
+    saved = ckpt.load()
+    if saved is not None:
+        saved_arrays, progress = saved
+        rows = progress["rows"]
+        done = {r["n_codewords"] for r in rows}
+        arrays = {k: v for k, v in saved_arrays.items() if not k.startswith("current_")}
+        if "current_codebook" in saved_arrays:
+            current = {"n_codewords": progress["current"], "best": progress["best"],
+                       **{k[len("current_"):]: v for k, v in saved_arrays.items()
+                          if k.startswith("current_")}}
+        log.info("resuming with N_c %s done", sorted(done))
+    done = {r["n_codewords"] for r in rows}
     start = pnn(table, grid)
-    arrays, rows = {}, []
     for c in grid:
-        refined = lloyd(table, start[c].codebook, max_iterations=lloyd_max_iterations)
+        if c in done:
+            continue
+
+        def save_progress(state, c=c):
+            ckpt.maybe_save(len(state["history"]), lambda: {
+                **arrays, **{f"current_{k}": v for k, v in state.items() if k != "best"}},
+                {"rows": rows, "current": c, "best": state["best"]})
+
+        resume = current if current.get("n_codewords") == c else None
+        refined = lloyd(table, start[c].codebook, max_iterations=lloyd_max_iterations,
+                        resume=resume, callback=save_progress)
         vqmap = VQMap.from_clustering(refined.clustering, blocking, M)
         arrays[f"omega_{c}"] = vqmap.omega.astype(np.uint32)
         arrays[f"codebook_{c}"] = vqmap.codebook.astype(np.uint8)
@@ -75,11 +106,13 @@ def cluster(dist_path, path, n_codewords, lloyd_max_iterations: int):
         rows.append({"n_codewords": c, "size_bits": vqmap.size_bits,
                      "pnn_distortion": start[c].total, "lloyd_distortion": refined.clustering.total,
                      "lloyd_iterations": refined.iterations})
+        ckpt.maybe_save(0, lambda: dict(arrays), {"rows": rows})
         log.info("N_c=%d: %d bit, distortion PNN %.4g -> Lloyd %.4g (%d iterations)", c,
                  vqmap.size_bits, start[c].total, refined.clustering.total, refined.iterations)
     store.write_store(path, arrays, store.provenance(
         kind="vq_maps", task="puddle", n=attrs["n"], measure=attrs["measure"],
         blocking=attrs["blocking"], n_actions=M, n_codewords=grid, summary=rows))
+    ckpt.clear()
     return rows
 
 

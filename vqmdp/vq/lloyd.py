@@ -68,8 +68,14 @@ def _compose(dist, codebook):
     return assignment.astype(np.int64), float(own.sum())
 
 
-def lloyd(dist, codebook, max_iterations: int = 1000, tol: float = 0.0) -> LloydResult:
-    """Improve ``codebook`` (N_c, N_eps) on distortions ``dist`` (N_nu, N_eps, M)."""
+def lloyd(dist, codebook, max_iterations: int = 1000, tol: float = 0.0, resume: dict | None = None,
+          callback=None) -> LloydResult:
+    """Improve ``codebook`` (N_c, N_eps) on distortions ``dist`` (N_nu, N_eps, M).
+
+    ``callback(state)`` is called after every iteration that lowered the total with a dict
+    (codebook, history, best, kept_assignment, kept_codebook); passing that dict back as
+    ``resume`` continues the run exactly where it was.
+    """
     dist = np.ascontiguousarray(dist, dtype=np.float64)
     codebook = np.array(codebook, dtype=np.int64, copy=True)
     if dist.ndim != 3 or codebook.ndim != 2 or codebook.shape[1] != dist.shape[1]:
@@ -78,10 +84,14 @@ def lloyd(dist, codebook, max_iterations: int = 1000, tol: float = 0.0) -> Lloyd
         raise ValueError(f"codebook holds an action outside 0..{dist.shape[2] - 1}")
     if max_iterations < 1:
         raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
-    history = []
-    best = np.inf
-    kept = None
-    for it in range(max_iterations):
+    history, best, kept = [], np.inf, None
+    if resume is not None:
+        codebook = np.array(resume["codebook"], dtype=np.int64, copy=True)
+        history = [tuple(map(float, h)) for h in np.asarray(resume["history"]).reshape(-1, 2)]
+        best = float(resume["best"])
+        kept = (np.asarray(resume["kept_assignment"], dtype=np.int64),
+                np.asarray(resume["kept_codebook"], dtype=np.int64))
+    while len(history) < max_iterations:
         assignment, composed = _compose(dist, codebook)
         T = _tables(dist, assignment, codebook.shape[0])
         codebook = np.argmin(T, axis=2).astype(np.int64)
@@ -91,5 +101,8 @@ def lloyd(dist, codebook, max_iterations: int = 1000, tol: float = 0.0) -> Lloyd
             break  # with ties the last pass may re-pick codewords: keep the last improvement
         best = computed
         kept = (assignment, codebook)
+        if callback is not None:
+            callback({"codebook": codebook, "history": np.array(history), "best": best,
+                      "kept_assignment": assignment, "kept_codebook": codebook})
     assignment, codebook = kept
     return LloydResult(Clustering(assignment, codebook, best), np.array(history), len(history))

@@ -9,6 +9,7 @@ if VQ:
         params:
             n_codewords=VQ["n_codewords"] + [VQ["figures"]["fig3_10"]["n_codewords"]],
             lloyd_max_iterations=VQ["lloyd_max_iterations"],
+            checkpoint_every_seconds=VQ["checkpoint_every_seconds"],
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
         log:

@@ -39,13 +39,21 @@ properties:
       value_iteration:
         type: object
         additionalProperties: false
-        required: [theta, max_sweeps, order]
+        required: [theta, max_sweeps, order, checkpoint_every_sweeps, checkpoint_every_seconds]
         properties:
           theta:
             description: Stop when the largest change of a sweep is below this (Fig. 2.5).
             type: number
             exclusiveMinimum: 0
           max_sweeps: {type: integer, minimum: 1}
+          checkpoint_every_sweeps:
+            description: Save progress beside the output every this many sweeps (null = by time only).
+            type: [integer, "null"]
+            minimum: 1
+          checkpoint_every_seconds:
+            description: Save progress beside the output at least this often.
+            type: number
+            exclusiveMinimum: 0
           order:
             description: Order of states within a sweep.
             enum: [ascending, descending]
@@ -95,7 +103,7 @@ $defs:
     description: VQ maps of the puddle world, thesis ch. 3 and Sec. 7.2.
     type: object
     additionalProperties: false
-    required: [maps, blockings, distortions, n_codewords, lloyd_max_iterations, figures]
+    required: [maps, blockings, distortions, n_codewords, lloyd_max_iterations, checkpoint_every_seconds, figures]
     properties:
       maps:
         description: The uncompressed maps (n = sqrt N) to compress; each must be one of puddle.n.
@@ -119,6 +127,10 @@ $defs:
         uniqueItems: true
         items: {type: integer, minimum: 1}
       lloyd_max_iterations: {type: integer, minimum: 1}
+      checkpoint_every_seconds:
+        description: Save clustering progress beside the output at least this often.
+        type: number
+        exclusiveMinimum: 0
       figures:
         type: object
         additionalProperties: false

@@ -1,0 +1,162 @@
+"""Long jobs survive SIGKILL: value iteration and Lloyd clustering resume from the checkpoint
+beside their output and end bitwise equal to an uninterrupted run; a changed parameter
+starts afresh; a damaged checkpoint is discarded."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from vqmdp import store
+from vqmdp.checkpoint import Checkpoint, fingerprint
+from vqmdp.experiments import puddle as exp
+from vqmdp.experiments import puddle_vq
+from vqmdp.tasks import puddle
+from vqmdp.vq.blocking import Blocking
+
+VI = dict(theta=1e-11, max_sweeps=10_000, order="ascending")
+
+
+def _spawn(call: str):
+    code = f"import json, sys\n{call}\n"
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+
+
+def _kill_after(proc, seconds):
+    time.sleep(seconds)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        return True
+    return False
+
+
+@pytest.fixture(scope="module")
+def mdp_store(tmp_path_factory):
+    path = tmp_path_factory.mktemp("vi") / "mdp.zarr"
+    exp.transitions(200, path, eta=1e-7, renormalise=True, reward_points_per_axis=2)
+    return path
+
+
+@pytest.fixture(scope="module")
+def vi_reference(mdp_store, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref") / "vi.zarr"
+    exp.value_iterate(mdp_store, out, **VI, checkpoint_every_sweeps=1,
+                      checkpoint_every_seconds=None)
+    return store.read_store(out)[0]
+
+
+def _vi_call(mdp, out, **kw):
+    args = {**VI, **kw}
+    return (f"from vqmdp.experiments.puddle import value_iterate\n"
+            f"value_iterate({str(mdp)!r}, {str(out)!r}, **json.loads({json.dumps(json.dumps(args))}),"
+            f" checkpoint_every_sweeps=1, checkpoint_every_seconds=None)")
+
+
+def test_value_iteration_resumes_bitwise_after_sigkill(mdp_store, vi_reference, tmp_path):
+    rng = np.random.default_rng(7)
+    resumed = 0
+    for k in range(4):
+        out = tmp_path / f"vi{k}.zarr"
+        proc = _spawn(_vi_call(mdp_store, out))
+        killed = _kill_after(proc, float(rng.uniform(1.0, 3.5)))
+        exp.value_iterate(mdp_store, out, **VI, checkpoint_every_sweeps=1,
+                          checkpoint_every_seconds=None)
+        arrays, attrs = store.read_store(out)
+        for name in ("V", "policy", "residuals", "map_bytes"):
+            assert_array_equal(arrays[name], vi_reference[name], err_msg=name)
+        assert not (tmp_path / f".vi{k}.zarr.checkpoint").exists()
+        resumed += killed and attrs["resumed_after_sweep"] > 0
+    assert resumed >= 2, "too few kills landed during the sweeps to test resuming"
+
+
+def test_changed_parameter_starts_afresh(mdp_store, tmp_path):
+    out = tmp_path / "vi.zarr"
+    proc = _spawn(_vi_call(mdp_store, out))
+    for _ in range(100):  # wait for a checkpoint, then kill
+        if (tmp_path / ".vi.zarr.checkpoint" / "latest").exists():
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert (tmp_path / ".vi.zarr.checkpoint" / "latest").exists()
+    exp.value_iterate(mdp_store, out, **{**VI, "theta": 1e-9}, checkpoint_every_sweeps=1,
+                      checkpoint_every_seconds=None)
+    assert store.read_attrs(out)["resumed_after_sweep"] == 0
+    assert store.read_attrs(out)["theta"] == 1e-9
+
+
+def test_checkpoint_slots_survive_a_torn_write(tmp_path):
+    """A save killed half way leaves the pointer on the previous slot; damage is discarded."""
+    ck = Checkpoint(tmp_path / "out.zarr", fingerprint(a=1))
+    ck.save(1, {"x": np.arange(5.0)})
+    ck.save(2, {"x": np.arange(5.0) + 1})
+    slot = (ck.dir / "latest").read_text()
+    other = "a" if slot == "b" else "b"
+    # a torn write of the next save: the other slot half written, the pointer untouched
+    for f in (ck.dir / other).rglob("*"):
+        if f.is_file() and "c" in f.parts:
+            f.write_bytes(b"\x00garbage")
+    arrays, progress = Checkpoint(tmp_path / "out.zarr", fingerprint(a=1)).load()
+    assert_array_equal(arrays["x"], np.arange(5.0) + 1)
+    assert progress["step"] == 2
+    # the current slot damaged: the checkpoint is dropped, not trusted
+    for f in (ck.dir / slot).rglob("*"):
+        if f.is_file() and "c" in f.parts:
+            b = bytearray(f.read_bytes())
+            b[-1] ^= 0xFF
+            f.write_bytes(bytes(b))
+    assert Checkpoint(tmp_path / "out.zarr", fingerprint(a=1)).load() is None
+    assert not ck.dir.exists()
+    # another fingerprint: dropped
+    ck.save(3, {"x": np.zeros(2)})
+    assert Checkpoint(tmp_path / "out.zarr", fingerprint(a=2)).load() is None
+
+
+@pytest.fixture(scope="module")
+def distortion_store(tmp_path_factory):
+    """A clustering big enough for Lloyd to take a couple of seconds."""
+    rng = np.random.default_rng(3)
+    blocking = Blocking((1200, 60), (1, 60))
+    table = rng.random((blocking.n_vectors, blocking.n_elements, 4)) ** 3
+    path = tmp_path_factory.mktemp("vq") / "distortion.zarr"
+    store.write_store(path, {"distortion": table}, store.provenance(
+        kind="distortion", task="synthetic", n=0, measure="random", blocking=blocking.to_dict(),
+        n_actions=4))
+    return path
+
+
+GRID = [16, 48, 96]
+
+
+def _cluster_call(dist, out):
+    return (f"from vqmdp.experiments.puddle_vq import cluster\n"
+            f"cluster({str(dist)!r}, {str(out)!r}, {GRID}, 10000, 1e-9)")
+
+
+def test_lloyd_resumes_bitwise_after_sigkill(distortion_store, tmp_path):
+    ref = tmp_path / "ref.zarr"
+    t0 = time.perf_counter()
+    puddle_vq.cluster(distortion_store, ref, GRID, 10000, 1e-9)
+    took = time.perf_counter() - t0
+    reference = store.read_store(ref)[0]
+    rng = np.random.default_rng(11)
+    resumed = 0
+    for k in range(3):
+        out = tmp_path / f"vq{k}.zarr"
+        proc = _spawn(_cluster_call(distortion_store, out))
+        killed = _kill_after(proc, 1.2 + float(rng.uniform(0.0, 1.0)) * took)
+        had_checkpoint = (tmp_path / f".vq{k}.zarr.checkpoint" / "latest").exists()
+        puddle_vq.cluster(distortion_store, out, GRID, 10000, 1e-9)
+        arrays = store.read_store(out)[0]
+        assert sorted(arrays) == sorted(reference)
+        for name in reference:
+            assert_array_equal(arrays[name], reference[name], err_msg=name)
+        resumed += killed and had_checkpoint
+    assert resumed >= 1, "no kill landed during clustering"

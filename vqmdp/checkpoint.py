@@ -1,0 +1,118 @@
+"""Checkpoints of long jobs, kept beside their output so that Snakemake leaves them alone.
+
+Snakemake deletes a job's declared outputs before it runs it and removes directory outputs
+of failed jobs, so a job's progress lives in ``.<output name>.checkpoint/`` next to the
+output. It holds two slots and a pointer file: a save writes the slot the pointer does not
+name, then replaces the pointer in one rename, so a kill during a save leaves the previous
+checkpoint whole. Every checkpoint carries a fingerprint of the job's inputs, parameters and
+code; a checkpoint with another fingerprint is discarded, and the job starts afresh.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+from pathlib import Path
+
+from . import store
+
+_SLOTS = ("a", "b")
+_POINTER = "latest"
+
+
+def fingerprint(**parts) -> str:
+    """SHA-256 of the JSON of ``parts`` (inputs' provenance, parameters, code hashes)."""
+    text = json.dumps(store._jsonable(parts), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class Checkpoint:
+    """Progress of one job: ``load()`` at the start, ``maybe_save()`` as it goes, ``clear()``
+    once the output is written.
+
+    ``every_steps`` and ``every_seconds`` space the saves (a save happens when either is
+    reached; both None saves at every step).
+    """
+
+    def __init__(self, output, fingerprint: str, every_steps: int | None = None,
+                 every_seconds: float | None = None):
+        output = Path(output)
+        self.dir = output.with_name(f".{output.name}.checkpoint")
+        self.fingerprint = fingerprint
+        self.every_steps = every_steps
+        self.every_seconds = every_seconds
+        self._last_step = None
+        self._last_time = time.monotonic()
+        self.saves = 0
+
+    def _pointer(self) -> Path:
+        return self.dir / _POINTER
+
+    def _current_slot(self) -> str | None:
+        try:
+            slot = self._pointer().read_text().strip()
+        except FileNotFoundError:
+            return None
+        return slot if slot in _SLOTS else None
+
+    def load(self) -> tuple[dict, dict] | None:
+        """(arrays, progress) of the last checkpoint whose fingerprint matches, else None.
+
+        A checkpoint with another fingerprint, or one that cannot be read, is removed.
+        """
+        slot = self._current_slot()
+        if slot is None:
+            if self.dir.exists():
+                shutil.rmtree(self.dir)
+            return None
+        try:
+            arrays, attrs = store.read_store(self.dir / slot)
+        except store.StoreError:
+            shutil.rmtree(self.dir)
+            return None
+        if attrs.get("fingerprint") != self.fingerprint:
+            shutil.rmtree(self.dir)
+            return None
+        self._last_step = attrs["progress"].get("step")
+        return arrays, attrs["progress"]
+
+    def due(self, step: int) -> bool:
+        if self.every_steps is None and self.every_seconds is None:
+            return True
+        if self.every_steps is not None and (self._last_step is None
+                                             or step - self._last_step >= self.every_steps):
+            return True
+        return (self.every_seconds is not None
+                and time.monotonic() - self._last_time >= self.every_seconds)
+
+    def save(self, step: int, arrays: dict, progress: dict | None = None) -> None:
+        """Write a checkpoint of ``arrays`` at ``step``, atomically."""
+        self.dir.mkdir(parents=True, exist_ok=True)
+        current = self._current_slot()
+        slot = _SLOTS[1] if current == _SLOTS[0] else _SLOTS[0]
+        target = self.dir / slot
+        if target.exists():
+            shutil.rmtree(target)
+        store.write_store(target, arrays, {"fingerprint": self.fingerprint,
+                                           "progress": {**(progress or {}), "step": step}})
+        tmp = self.dir / f".{_POINTER}.tmp-{os.getpid()}"
+        with open(tmp, "w") as fh:
+            fh.write(slot)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, self._pointer())
+        self._last_step, self._last_time = step, time.monotonic()
+        self.saves += 1
+
+    def maybe_save(self, step: int, arrays_fn, progress: dict | None = None) -> bool:
+        """Save ``arrays_fn()`` if a save is due at ``step``."""
+        if not self.due(step):
+            return False
+        self.save(step, arrays_fn(), progress)
+        return True
+
+    def clear(self) -> None:
+        if self.dir.exists():
+            shutil.rmtree(self.dir)
