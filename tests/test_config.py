@@ -161,3 +161,21 @@ def test_codewords_beyond_the_vectors_of_a_figure_blocking(full):
     cfg["vq"]["figures"]["fig3_10"]["blockings"] = [[50, 50]]
     with pytest.raises(ConfigError, match=r"fig3_10.n_codewords.*exceeds the 4 vectors"):
         validate_config(cfg)
+
+
+BAD_CONFIGS = sorted((ROOT / "tests" / "bad_configs").glob("*.yaml"))
+
+
+def test_there_are_at_least_30_bad_configs():
+    assert len(BAD_CONFIGS) >= 30
+
+
+@pytest.mark.parametrize("path", BAD_CONFIGS, ids=lambda p: p.stem)
+def test_bad_config_file_is_refused_naming_its_key(path):
+    """Each file's first line says which key the error must name."""
+    first = path.read_text().splitlines()[0]
+    assert first.startswith("# expect: ")
+    key = first[len("# expect: "):].strip()
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert key in str(err.value), str(err.value)

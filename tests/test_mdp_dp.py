@@ -124,9 +124,15 @@ def test_sparse_mdp_validation():
         SparseMDP(**{**good, "reward": [-1.0, 0.0]})
     with pytest.raises(ValueError, match="terminal_value"):
         SparseMDP(**good, terminal_value=[0.0, np.nan])
-    bad_row = SparseMDP(**{**good, "prob": [0.9]})
+    # a row that does not sum to 1 is refused at construction, naming the row ...
+    with pytest.raises(ValueError, match=r"row \(s=0, a=0\) sums to 0.9"):
+        SparseMDP(**{**good, "prob": [0.9]})
+    # ... unless the missing mass is recorded as cut off
+    cut = SparseMDP(**{**good, "prob": [0.9]}, dropped=[[0.1], [0.0]])
     with pytest.raises(ValueError, match=r"row \(s=0, a=0\)"):
-        bad_row.check_stochastic()
+        cut.check_stochastic()
+    with pytest.raises(ValueError, match=r"nor 1 - dropped"):
+        SparseMDP(**{**good, "prob": [0.8]}, dropped=[[0.1], [0.0]])
 
 
 # ----------------------------------------------------------------------------- residuals

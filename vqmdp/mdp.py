@@ -76,6 +76,20 @@ class SparseMDP:
             bad = int(np.flatnonzero(~(self.prob >= 0) | ~np.isfinite(self.prob))[0])
             raise ValueError(f"prob[{bad}] = {self.prob[bad]} is not a probability")
         _check_rewards_and_finals(self, N, M)
+        self._check_row_sums()
+
+    def _check_row_sums(self, atol: float = 1e-9) -> None:
+        """Non-final rows sum to 1, or to 1 - dropped where the cut-off mass was not put back."""
+        sums = self.row_sums()
+        ok = np.abs(sums - 1.0) <= atol
+        if self.dropped is not None:
+            ok |= np.abs(sums - (1.0 - self.dropped)) <= atol
+        bad = np.argwhere(~ok & ~self.terminal[:, None])
+        if bad.size:
+            s, a = map(int, bad[0])
+            raise ValueError(f"row (s={s}, a={a}) sums to {sums[s, a]!r}, not 1"
+                             + ("" if self.dropped is None else
+                                f" nor 1 - dropped = {1.0 - self.dropped[s, a]!r}"))
 
     @property
     def nnz(self) -> int:
