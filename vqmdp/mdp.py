@@ -87,9 +87,9 @@ class SparseMDP:
         bad = np.argwhere(~ok & ~self.terminal[:, None])
         if bad.size:
             s, a = map(int, bad[0])
-            raise ValueError(f"row (s={s}, a={a}) sums to {sums[s, a]!r}, not 1"
+            raise ValueError(f"row (s={s}, a={a}) sums to {float(sums[s, a])!r}, not 1"
                              + ("" if self.dropped is None else
-                                f" nor 1 - dropped = {1.0 - self.dropped[s, a]!r}"))
+                                f" nor 1 - dropped = {float(1.0 - self.dropped[s, a])!r}"))
 
     @property
     def nnz(self) -> int:
@@ -107,7 +107,7 @@ class SparseMDP:
         bad = np.argwhere((np.abs(sums - 1.0) > atol) & ~self.terminal[:, None])
         if bad.size:
             s, a = map(int, bad[0])
-            raise ValueError(f"row (s={s}, a={a}) sums to {sums[s, a]!r}, not 1")
+            raise ValueError(f"row (s={s}, a={a}) sums to {float(sums[s, a])!r}, not 1")
 
 
 @dataclass
