@@ -19,7 +19,7 @@ from vqmdp.experiments import puddle_vq
 from vqmdp.tasks import puddle
 from vqmdp.vq.blocking import Blocking
 
-VI = dict(theta=1e-11, max_sweeps=10_000, order="ascending")
+VI = dict(theta=1e-12, max_sweeps=10_000, order="ascending")
 
 
 def _spawn(call: str):
@@ -28,8 +28,15 @@ def _spawn(call: str):
                             stderr=subprocess.PIPE)
 
 
-def _kill_after(proc, seconds):
-    time.sleep(seconds)
+def _kill_after_checkpoint(proc, checkpoint_dir, extra_seconds, timeout=120.0):
+    """SIGKILL once the job has saved a checkpoint and ``extra_seconds`` more have passed
+    (so the kill lands anywhere: in a sweep, in a save, or after the end)."""
+    t0 = time.monotonic()
+    while not (checkpoint_dir / "latest").exists():
+        if proc.poll() is not None or time.monotonic() - t0 > timeout:
+            break
+        time.sleep(0.01)
+    time.sleep(extra_seconds)
     if proc.poll() is None:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
@@ -65,7 +72,8 @@ def test_value_iteration_resumes_bitwise_after_sigkill(mdp_store, vi_reference, 
     for k in range(4):
         out = tmp_path / f"vi{k}.zarr"
         proc = _spawn(_vi_call(mdp_store, out))
-        killed = _kill_after(proc, float(rng.uniform(1.0, 3.5)))
+        killed = _kill_after_checkpoint(proc, tmp_path / f".vi{k}.zarr.checkpoint",
+                                        float(rng.uniform(0.0, 0.4)))
         exp.value_iterate(mdp_store, out, **VI, checkpoint_every_sweeps=1,
                           checkpoint_every_seconds=None)
         arrays, attrs = store.read_store(out)
@@ -79,12 +87,7 @@ def test_value_iteration_resumes_bitwise_after_sigkill(mdp_store, vi_reference, 
 def test_changed_parameter_starts_afresh(mdp_store, tmp_path):
     out = tmp_path / "vi.zarr"
     proc = _spawn(_vi_call(mdp_store, out))
-    for _ in range(100):  # wait for a checkpoint, then kill
-        if (tmp_path / ".vi.zarr.checkpoint" / "latest").exists():
-            break
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    assert _kill_after_checkpoint(proc, tmp_path / ".vi.zarr.checkpoint", 0.0)
     assert (tmp_path / ".vi.zarr.checkpoint" / "latest").exists()
     exp.value_iterate(mdp_store, out, **{**VI, "theta": 1e-9}, checkpoint_every_sweeps=1,
                       checkpoint_every_seconds=None)
@@ -151,7 +154,8 @@ def test_lloyd_resumes_bitwise_after_sigkill(distortion_store, tmp_path):
     for k in range(3):
         out = tmp_path / f"vq{k}.zarr"
         proc = _spawn(_cluster_call(distortion_store, out))
-        killed = _kill_after(proc, 1.2 + float(rng.uniform(0.0, 1.0)) * took)
+        killed = _kill_after_checkpoint(proc, tmp_path / f".vq{k}.zarr.checkpoint",
+                                        float(rng.uniform(0.0, 0.5)) * took)
         had_checkpoint = (tmp_path / f".vq{k}.zarr.checkpoint" / "latest").exists()
         puddle_vq.cluster(distortion_store, out, GRID, 10000, 1e-9)
         arrays = store.read_store(out)[0]

@@ -27,12 +27,16 @@ def _inspect(args) -> int:
     attrs = dict(group.attrs)
     print(f"store: {args.store}")
     print(f"kind: {attrs.get('kind', '?')}   task: {attrs.get('task', '?')}")
-    for key in ("n", "n_states", "n_actions", "size_bits", "sweeps", "vqmdp_version", "created"):
+    shown = ("n", "n_states", "n_actions", "size_bits", "sweeps", "vqmdp_version", "code_hash",
+             "created")
+    if "grid" in attrs:
+        axes = attrs["grid"]["axes"]
+        print("grid: " + ", ".join(f"{a['name']} {len(a['edges']) - 1} cells "
+                                    f"[{a['edges'][0]:g}, {a['edges'][-1]:g})" for a in axes))
+    for key in shown:
         if key in attrs:
             print(f"{key}: {attrs[key]}")
-    other = {k: v for k, v in attrs.items() if k not in
-             ("kind", "task", "n", "n_states", "n_actions", "size_bits", "sweeps",
-              "vqmdp_version", "created")}
+    other = {k: v for k, v in attrs.items() if k not in ("kind", "task", "grid") + shown}
     if other:
         print("parameters: " + json.dumps(other, sort_keys=True))
     print("arrays:")

@@ -43,11 +43,16 @@ def _default_chunks(shape):
     return (lead,) + tuple(shape[1:])
 
 
-def provenance(**fields) -> dict:
-    """Attributes every store carries: code version and time, plus what the caller adds."""
-    return {"vqmdp_version": __version__,
-            "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            **fields}
+def provenance(module: str | None = None, **fields) -> dict:
+    """Attributes every store carries: package version, time, and what the caller adds
+    (task, grid, parameters); with ``module``, the hash of the code that wrote the store."""
+    out = {"vqmdp_version": __version__,
+           "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+    if module is not None:
+        from .codehash import code_hash
+
+        out["code_hash"] = code_hash(module)
+    return {**out, **fields}
 
 
 def write_store(path, arrays: dict, attrs: dict | None = None, chunks: dict | None = None):

@@ -41,7 +41,7 @@ def transitions(n: int, path, eta: float, renormalise: bool, reward_points_per_a
              model.kx_weights.shape, model.ky_weights.shape, model.boundary_succ.size,
              float(model.dropped.max()))
     store.save_mdp(path, model, store.provenance(
-        task="puddle", n=n, eta=eta, renormalise=renormalise,
+        __name__, task="puddle", n=n, grid=puddle.grid(n).to_dict(), eta=eta, renormalise=renormalise,
         reward_points_per_axis=reward_points_per_axis))
     return model
 
@@ -80,7 +80,8 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
         "residuals": result.residuals,
         "map_bytes": np.frombuffer(samap.tobytes(), dtype=np.uint8),
         "terminal": model.terminal,
-    }, store.provenance(kind="value_iteration", task="puddle", n=attrs["n"],
+    }, store.provenance(__name__, kind="value_iteration", task="puddle", n=attrs["n"],
+                        grid=attrs["grid"],
                         n_states=model.n_states, n_actions=model.n_actions,
                         theta=theta, order=order, sweeps=result.sweeps,
                         seconds=round(result.seconds, 4), size_bits=samap.size_bits,

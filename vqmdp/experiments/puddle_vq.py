@@ -50,7 +50,8 @@ def distortions(mdp_path, vi_path, path, measure: str, wx: int, wy: int):
     table = vqd.blocked(d, blocking)
     per_chunk = max(1, (1 << 20) // (blocking.n_elements * model.n_actions))
     store.write_store(path, {"distortion": table},
-                      store.provenance(kind="distortion", task="puddle", n=n, measure=measure,
+                      store.provenance(__name__, kind="distortion", task="puddle", n=n,
+                                       measure=measure,
                                        blocking=blocking.to_dict(), n_actions=model.n_actions),
                       chunks={"distortion": (per_chunk, blocking.n_elements, model.n_actions)})
     log.info("n=%d %s (w_x, w_y) = (%d, %d): N_nu = %d, N_eps = %d", n, measure, wx, wy,
@@ -110,7 +111,7 @@ def cluster(dist_path, path, n_codewords, lloyd_max_iterations: int,
         log.info("N_c=%d: %d bit, distortion PNN %.4g -> Lloyd %.4g (%d iterations)", c,
                  vqmap.size_bits, start[c].total, refined.clustering.total, refined.iterations)
     store.write_store(path, arrays, store.provenance(
-        kind="vq_maps", task="puddle", n=attrs["n"], measure=attrs["measure"],
+        __name__, kind="vq_maps", task="puddle", n=attrs["n"], measure=attrs["measure"],
         blocking=attrs["blocking"], n_actions=M, n_codewords=grid, summary=rows))
     ckpt.clear()
     return rows
