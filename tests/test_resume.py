@@ -164,3 +164,52 @@ def test_lloyd_resumes_bitwise_after_sigkill(distortion_store, tmp_path):
             assert_array_equal(arrays[name], reference[name], err_msg=name)
         resumed += killed and had_checkpoint
     assert resumed >= 1, "no kill landed during clustering"
+
+
+def test_distortion_table_resumes_block_by_block(tmp_path, monkeypatch):
+    """A job killed after some blocks keeps them; a torn block is computed again; the
+    finished store equals one computed in one go, and a changed input starts afresh."""
+    from vqmdp.vq import distortion as vqd
+
+    exp.transitions(20, tmp_path / "mdp.zarr", eta=1e-7, renormalise=True,
+                    reward_points_per_axis=2)
+    exp.value_iterate(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", theta=1e-8, max_sweeps=1000,
+                      order="ascending")
+    args = (tmp_path / "mdp.zarr", tmp_path / "vi.zarr")
+    reference = puddle_vq.distortions(*args, tmp_path / "ref.zarr", "state_value", 20, 1,
+                                      vectors_per_block=3)
+    calls = {"n": 0}
+    real = vqd.distortion_table
+
+    def dies_on_the_fourth_block(*a, **kw):
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+        return real(*a, **kw)
+
+    out = tmp_path / "d.zarr"
+    monkeypatch.setattr(vqd, "distortion_table", dies_on_the_fourth_block)
+    with pytest.raises(KeyboardInterrupt):
+        puddle_vq.distortions(*args, out, "state_value", 20, 1, vectors_per_block=3)
+    partial = tmp_path / ".d.zarr.partial"
+    assert sorted(p.name for p in (partial / "blocks_done").iterdir()) == ["0", "1", "2"]
+    (partial / "blocks_done" / "2").unlink()  # as if the kill tore block 2
+    calls["n"] = -100
+    counted = []
+    monkeypatch.setattr(vqd, "distortion_table",
+                        lambda *a, **kw: counted.append(1) or real(*a, **kw))
+    result = puddle_vq.distortions(*args, out, "state_value", 20, 1, vectors_per_block=3)
+    assert len(counted) == 7 - 2  # 20 vectors in blocks of 3: 7 blocks, 2 kept
+    assert_array_equal(result, reference)
+    assert not partial.exists() and store.read_attrs(out)["kind"] == "distortion"
+    # a partial build for other inputs is not reused
+    monkeypatch.setattr(vqd, "distortion_table", dies_on_the_fourth_block)
+    calls["n"] = 0
+    with pytest.raises(KeyboardInterrupt):
+        puddle_vq.distortions(*args, tmp_path / "e.zarr", "state_value", 20, 1,
+                              vectors_per_block=3)
+    monkeypatch.setattr(vqd, "distortion_table", lambda *a, **kw: counted.append(1) or real(*a, **kw))
+    counted.clear()
+    puddle_vq.distortions(*args, tmp_path / "e.zarr", "difference_count", 20, 1,
+                          vectors_per_block=3)
+    assert len(counted) == 7

@@ -116,3 +116,64 @@ class Checkpoint:
     def clear(self) -> None:
         if self.dir.exists():
             shutil.rmtree(self.dir)
+
+
+class ChunkedBuild:
+    """One array computed block by block along its first axis, in a scratch store beside the
+    output (``.<output name>.partial/``), so that a restarted job skips the blocks already
+    written. A block counts as written once its marker file exists; the marker is written
+    after the block, so a block torn by a kill is simply computed again. ``finish`` renames
+    the scratch store onto the output.
+    """
+
+    def __init__(self, output, fingerprint: str, name: str, shape, rows_per_block: int,
+                 dtype="float64"):
+        import zarr
+
+        self.output = Path(output)
+        self.dir = self.output.with_name(f".{self.output.name}.partial")
+        self.name = name
+        self.shape = tuple(int(s) for s in shape)
+        self.rows = max(1, int(rows_per_block))
+        self.n_blocks = -(-self.shape[0] // self.rows)
+        marks = self.dir / "blocks_done"
+        try:
+            attrs = store.read_attrs(self.dir) if self.dir.exists() else {}
+        except store.StoreError:
+            attrs = {}
+        if attrs.get("fingerprint") != fingerprint or attrs.get("shape") != list(self.shape):
+            if self.dir.exists():
+                shutil.rmtree(self.dir)
+            group = zarr.open_group(zarr.storage.LocalStore(str(self.dir)), mode="w")
+            group.create_array(name, shape=self.shape, dtype=dtype,
+                               chunks=(self.rows,) + self.shape[1:],
+                               compressors=store._compressors())
+            group.attrs.update({"fingerprint": fingerprint, "shape": list(self.shape)})
+            marks.mkdir()
+        self._marks = marks
+        self._array = zarr.open_group(zarr.storage.LocalStore(str(self.dir)), mode="r+")[name]
+
+    def pending(self) -> list[int]:
+        return [k for k in range(self.n_blocks) if not (self._marks / str(k)).exists()]
+
+    def rows_of(self, k: int) -> slice:
+        return slice(k * self.rows, min(self.shape[0], (k + 1) * self.rows))
+
+    def write(self, k: int, block) -> None:
+        self._array[self.rows_of(k)] = block
+        (self._marks / str(k)).write_text("done")
+
+    def finish(self, attrs: dict) -> Path:
+        import zarr
+
+        missing = self.pending()
+        if missing:
+            raise RuntimeError(f"{self.dir}: blocks {missing[:5]} not written yet")
+        shutil.rmtree(self._marks)
+        group = zarr.open_group(zarr.storage.LocalStore(str(self.dir)), mode="r+")
+        group.attrs.clear()
+        group.attrs.update(store._jsonable(attrs))
+        if self.output.exists():
+            shutil.rmtree(self.output)
+        os.replace(self.dir, self.output)
+        return self.output

@@ -62,19 +62,20 @@ def _sparse_sweep(indptr, succ, prob, reward, terminal, V, fixed, descending):
 
 
 @numba.njit(cache=True)
-def _sparse_q(indptr, succ, prob, reward, terminal, terminal_value, V):
-    N, M = reward.shape
-    Q = np.empty((N, M))
-    for s in range(N):
+def _sparse_q(indptr, succ, prob, reward, terminal, terminal_value, V, states):
+    M = reward.shape[1]
+    Q = np.empty((states.size, M))
+    for k in range(states.size):
+        s = states[k]
         for a in range(M):
             if terminal[s]:
-                Q[s, a] = terminal_value[s]
+                Q[k, a] = terminal_value[s]
                 continue
             r = s * M + a
             q = reward[s, a]
             for j in range(indptr[r], indptr[r + 1]):
                 q += prob[j] * V[succ[j]]
-            Q[s, a] = q
+            Q[k, a] = q
     return Q
 
 
@@ -289,28 +290,37 @@ def _direct_policy_values(mdp, policy):
     return V
 
 
-def q_values(mdp, V) -> np.ndarray:
-    """Q(s, a) = R(s, a) + sum_s' P V(s'), shape (N, M); final states carry their value."""
+def q_values(mdp, V, states=None) -> np.ndarray:
+    """Q(s, a) = R(s, a) + sum_s' P V(s'), shape (N, M), or (len(states), M) for the given
+    states; final states carry their value."""
     V = np.ascontiguousarray(V, dtype=np.float64)
     if V.shape != (mdp.n_states,):
         raise ValueError(f"V must have shape ({mdp.n_states},), got {V.shape}")
     if not np.all(np.isfinite(V)):
         raise ValueError(f"V is not finite at state {int(np.flatnonzero(~np.isfinite(V))[0])}")
+    states = (np.arange(mdp.n_states) if states is None
+              else np.ascontiguousarray(states, dtype=np.int64).ravel())
+    if states.size and (states.min() < 0 or states.max() >= mdp.n_states):
+        bad = int(states[(states < 0) | (states >= mdp.n_states)][0])
+        raise ValueError(f"state {bad} is not in 0..{mdp.n_states - 1}")
     if isinstance(mdp, SparseMDP):
         return _sparse_q(mdp.indptr, mdp.succ, mdp.prob, mdp.reward, mdp.terminal,
-                         mdp.terminal_value, V)
+                         mdp.terminal_value, V, states)
     if not isinstance(mdp, SeparableGridMDP):
         raise TypeError(f"not an MDP: {type(mdp).__name__}")
     ny, nx = mdp.shape
     H = _separable_H(mdp, V)
-    Q = np.empty((mdp.n_states, mdp.n_actions))
+    rows = np.unique(states // nx)
+    Q_rows = np.empty((rows.size, nx, mdp.n_actions))
     fixed = np.full(mdp.n_states, -1, dtype=np.int64)
     row_buf = np.empty(nx)
-    for iy in range(ny):
-        _separable_row_backup(H, V, iy, mdp.ky_offsets, mdp.ky_weights, mdp.boundary_indptr,
+    for k, iy in enumerate(rows):
+        _separable_row_backup(H, V, int(iy), mdp.ky_offsets, mdp.ky_weights, mdp.boundary_indptr,
                               mdp.boundary_succ, mdp.boundary_prob, mdp.reward, mdp.terminal,
-                              fixed, row_buf, Q[iy * nx:(iy + 1) * nx])
-    Q[mdp.terminal] = mdp.terminal_value[mdp.terminal, None]
+                              fixed, row_buf, Q_rows[k])
+    Q = Q_rows[np.searchsorted(rows, states // nx), states % nx]
+    final = mdp.terminal[states]
+    Q[final] = mdp.terminal_value[states[final], None]
     return Q
 
 

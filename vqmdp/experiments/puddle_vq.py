@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from .. import store
-from ..checkpoint import Checkpoint, fingerprint
+from ..checkpoint import Checkpoint, ChunkedBuild, fingerprint
 from ..sim import puddle as sim
 from ..tasks import puddle
 from ..vq import distortion as vqd
@@ -42,21 +42,29 @@ def blocking_for(n: int, wx: int, wy: int) -> Blocking:
     return Blocking((n, n), (wy, wx))
 
 
-def distortions(mdp_path, vi_path, path, measure: str, wx: int, wy: int):
+def distortions(mdp_path, vi_path, path, measure: str, wx: int, wy: int, code: str = "",
+                vectors_per_block: int | None = None):
+    """d(s, a) laid out per vector, written block by block so a killed job carries on."""
     model = store.load_mdp(mdp_path)
     n, V, policy, _ = load_solution(vi_path)
-    d = vqd.distortion_table(measure, model, V, policy, controls=puddle.CONTROLS)
     blocking = blocking_for(n, wx, wy)
-    table = vqd.blocked(d, blocking)
-    per_chunk = max(1, (1 << 20) // (blocking.n_elements * model.n_actions))
-    store.write_store(path, {"distortion": table},
-                      store.provenance(__name__, kind="distortion", task="puddle", n=n,
-                                       measure=measure,
-                                       blocking=blocking.to_dict(), n_actions=model.n_actions),
-                      chunks={"distortion": (per_chunk, blocking.n_elements, model.n_actions)})
+    M = model.n_actions
+    shape = (blocking.n_vectors, blocking.n_elements, M)
+    per_block = vectors_per_block or max(1, (1 << 20) // (blocking.n_elements * M))
+    build = ChunkedBuild(path, fingerprint(vi=store.read_attrs(vi_path), measure=measure,
+                                           widths=blocking.widths, code=code),
+                         "distortion", shape, per_block)
+    table = blocking.state_table()
+    for k in build.pending():
+        states = table[build.rows_of(k)]
+        d = vqd.distortion_table(measure, model, V, policy, controls=puddle.CONTROLS,
+                                 states=states.ravel())
+        build.write(k, d.reshape(states.shape + (M,)))
+    build.finish(store.provenance(__name__, kind="distortion", task="puddle", n=n,
+                                  measure=measure, blocking=blocking.to_dict(), n_actions=M))
     log.info("n=%d %s (w_x, w_y) = (%d, %d): N_nu = %d, N_eps = %d", n, measure, wx, wy,
              blocking.n_vectors, blocking.n_elements)
-    return table
+    return store.read_array(path, "distortion")
 
 
 def cluster(dist_path, path, n_codewords, lloyd_max_iterations: int,

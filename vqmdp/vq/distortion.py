@@ -29,14 +29,16 @@ def _check(policy, n_actions, terminal):
     return policy, terminal
 
 
-def state_value_distortion(mdp, V, policy, zero_where=None) -> np.ndarray:
-    """Eq. 3.22 for every state and action, shape (N, M); ``zero_where`` masks states to ignore."""
+def state_value_distortion(mdp, V, policy, zero_where=None, states=None) -> np.ndarray:
+    """Eq. 3.22 for every state (or the given ``states``) and action, shape (N, M);
+    ``zero_where`` masks states to ignore."""
     policy, terminal = _check(policy, mdp.n_actions, mdp.terminal)
-    Q = dp.q_values(mdp, V)
-    d = Q[np.arange(mdp.n_states), policy][:, None] - Q
-    d[terminal] = 0.0
+    states = np.arange(mdp.n_states) if states is None else np.asarray(states, np.int64).ravel()
+    Q = dp.q_values(mdp, V, states)
+    d = Q[np.arange(states.size), policy[states]][:, None] - Q
+    d[terminal[states]] = 0.0
     if zero_where is not None:
-        d[np.asarray(zero_where, bool)] = 0.0
+        d[np.asarray(zero_where, bool)[states]] = 0.0
     return d
 
 
@@ -58,20 +60,23 @@ def control_input_distortion(policy, controls, terminal=None) -> np.ndarray:
     return d
 
 
-def distortion_table(measure: str, mdp, V, policy, controls=None, zero_where=None) -> np.ndarray:
-    """d(s, a) by name: one of MEASURES."""
+def distortion_table(measure: str, mdp, V, policy, controls=None, zero_where=None,
+                     states=None) -> np.ndarray:
+    """d(s, a) by name (one of MEASURES), for every state or the given ``states``."""
     if measure == "state_value":
-        return state_value_distortion(mdp, V, policy, zero_where)
+        return state_value_distortion(mdp, V, policy, zero_where, states)
+    sel = slice(None) if states is None else np.asarray(states, np.int64).ravel()
+    policy = np.asarray(policy)
     if measure == "difference_count":
-        d = difference_count_distortion(policy, mdp.n_actions, mdp.terminal)
+        d = difference_count_distortion(policy[sel], mdp.n_actions, mdp.terminal[sel])
     elif measure == "control_input":
         if controls is None:
             raise ValueError("the control-input distortion needs each action's control vector")
-        d = control_input_distortion(policy, controls, mdp.terminal)
+        d = control_input_distortion(policy[sel], controls, mdp.terminal[sel])
     else:
         raise ValueError(f"distortion measure must be one of {MEASURES}, got {measure!r}")
     if zero_where is not None:
-        d[np.asarray(zero_where, bool)] = 0.0
+        d[np.asarray(zero_where, bool)[sel]] = 0.0
     return d
 
 
