@@ -48,9 +48,14 @@ def _inspect(args) -> int:
     if args.verify:
         report = store.verify_store(args.store)
         bad = [r for r in report if r[2] != "ok"]
+        print("checksums:")
+        for name in sorted({r[0] for r in report}):
+            mine = [r for r in report if r[0] == name]
+            ok = sum(r[2] == "ok" for r in mine)
+            print(f"  {name:<18} {ok} of {len(mine)} chunks ok")
         for name, chunk, status in bad:
             print(f"  {name} chunk {chunk}: {status}")
-        print(f"checksums: {len(report) - len(bad)} of {len(report)} chunks ok")
+        print(f"total: {len(report) - len(bad)} of {len(report)} chunks ok")
         return 1 if bad else 0
     return 0
 
