@@ -134,7 +134,7 @@ class ChunkedBuild:
         self.dir = self.output.with_name(f".{self.output.name}.partial")
         self.name = name
         self.shape = tuple(int(s) for s in shape)
-        self.rows = max(1, int(rows_per_block))
+        self.rows = max(1, min(int(rows_per_block), self.shape[0]))
         self.n_blocks = -(-self.shape[0] // self.rows)
         marks = self.dir / "blocks_done"
         try:
