@@ -288,3 +288,25 @@ def measure_maps(original, terminal, n, vqmaps: dict, path, title):
     fig.suptitle(title)
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def ratio_limit(table, path):
+    """Fig. 4.8: Eq. 4.1 against N_eps, one line per N_c."""
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    groups = list(table.groupby("n_codewords"))
+    colours = plt.cm.viridis(np.linspace(0, 0.95, len(groups)))
+    for colour, (c, g) in zip(colours, groups):
+        g = g.sort_values("n_elements")
+        ax.plot(g["n_elements"], g["compression_ratio"], marker=".", color=colour,
+                label=f"N_c = {c}")
+    ax.axhline(1.0, color="k", lw=0.8, ls="--")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("N_eps (elements per vector)")
+    ax.set_ylabel("L_VQ / L (Eq. 4.1)")
+    N = int(table["N"].iloc[0])
+    ax.set_title(f"Limit of the compression ratio, N = {int(round(np.sqrt(N)))}$^2$ (Fig. 4.8)")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3, which="both")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

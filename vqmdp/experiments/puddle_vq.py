@@ -15,6 +15,7 @@ from ..checkpoint import Checkpoint, ChunkedBuild, fingerprint
 from ..sim import puddle as sim
 from ..tasks import puddle
 from ..vq import distortion as vqd
+from ..vq import entropy
 from ..vq.blocking import Blocking
 from ..vq.lloyd import lloyd
 from ..vq.pnn import pnn
@@ -214,3 +215,46 @@ def distortion_comparison(vq: pd.DataFrame, plain: pd.DataFrame, path) -> pd.Dat
                                         "minus_J_steps", "minus_J_stderr", "capped_runs"]]
     out.to_csv(path, index=False, float_format="%.6g")
     return out
+
+
+# Table 4.1: H-bar (Eq. 4.3) of horizontal and vertical blocking.
+THESIS_TABLE4_1 = {10: (0.98, 1.19), 20: (1.03, 1.26), 40: (1.03, 1.24), 100: (1.04, 1.24),
+                   200: (1.05, 1.24), 400: (1.06, 1.24)}
+
+
+def entropy_table(vi_paths, path) -> pd.DataFrame:
+    """Table 4.1: the entropy of horizontal and vertical blocking of every map."""
+    rows = []
+    for vi in vi_paths:
+        n, _, policy, _ = load_solution(vi)
+        row = {"N": n * n}
+        for name, (wx, wy) in (("horizontal", (n, 1)), ("vertical", (1, n))):
+            b = blocking_for(n, wx, wy)
+            row[f"{name}_entropy"] = entropy.mean_entropy(policy, b, len(puddle.ACTIONS))
+            row[f"{name}_normalised_entropy"] = entropy.normalised_entropy(
+                policy, b, len(puddle.ACTIONS))
+        thesis = THESIS_TABLE4_1.get(n, (np.nan, np.nan))
+        row.update(thesis_horizontal_entropy=thesis[0], thesis_vertical_entropy=thesis[1])
+        rows.append(row)
+    df = pd.DataFrame(rows).sort_values("N")
+    df.to_csv(path, index=False, float_format="%.4g")
+    return df
+
+
+def ratio_limit_table(n: int, path) -> pd.DataFrame:
+    """Fig. 4.8's numbers: Eq. 4.1 for every rectangular blocking of the n x n map and every
+    power-of-two N_c up to N_nu."""
+    divisors = [d for d in range(1, n + 1) if n % d == 0]
+    sizes = sorted({wx * wy for wx in divisors for wy in divisors})
+    rows = []
+    for n_eps in sizes:
+        n_nu = n * n // n_eps
+        c = 1
+        while c <= n_nu:
+            rows.append({"N": n * n, "n_elements": n_eps, "n_codewords": c,
+                         "compression_ratio": entropy.compression_ratio_limit(
+                             n * n, n_eps, c, len(puddle.ACTIONS))})
+            c *= 2
+    df = pd.DataFrame(rows)
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df

@@ -28,6 +28,8 @@ PUDDLE_TARGETS = [
     f"{PUDDLE_DIR}/fig2_12.txt",
     f"{PUDDLE_DIR}/fig2_13.csv",
     f"{PUDDLE_DIR}/fig2_13.png",
+    f"{PUDDLE_DIR}/table4_1.csv",
+    f"{PUDDLE_DIR}/fig4_8.png",
 ]
 ALL_TARGETS = PUDDLE_TARGETS
 

@@ -60,3 +60,33 @@ if VQ:
             f"{BENCH}/puddle/vq_tables.tsv"
         script:
             "../scripts/puddle_vq_tables.py"
+
+
+rule puddle_table4_1:
+    input:
+        puddle_store("vi.zarr"),
+    output:
+        f"{PUDDLE_DIR}/table4_1.csv",
+    params:
+        code=code_hash("vqmdp.experiments.puddle_vq"),
+    log:
+        f"{LOGS}/puddle/table4_1.log",
+    benchmark:
+        f"{BENCH}/puddle/table4_1.tsv"
+    script:
+        "../scripts/puddle_table4_1.py"
+
+
+rule puddle_fig4_8:
+    output:
+        csv=f"{PUDDLE_DIR}/fig4_8.csv",
+        png=report(f"{PUDDLE_DIR}/fig4_8.png", caption="../report/fig4_8.rst", category="Puddle world VQ"),
+    params:
+        n=40,  # the thesis's N = 40^2 map; Eq. 4.1 needs only N, N_eps, N_c and M
+        code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
+    log:
+        f"{LOGS}/puddle/fig4_8.log",
+    benchmark:
+        f"{BENCH}/puddle/fig4_8.tsv"
+    script:
+        "../scripts/puddle_fig4_8.py"
