@@ -1,7 +1,8 @@
 # Thesis scale and a little beyond: every N of ch. 2, the whole N_c grid of ch. 3 (1 ... 10 and
 # the powers of two up to N_nu), the three distortion measures, and besides the horizontal
 # blocking of Eq. 3.31 the vertical blocking (1, sqrt N) and square 10 x 10 blocks that ch. 4
-# compares. Runs of 10^6 starts with a 10,000-step cap. About 15 minutes on 2 cores.
+# compares. Runs of 10^6 starts with a 10,000-step cap. Not timed yet: several times the
+# default config (54 VQ grids instead of 19).
 puddle:
   n: [10, 20, 40, 100, 200, 400]
   transitions:
