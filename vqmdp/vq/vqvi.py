@@ -1,0 +1,192 @@
+"""Value iteration for VQ maps (Sec. 4.1.2): re-choose the codebook under a fixed clustering.
+
+Element i_eps of codeword i_c stands for the states I = {mu(i_nu, i_eps) : omega(i_nu) = i_c}.
+A sweep visits every (i_c, i_eps), picks the action with the largest summed backup over I
+(Fig. 4.4 line 7) and writes it into the codebook.
+
+- ``free`` (Fig. 4.4): the states' values are set to their backups under the new action.
+  The iteration need not converge, so it is bounded by ``max_sweeps`` and the codebook of the
+  sweep with the largest sum of values is kept.
+- ``monotone`` (Fig. 4.5): starts from the VQ map's own values (policy evaluation), and takes
+  a new action only if no state of I loses value; values never decrease, so it converges.
+
+Backups are exact: CSR rows for a ``SparseMDP``, and for a ``SeparableGridMDP`` the kernel
+product summed directly around each state (no row cache, since states are visited in
+cluster order).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .. import dp
+from ..mdp import SeparableGridMDP, SparseMDP
+from .vqmap import VQMap
+
+METHODS = ("free", "monotone")
+
+
+@dataclass
+class VQVIResult:
+    vqmap: VQMap            # the codebook kept (best value sum for ``free``; the last for ``monotone``)
+    V: np.ndarray           # values after the kept sweep
+    sweeps: int
+    residuals: np.ndarray   # largest change of a state's value per sweep
+    value_sums: np.ndarray  # sum of V after each sweep
+    converged: bool
+
+
+@numba.njit(cache=True)
+def _q_sparse(s, a, V, indptr, succ, prob, reward):
+    M = reward.shape[1]
+    r = s * M + a
+    q = reward[s, a]
+    for j in range(indptr[r], indptr[r + 1]):
+        q += prob[j] * V[succ[j]]
+    return q
+
+
+@numba.njit(cache=True)
+def _q_separable(s, a, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, reward):
+    M = reward.shape[1]
+    iy, ix = s // nx, s % nx
+    q = reward[s, a]
+    for jy in range(kyw.shape[1]):
+        ty = iy + kyo[a] + jy
+        if ty < 0 or ty >= ny or kyw[a, jy] == 0.0:
+            continue
+        acc = 0.0
+        for jx in range(kxw.shape[1]):
+            tx = ix + kxo[a] + jx
+            if 0 <= tx < nx:
+                acc += kxw[a, jx] * V[ty * nx + tx]
+        q += kyw[a, jy] * acc
+    r = s * M + a
+    for k in range(bptr[r], bptr[r + 1]):
+        q += bprob[k] * V[bsucc[k]]
+    return q
+
+
+@numba.njit(cache=True)
+def _sweep(V, codebook, group_ptr, group_states, monotone, separable, sp, sep, reward):
+    """One sweep over (i_c, i_eps) in order; returns the largest change of a value."""
+    Nc, Ne = codebook.shape
+    M = reward.shape[1]
+    indptr, succ, prob = sp
+    nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob = sep
+    delta = 0.0
+    q = np.empty(M)
+    for g in range(Nc * Ne):
+        lo, hi = group_ptr[g], group_ptr[g + 1]
+        if lo == hi:
+            continue
+        best, arg = -np.inf, 0
+        for a in range(M):
+            acc = 0.0
+            for k in range(lo, hi):
+                s = group_states[k]
+                if separable:
+                    acc += _q_separable(s, a, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc,
+                                        bprob, reward)
+                else:
+                    acc += _q_sparse(s, a, V, indptr, succ, prob, reward)
+            if acc > best:
+                best, arg = acc, a
+        if monotone:
+            ok = True
+            for k in range(lo, hi):
+                s = group_states[k]
+                if separable:
+                    v = _q_separable(s, arg, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc,
+                                     bprob, reward)
+                else:
+                    v = _q_sparse(s, arg, V, indptr, succ, prob, reward)
+                if v < V[s]:
+                    ok = False
+                    break
+            if not ok:
+                continue
+        codebook[g // Ne, g % Ne] = arg
+        for k in range(lo, hi):
+            s = group_states[k]
+            if separable:
+                v = _q_separable(s, arg, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob,
+                                 reward)
+            else:
+                v = _q_sparse(s, arg, V, indptr, succ, prob, reward)
+            d = abs(v - V[s])
+            if d > delta:
+                delta = d
+            V[s] = v
+    return delta
+
+
+def element_groups(vqmap: VQMap, terminal) -> tuple[np.ndarray, np.ndarray]:
+    """CSR over g = i_c * N_eps + i_eps of the non-final states that element stands for."""
+    table = vqmap.blocking.state_table()                       # (N_nu, N_eps)
+    groups = (vqmap.omega[:, None] * vqmap.blocking.n_elements
+              + np.arange(vqmap.blocking.n_elements)[None, :])  # (N_nu, N_eps)
+    keep = ~np.asarray(terminal, bool)[table]
+    states, groups = table[keep], groups[keep]
+    order = np.argsort(groups, kind="stable")
+    counts = np.bincount(groups, minlength=vqmap.n_codewords * vqmap.blocking.n_elements)
+    return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64), states[order].astype(np.int64)
+
+
+def _map_values(mdp, policy, V0, theta, sweeps):
+    """V of a map: exact where it reaches the goal from everywhere; otherwise Fig. 4.5 line 2's
+    policy evaluation "for a fixed times" (values of trapped states stay finite but low)."""
+    try:
+        return dp.policy_evaluation(mdp, policy, method="direct").V.copy()
+    except ValueError:
+        return dp.policy_evaluation(mdp, policy, theta=theta, max_sweeps=sweeps, V0=V0).V.copy()
+
+
+def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
+                       theta: float = 1e-6, max_sweeps: int = 200,
+                       evaluation_sweeps: int = 1000) -> VQVIResult:
+    """Fig. 4.4 (``free``) or Fig. 4.5 (``monotone``) on ``vqmap``, clustering fixed.
+
+    ``V0`` is where ``free`` starts (the uncompressed map's V*, line 1 of Fig. 4.4); without
+    it, and always for ``monotone``, the VQ map's own values are computed first.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if vqmap.n_states != mdp.n_states or vqmap.n_actions != mdp.n_actions:
+        raise ValueError("the VQ map and the MDP differ in states or actions")
+    if method == "monotone" or V0 is None:
+        V = _map_values(mdp, vqmap.to_policy(), V0, theta, evaluation_sweeps)
+    else:
+        V = np.array(V0, dtype=np.float64, copy=True)
+    group_ptr, group_states = element_groups(vqmap, mdp.terminal)
+    codebook = vqmap.codebook.copy()
+    if isinstance(mdp, SeparableGridMDP):
+        sep = (mdp.shape[1], mdp.shape[0], mdp.kx_offsets, mdp.kx_weights, mdp.ky_offsets,
+               mdp.ky_weights, mdp.boundary_indptr, mdp.boundary_succ, mdp.boundary_prob)
+        sp = (np.zeros(1, np.int64), np.zeros(1, np.int32), np.zeros(1))
+        separable = True
+    elif isinstance(mdp, SparseMDP):
+        sp = (mdp.indptr, mdp.succ, mdp.prob)
+        sep = (1, 1, np.zeros(1, np.int64), np.zeros((1, 1)), np.zeros(1, np.int64),
+               np.zeros((1, 1)), np.zeros(1, np.int64), np.zeros(1, np.int32), np.zeros(1))
+        separable = False
+    else:
+        raise TypeError(f"not an MDP: {type(mdp).__name__}")
+    residuals, sums = [], []
+    best_sum, best = -np.inf, (codebook.copy(), V.copy())
+    converged = False
+    for _ in range(max_sweeps):
+        delta = _sweep(V, codebook, group_ptr, group_states, method == "monotone", separable,
+                       sp, sep, mdp.reward)
+        residuals.append(delta)
+        sums.append(float(V.sum()))
+        if method == "monotone" or sums[-1] > best_sum:
+            best_sum, best = sums[-1], (codebook.copy(), V.copy())
+        if delta < theta:
+            converged = True
+            break
+    kept = VQMap(vqmap.omega, best[0], vqmap.blocking, vqmap.n_actions)
+    return VQVIResult(kept, best[1], len(residuals), np.array(residuals), np.array(sums),
+                      converged)
