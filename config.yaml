@@ -30,6 +30,11 @@ vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
   n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
   lloyd_max_iterations: 100
   checkpoint_every_seconds: 60
+  vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)
+    maps: [10, 20, 40, 100]
+    max_sweeps: 100
+    theta: 1.0e-6
+    fig4_7: {n: 20, n_codewords: 3}
   figures:
     fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 100, n_codewords: 4}

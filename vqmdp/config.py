@@ -92,6 +92,21 @@ def _check_vq(cfg: dict, puddle_n) -> None:
         if figs[name]["n_codewords"] not in cfg["n_codewords"]:
             raise ConfigError(f"config key 'vq.figures.{name}.n_codewords': "
                               f"{figs[name]['n_codewords']} is not one of vq.n_codewords")
+    if "vqvi" in cfg:
+        vqvi = cfg["vqvi"]
+        for n in vqvi["maps"]:
+            if n not in cfg["maps"]:
+                raise ConfigError(f"config key 'vq.vqvi.maps': {n} is not one of vq.maps = {cfg['maps']}")
+        f47 = vqvi["fig4_7"]
+        if f47["n"] not in vqvi["maps"]:
+            raise ConfigError(f"config key 'vq.vqvi.fig4_7.n': {f47['n']} is not one of "
+                              f"vq.vqvi.maps = {vqvi['maps']}")
+        if f47["n_codewords"] not in cfg["n_codewords"] or f47["n_codewords"] > f47["n"]:
+            raise ConfigError(f"config key 'vq.vqvi.fig4_7.n_codewords': {f47['n_codewords']} is "
+                              f"not one of vq.n_codewords up to N_nu = {f47['n']}")
+        if "state_value" not in cfg["distortions"] or [0, 1] not in cfg["blockings"]:
+            raise ConfigError("config key 'vq.vqvi': needs the state_value distortion and the "
+                              "horizontal blocking [0, 1] in vq.distortions and vq.blockings")
     n10 = figs["fig3_10"]["n"]
     for k, b in enumerate(figs["fig3_10"]["blockings"]):
         _check_widths(f"vq.figures.fig3_10.blockings.{k}", n10, b)

@@ -310,3 +310,34 @@ def ratio_limit(table, path):
     ax.grid(alpha=0.3, which="both")
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def vqvi_size_efficiency(table, plain, path):
+    """Fig. 4.6: VQ maps before and after value iteration (the better algorithm drawn)."""
+    Ns = sorted(table["N"].unique())
+    fig, axes = _panel_grid(len(Ns))
+    for ax, N in zip(axes, Ns):
+        _uncompressed_curve(ax, plain)
+        g = table[table["N"] == N].sort_values("n_codewords")
+        ax.plot(g["size_bits"], g["before_minus_J_steps"], "o--", color="C0", ms=4, mfc="none",
+                label="VQ maps (Fig. 3.11)")
+        ax.plot(g["size_bits"], g["best_minus_J_steps"], "o-", color="C3", ms=4,
+                label="after value iteration")
+        _size_axes(ax, plain)
+        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.suptitle("VQ maps before and after value iteration for VQ maps (Fig. 4.6)")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def map_row(maps, path, title):
+    """Maps side by side: (policy, n, terminal, label) each (Fig. 4.7)."""
+    fig, axes = plt.subplots(1, len(maps), figsize=(4.2 * len(maps), 4.6), squeeze=False,
+                             layout="constrained")
+    for ax, (pol, n, term, label) in zip(axes[0], maps):
+        _map_image(ax, pol, n, term, label)
+    _action_legend(fig)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

@@ -54,6 +54,15 @@ if VQ:
                      "fig3_13.png", "fig7_1.csv", "fig7_1.png", "fig7_2.png", "vq_maps.csv")
     ]
     ALL_TARGETS = ALL_TARGETS + VQ_TARGETS
+VQVI = VQ.get("vqvi") if VQ else None
+if VQVI:
+    ALL_TARGETS = ALL_TARGETS + [f"{PUDDLE_DIR}/fig4_6.csv", f"{PUDDLE_DIR}/fig4_6.png",
+                                 f"{PUDDLE_DIR}/fig4_7.png"]
+
+
+def horizontal_state_value(n, kind):
+    """A store of the state-value, horizontal-blocking VQ maps of map n."""
+    return f"{VQ_DIR}/n~{n}/wx~{n}/wy~1/distortion~state_value/{kind}"
 
 
 def vq_store(kind, **select):

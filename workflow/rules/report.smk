@@ -125,3 +125,40 @@ if VQ:
             f"{BENCH}/puddle/fig7_2.tsv"
         script:
             "../scripts/puddle_fig7_2.py"
+
+
+if VQVI:
+
+    rule puddle_fig4_6_plot:
+        input:
+            table=f"{PUDDLE_DIR}/fig4_6.csv",
+            plain=f"{PUDDLE_DIR}/fig2_13.csv",
+        output:
+            report(f"{PUDDLE_DIR}/fig4_6.png", caption="../report/fig4_6.rst", category="Puddle world VQ"),
+        params:
+            code=code_hash("vqmdp.plots"),
+        log:
+            f"{LOGS}/puddle/fig4_6_plot.log",
+        benchmark:
+            f"{BENCH}/puddle/fig4_6_plot.tsv"
+        script:
+            "../scripts/puddle_fig4_6_plot.py"
+
+    rule puddle_fig4_7:
+        input:
+            vi=f"{PUDDLE_DIR}/n{VQVI['fig4_7']['n']}/vi.zarr",
+            vq=horizontal_state_value(VQVI["fig4_7"]["n"], "vqmaps.zarr"),
+            vqvi=horizontal_state_value(VQVI["fig4_7"]["n"], "vqvi.zarr"),
+            evaluation=horizontal_state_value(VQVI["fig4_7"]["n"], "vqvi_evaluation.csv"),
+            before=horizontal_state_value(VQVI["fig4_7"]["n"], "evaluation.csv"),
+        output:
+            report(f"{PUDDLE_DIR}/fig4_7.png", caption="../report/fig4_7.rst", category="Puddle world VQ"),
+        params:
+            n_codewords=VQVI["fig4_7"]["n_codewords"],
+            code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle_vq"),
+        log:
+            f"{LOGS}/puddle/fig4_7.log",
+        benchmark:
+            f"{BENCH}/puddle/fig4_7.tsv"
+        script:
+            "../scripts/puddle_fig4_7.py"

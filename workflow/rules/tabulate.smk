@@ -90,3 +90,21 @@ rule puddle_fig4_8:
         f"{BENCH}/puddle/fig4_8.tsv"
     script:
         "../scripts/puddle_fig4_8.py"
+
+
+if VQVI:
+
+    rule puddle_fig4_6_table:
+        input:
+            vq=f"{PUDDLE_DIR}/vq_maps.csv",
+            after=[horizontal_state_value(n, "vqvi_evaluation.csv") for n in VQVI["maps"]],
+        output:
+            f"{PUDDLE_DIR}/fig4_6.csv",
+        params:
+            code=code_hash("vqmdp.experiments.puddle_vq"),
+        log:
+            f"{LOGS}/puddle/fig4_6_table.log",
+        benchmark:
+            f"{BENCH}/puddle/fig4_6_table.tsv"
+        script:
+            "../scripts/puddle_fig4_6_table.py"

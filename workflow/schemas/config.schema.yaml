@@ -127,6 +127,27 @@ $defs:
         uniqueItems: true
         items: {type: integer, minimum: 1}
       lloyd_max_iterations: {type: integer, minimum: 1}
+      vqvi:
+        description: Value iteration for VQ maps (Sec. 4.1.2) on the state-value, horizontal VQ maps.
+        type: object
+        additionalProperties: false
+        required: [maps, max_sweeps, theta, fig4_7]
+        properties:
+          maps:
+            description: Which of vq.maps (n) to run it on; it costs about a sweep of value iteration per N_c and sweep.
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer}
+          max_sweeps: {type: integer, minimum: 1}
+          theta: {type: number, exclusiveMinimum: 0}
+          fig4_7:
+            type: object
+            additionalProperties: false
+            required: [n, n_codewords]
+            properties:
+              n: {type: integer}
+              n_codewords: {type: integer, minimum: 1}
       checkpoint_every_seconds:
         description: Save clustering progress beside the output at least this often.
         type: number
