@@ -166,12 +166,17 @@ def uncompressed_table(fig2_13_csv) -> pd.DataFrame:
                                      "capped_runs"]]
 
 
+def horizontal_rows(vq: pd.DataFrame) -> pd.DataFrame:
+    """Rows of VQ maps with horizontal blocking (w_x, w_y) = (sqrt N, 1), Eq. 3.31."""
+    return vq[(vq["w_y"] == 1) & (vq["w_x"] ** 2 == vq["N"])]
+
+
 def fig3_11_table(vq: pd.DataFrame, plain: pd.DataFrame, path, measure="state_value",
                   horizontal=True) -> pd.DataFrame:
     """VQ maps (one measure, horizontal blocking) and uncompressed maps on the same axes."""
     sel = vq[vq["distortion"] == measure]
     if horizontal:
-        sel = sel[(sel["w_y"] == 1) & (sel["w_x"] ** 2 == sel["N"])]
+        sel = horizontal_rows(sel)
     out = pd.concat([plain.assign(kind="uncompressed", n_codewords=np.nan),
                      sel.assign(kind="vq")[["N", "n_codewords", "size_bits", "minus_J_steps",
                                             "minus_J_stderr", "capped_runs", "kind"]]],
@@ -185,7 +190,7 @@ def effective_compression(vq: pd.DataFrame, plain: pd.DataFrame, path,
                           measure="state_value") -> pd.DataFrame:
     """Table 3.1: for each uncompressed map, the smallest VQ map compressed from a finer map
     whose -J is no worse; effective ratio = its size / the uncompressed size."""
-    sel = vq[(vq["distortion"] == measure) & (vq["w_y"] == 1) & (vq["w_x"] ** 2 == vq["N"])]
+    sel = horizontal_rows(vq[vq["distortion"] == measure])
     thesis = {r["N"]: r for r in THESIS_TABLE3_1}
     rows = []
     for _, u in plain.sort_values("N").iterrows():
@@ -210,7 +215,7 @@ def effective_compression(vq: pd.DataFrame, plain: pd.DataFrame, path,
 def distortion_comparison(vq: pd.DataFrame, plain: pd.DataFrame, path) -> pd.DataFrame:
     """Fig. 7.1: every measure on every N (horizontal blocking), with the uncompressed maps,
     and for each N and measure the smallest map that is no worse than the uncompressed one."""
-    sel = vq[(vq["w_y"] == 1) & (vq["w_x"] ** 2 == vq["N"])]
+    sel = horizontal_rows(vq)
     out = pd.concat([plain.assign(distortion="uncompressed", n_codewords=np.nan), sel],
                     ignore_index=True)[["distortion", "N", "n_codewords", "size_bits",
                                         "minus_J_steps", "minus_J_stderr", "capped_runs"]]
@@ -308,9 +313,8 @@ def evaluate_vqvi(vq_path, vqvi_path, path, starts_per_axis: int, seed: int,
 def vqvi_table(vq: pd.DataFrame, after_paths, path) -> pd.DataFrame:
     """Fig. 4.6: each VQ map before and after both algorithms; 'best' is the better -J."""
     after = pd.concat([pd.read_csv(p) for p in after_paths], ignore_index=True)
-    before = vq[(vq["distortion"] == "state_value") & (vq["w_y"] == 1)
-                & (vq["w_x"] ** 2 == vq["N"])][["N", "n_codewords", "size_bits", "minus_J_steps",
-                                                "capped_runs"]]
+    before = horizontal_rows(vq[vq["distortion"] == "state_value"])[
+        ["N", "n_codewords", "size_bits", "minus_J_steps", "capped_runs"]]
     wide = before.rename(columns={"minus_J_steps": "before_minus_J_steps",
                                   "capped_runs": "before_capped_runs"})
     for method in METHODS:
