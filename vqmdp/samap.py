@@ -82,6 +82,13 @@ class StateActionMap:
     def __getitem__(self, i):
         return self.actions[i]
 
+    def lookup(self, i):
+        """The action of state index (or indices) i, as every compressed map reads it."""
+        return self.actions[i]
+
+    def to_policy(self) -> np.ndarray:
+        return self.actions
+
     def tobytes(self) -> bytes:
         return pack_indices(self.actions, self.bits_per_state)
 

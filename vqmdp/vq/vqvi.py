@@ -10,9 +10,9 @@ A sweep visits every (i_c, i_eps), picks the action with the largest summed back
 - ``monotone`` (Fig. 4.5): starts from the VQ map's own values (policy evaluation), and takes
   a new action only if no state of I loses value; values never decrease, so it converges.
 
-Backups are exact: CSR rows for a ``SparseMDP``, and for a ``SeparableGridMDP`` the kernel
-product summed directly around each state (no row cache, since states are visited in
-cluster order).
+Backups are exact: CSR rows for a ``SparseMDP``; on a ``SeparableGridMDP``, the y-kernel over
+H, the x-convolution of V per action, which each value change updates in place (states are
+visited in cluster order, so rows cannot be cached as plain value iteration does).
 """
 from __future__ import annotations
 
@@ -49,20 +49,15 @@ def _q_sparse(s, a, V, indptr, succ, prob, reward):
 
 
 @numba.njit(cache=True)
-def _q_separable(s, a, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, reward):
+def _q_separable(s, a, V, H, nx, ny, kyo, kyw, bptr, bsucc, bprob, reward):
+    """Backup of (s, a) from H, the x-convolution of V per action (kept current by _set)."""
     M = reward.shape[1]
     iy, ix = s // nx, s % nx
     q = reward[s, a]
     for jy in range(kyw.shape[1]):
         ty = iy + kyo[a] + jy
-        if ty < 0 or ty >= ny or kyw[a, jy] == 0.0:
-            continue
-        acc = 0.0
-        for jx in range(kxw.shape[1]):
-            tx = ix + kxo[a] + jx
-            if 0 <= tx < nx:
-                acc += kxw[a, jx] * V[ty * nx + tx]
-        q += kyw[a, jy] * acc
+        if 0 <= ty < ny:
+            q += kyw[a, jy] * H[a, ty, ix]
     r = s * M + a
     for k in range(bptr[r], bptr[r + 1]):
         q += bprob[k] * V[bsucc[k]]
@@ -70,14 +65,39 @@ def _q_separable(s, a, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, reward
 
 
 @numba.njit(cache=True)
-def _sweep(V, codebook, group_ptr, group_states, monotone, separable, sp, sep, reward):
-    """One sweep over (i_c, i_eps) in order; returns the largest change of a value."""
+def _set(s, v, V, H, separable, nx, kxo, kxw):
+    """V[s] = v, and on a separable grid the entries of H that read V[s]."""
+    if separable:
+        change = v - V[s]
+        iy, ix = s // nx, s % nx
+        for a in range(kxo.size):
+            for jx in range(kxw.shape[1]):
+                t = ix - kxo[a] - jx
+                if 0 <= t < nx:
+                    H[a, iy, t] += kxw[a, jx] * change
+    V[s] = v
+
+
+@numba.njit(cache=True)
+def _q(s, a, V, H, separable, sp, sep, reward):
+    if separable:
+        nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob = sep
+        return _q_separable(s, a, V, H, nx, ny, kyo, kyw, bptr, bsucc, bprob, reward)
+    indptr, succ, prob = sp
+    return _q_sparse(s, a, V, indptr, succ, prob, reward)
+
+
+@numba.njit(cache=True)
+def _sweep(V, H, codebook, group_ptr, group_states, monotone, separable, sp, sep, reward):
+    """One sweep over (i_c, i_eps) in order; returns the largest change of a value.
+
+    Values change in place (Gauss-Seidel, as Fig. 4.4 lines 9-11 read); on a separable grid
+    each change is pushed into H, so a backup costs one kernel length, not its square.
+    """
     Nc, Ne = codebook.shape
     M = reward.shape[1]
-    indptr, succ, prob = sp
-    nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob = sep
+    nx, kxo, kxw = sep[0], sep[2], sep[3]
     delta = 0.0
-    q = np.empty(M)
     for g in range(Nc * Ne):
         lo, hi = group_ptr[g], group_ptr[g + 1]
         if lo == hi:
@@ -86,24 +106,14 @@ def _sweep(V, codebook, group_ptr, group_states, monotone, separable, sp, sep, r
         for a in range(M):
             acc = 0.0
             for k in range(lo, hi):
-                s = group_states[k]
-                if separable:
-                    acc += _q_separable(s, a, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc,
-                                        bprob, reward)
-                else:
-                    acc += _q_sparse(s, a, V, indptr, succ, prob, reward)
+                acc += _q(group_states[k], a, V, H, separable, sp, sep, reward)
             if acc > best:
                 best, arg = acc, a
         if monotone:
             ok = True
             for k in range(lo, hi):
                 s = group_states[k]
-                if separable:
-                    v = _q_separable(s, arg, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc,
-                                     bprob, reward)
-                else:
-                    v = _q_sparse(s, arg, V, indptr, succ, prob, reward)
-                if v < V[s]:
+                if _q(s, arg, V, H, separable, sp, sep, reward) < V[s]:
                     ok = False
                     break
             if not ok:
@@ -111,15 +121,11 @@ def _sweep(V, codebook, group_ptr, group_states, monotone, separable, sp, sep, r
         codebook[g // Ne, g % Ne] = arg
         for k in range(lo, hi):
             s = group_states[k]
-            if separable:
-                v = _q_separable(s, arg, V, nx, ny, kxo, kxw, kyo, kyw, bptr, bsucc, bprob,
-                                 reward)
-            else:
-                v = _q_sparse(s, arg, V, indptr, succ, prob, reward)
+            v = _q(s, arg, V, H, separable, sp, sep, reward)
             d = abs(v - V[s])
             if d > delta:
                 delta = d
-            V[s] = v
+            _set(s, v, V, H, separable, nx, kxo, kxw)
     return delta
 
 
@@ -135,13 +141,20 @@ def element_groups(vqmap: VQMap, terminal) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64), states[order].astype(np.int64)
 
 
+# Above this many states the sparse solve (and its reachability check) costs more than sweeps.
+DIRECT_EVALUATION_MAX_STATES = 20_000
+
+
 def _map_values(mdp, policy, V0, theta, sweeps):
-    """V of a map: exact where it reaches the goal from everywhere; otherwise Fig. 4.5 line 2's
-    policy evaluation "for a fixed times" (values of trapped states stay finite but low)."""
-    try:
-        return dp.policy_evaluation(mdp, policy, method="direct").V.copy()
-    except ValueError:
-        return dp.policy_evaluation(mdp, policy, theta=theta, max_sweeps=sweeps, V0=V0).V.copy()
+    """V of a map: a linear solve on small maps that reach the goal from everywhere; otherwise
+    Fig. 4.5 line 2's policy evaluation "for a fixed times" from V0 (values of trapped states
+    stay finite but low)."""
+    if mdp.n_states <= DIRECT_EVALUATION_MAX_STATES:
+        try:
+            return dp.policy_evaluation(mdp, policy, method="direct").V.copy()
+        except ValueError:
+            pass
+    return dp.policy_evaluation(mdp, policy, theta=theta, max_sweeps=sweeps, V0=V0).V.copy()
 
 
 def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
@@ -178,7 +191,9 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
     best_sum, best = -np.inf, (codebook.copy(), V.copy())
     converged = False
     for _ in range(max_sweeps):
-        delta = _sweep(V, codebook, group_ptr, group_states, method == "monotone", separable,
+        # H afresh each sweep, so the incremental updates do not accumulate rounding
+        H = dp._separable_H(mdp, V) if separable else np.zeros((1, 1, 1))
+        delta = _sweep(V, H, codebook, group_ptr, group_states, method == "monotone", separable,
                        sp, sep, mdp.reward)
         residuals.append(delta)
         sums.append(float(V.sum()))
