@@ -34,10 +34,15 @@ vq:
   lloyd_max_iterations: 1000
   checkpoint_every_seconds: 60
   vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)
-    maps: [10, 20, 40, 100, 200]
+    maps: [10, 20, 40, 100, 200, 400]
     max_sweeps: 200
     theta: 1.0e-6
     fig4_7: {n: 20, n_codewords: 3}
+  layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
+    n_layers: 2                  # the double layered (DLVQ) map
+    table4_3:                    # N_c of the next finer map tuned against each of these maps
+      maps: [10, 20, 40, 100, 200]
+      n_codewords: [1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 96, 128]
   figures:
     fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 100, n_codewords: 4}

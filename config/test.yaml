@@ -21,6 +21,11 @@ vq:
     max_sweeps: 50
     theta: 1.0e-6
     fig4_7: {n: 20, n_codewords: 3}
+  layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
+    n_layers: 2                  # the double layered (DLVQ) map
+    table4_3:                    # N_c of the next finer map tuned against each of these maps
+      maps: [10]
+      n_codewords: [1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 96, 128]
   figures:
     fig3_10: {n: 20, n_codewords: 4, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 20, n_codewords: 4}

@@ -107,6 +107,15 @@ def _check_vq(cfg: dict, puddle_n) -> None:
         if "state_value" not in cfg["distortions"] or [0, 1] not in cfg["blockings"]:
             raise ConfigError("config key 'vq.vqvi': needs the state_value distortion and the "
                               "horizontal blocking [0, 1] in vq.distortions and vq.blockings")
+    if "layered" in cfg:
+        if "vqvi" not in cfg:
+            raise ConfigError("config key 'vq.layered': needs vq.vqvi (DLVQ maps are made of the "
+                              "VQ maps after value iteration)")
+        for n in cfg["layered"]["table4_3"]["maps"]:
+            finer = [m for m in sorted(puddle_n) if m > n]
+            if n not in puddle_n or not finer:
+                raise ConfigError(f"config key 'vq.layered.table4_3.maps': {n} needs to be one of "
+                                  f"puddle.n = {puddle_n} with a finer map after it")
     n10 = figs["fig3_10"]["n"]
     for k, b in enumerate(figs["fig3_10"]["blockings"]):
         _check_widths(f"vq.figures.fig3_10.blockings.{k}", n10, b)

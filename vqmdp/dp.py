@@ -238,16 +238,21 @@ def value_iteration(mdp, theta: float = 1e-6, max_sweeps: int = 100_000, V0=None
 
 
 def policy_evaluation(mdp, policy, theta: float = 1e-6, max_sweeps: int = 100_000, V0=None,
-                      method: str = "iterative", order: str = "ascending") -> Result:
+                      method: str = "iterative", order: str = "ascending",
+                      traps: str = "raise") -> Result:
     """V^pi of a fixed policy: Fig. 2.4 (``iterative``) or a sparse linear solve (``direct``).
 
-    The direct solve needs every non-final state to reach a final state with probability 1
-    under ``policy``; otherwise (I - P_pi) is singular and a ValueError says so.
+    The direct solve needs the policy to reach a final state with probability 1; a state from
+    which it may never does (it can reach a state that cannot reach the goal) has value -inf.
+    ``traps='raise'`` makes such a state a ValueError, ``traps='inf'`` returns the -inf values
+    (the solve then runs on the other states, whose successors are all finite).
     """
     t0 = time.perf_counter()
     policy = _check_policy(mdp, policy)
+    if traps not in ("raise", "inf"):
+        raise ValueError(f"traps must be 'raise' or 'inf', got {traps!r}")
     if method == "direct":
-        V = _direct_policy_values(mdp, policy)
+        V = _direct_policy_values(mdp, policy, traps)
         return Result(V, policy, 0, np.zeros(0), True, time.perf_counter() - t0)
     if method != "iterative":
         raise ValueError(f"method must be 'iterative' or 'direct', got {method!r}")
@@ -256,7 +261,25 @@ def policy_evaluation(mdp, policy, theta: float = 1e-6, max_sweeps: int = 100_00
     return Result(V, policy, len(residuals), residuals, converged, time.perf_counter() - t0)
 
 
-def _direct_policy_values(mdp, policy):
+def _reaching(graph, seeds):
+    """States with a path to any of ``seeds`` in ``graph`` (graph[s, t] != 0: s -> t)."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import breadth_first_order
+
+    N = graph.shape[0]
+    seeds = np.flatnonzero(seeds)
+    # reversed edges plus a source node N pointing at every seed
+    rev = graph.T.tocsr()
+    rows = np.concatenate([rev.nonzero()[0], np.full(seeds.size, N)])
+    cols = np.concatenate([rev.nonzero()[1], seeds])
+    aug = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(N + 1, N + 1))
+    order = breadth_first_order(aug, N, directed=True, return_predecessors=False)
+    out = np.zeros(N, dtype=bool)
+    out[order[order < N]] = True
+    return out
+
+
+def _direct_policy_values(mdp, policy, traps="raise"):
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
@@ -264,28 +287,28 @@ def _direct_policy_values(mdp, policy):
     N, M = sparse.n_states, sparse.n_actions
     rows_all = sp.csr_matrix((sparse.prob, sparse.succ, sparse.indptr), shape=(N * M, N))
     P = rows_all[np.arange(N) * M + policy]
-    # states from which the policy reaches a final state: otherwise I - P_pi is singular
-    reach = sparse.terminal.copy()
-    while True:
-        grown = reach | (np.asarray(P[:, reach].sum(axis=1)).ravel() > 0)
-        if np.array_equal(grown, reach):
-            break
-        reach = grown
-    if not reach.all():
-        s = int(np.flatnonzero(~reach)[0])
-        raise ValueError(f"policy never reaches a final state from state {s}")
-    free = np.flatnonzero(~sparse.terminal)
-    fixed = np.flatnonzero(sparse.terminal)
+    P.eliminate_zeros()
+    terminal = np.asarray(sparse.terminal, bool)
+    edges = (sp.diags((~terminal).astype(np.float64)) @ P).tocsr()   # final states end the run
+    edges.eliminate_zeros()
+    stuck = ~_reaching(edges, terminal)    # can never reach a final state
+    finite = ~_reaching(edges, stuck)      # cannot even reach such a state
+    if not finite.all() and traps == "raise":
+        s = int(np.flatnonzero(~finite)[0])
+        raise ValueError(f"policy never reaches a final state from state {s} with probability 1")
+    free = np.flatnonzero(finite & ~terminal)
+    fixed = np.flatnonzero(terminal)
     A = sp.identity(free.size, format="csc") - P[free][:, free].tocsc()
     b = sparse.reward[free, policy[free]] + P[free][:, fixed] @ sparse.terminal_value[fixed]
     with np.errstate(all="raise"):
         try:
-            x = spla.spsolve(A, b)
+            x = spla.spsolve(A, b) if free.size else np.zeros(0)
         except (FloatingPointError, RuntimeError) as err:
             raise ValueError("policy does not reach a final state from every state") from err
     if not np.all(np.isfinite(x)):
         raise ValueError("policy does not reach a final state from every state")
-    V = sparse.terminal_value.copy()
+    V = np.full(N, -np.inf)
+    V[terminal] = sparse.terminal_value[terminal]
     V[free] = x
     return V
 

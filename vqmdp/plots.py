@@ -6,7 +6,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.colors import ListedColormap, LogNorm  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
 PUDDLE_ACTION_COLOURS = ("#d95f02", "#1b9e77", "#7570b3", "#e7e7e7")  # left, right, down, up
@@ -338,6 +338,66 @@ def map_row(maps, path, title):
     for ax, (pol, n, term, label) in zip(axes[0], maps):
         _map_image(ax, pol, n, term, label)
     _action_legend(fig)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def dlvq_size_efficiency(table, plain, path):
+    """Fig. 4.15: VQ maps after value iteration and their DLVQ maps (same policy, fewer bits)."""
+    vq = table[table["kind"] == "vq_after_vi"]
+    Ns = sorted(vq["N"].unique())
+    fig, axes = _panel_grid(len(Ns))
+    for ax, N in zip(axes, Ns):
+        _uncompressed_curve(ax, plain)
+        g = vq[vq["N"] == N].sort_values("n_codewords")
+        ax.plot(g["size_bits"], g["minus_J_steps"], "o--", color="C0", ms=4, mfc="none",
+                label="VQ maps after VI")
+        ax.plot(g["dlvq_size_bits"], g["minus_J_steps"], "s-", color="C2", ms=4,
+                label="DLVQ maps")
+        _size_axes(ax, plain)
+        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.suptitle("Double layered VQ maps (Fig. 4.15)")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def value_loss_maps(result, path, title, with_original=True):
+    """Fig. 4.1-4.3: maps with changed actions (circled) and, under each, V - V_changed in grey;
+    states the changed map may strand (infinite loss) in red."""
+    n, maps, losses = result["n"], result["maps"], result["losses"]
+    cols = len(maps) + (1 if with_original else 0)
+    fig, axes = plt.subplots(2, cols, figsize=(3.6 * cols, 7.0), squeeze=False,
+                             layout="constrained")
+    finite = np.concatenate([x[np.isfinite(x)] for x in losses])
+    vmax = max(float(finite.max()) if finite.size else 1.0, 1e-9)
+    col = 0
+    if with_original:
+        _map_image(axes[0, 0], result["policy"], n, result["terminal"], "original map")
+        axes[1, 0].set_visible(False)
+        col = 1
+    for k, (m, loss, changes) in enumerate(zip(maps, losses, result["changes"])):
+        label = "; ".join(f"{c['from']}→{c['to']}" for c in changes)
+        _map_image(axes[0, col + k], m, n, result["terminal"], f"({'abc'[k]}) {label}")
+        for c in changes:
+            for ax in axes[:, col + k]:
+                ax.plot(c["x"], c["y"], "o", ms=9, mfc="none", mec="k", mew=1.5)
+        ax = axes[1, col + k]
+        img = np.where(np.isfinite(loss), np.maximum(loss, 0.0), np.nan).reshape(n, n)
+        # log scale: upstream losses are orders of magnitude below the changed cell's
+        im = ax.imshow(np.where(img > 0, img, np.nan), origin="lower", extent=(0, 1, 0, 1),
+                       cmap="Greys", norm=LogNorm(vmin=vmax * 1e-4, vmax=vmax, clip=True),
+                       interpolation="nearest")
+        stranded = ~np.isfinite(loss).reshape(n, n)
+        if stranded.any():
+            ax.imshow(np.where(stranded, 1.0, np.nan), origin="lower", extent=(0, 1, 0, 1),
+                      cmap=ListedColormap(["#d7301f"]), interpolation="nearest")
+        _puddle_outline(ax)
+        total = loss[np.isfinite(loss)].sum()
+        ax.set_title(f"loss: {total:.1f} step summed" + (f", {int(stranded.sum())} stranded (red)"
+                                                         if stranded.any() else ""), fontsize=8)
+    fig.colorbar(im, ax=list(axes[1, col:]), shrink=0.8, label="V − V_changed [step]")
     fig.suptitle(title)
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -46,6 +46,8 @@ class Partition:
     @classmethod
     def even(cls, shape, axis: int, n_parts: int) -> "Partition":
         """n_parts slabs of equal thickness (the axis must divide)."""
+        if not 0 <= int(axis) < len(shape):
+            raise ValueError(f"axis {axis} is not an axis of a {len(shape)}-D grid")
         length = int(shape[axis])
         if n_parts < 1 or length % n_parts:
             raise ValueError(f"{n_parts} slabs do not divide the {length} cells of axis {axis}")
@@ -66,6 +68,8 @@ class Partition:
         return np.array((0,) + self.cuts + (self.shape[self.axis],), dtype=np.int64)
 
     def part_shape(self, j: int) -> tuple[int, ...]:
+        if not 0 <= j < self.n_parts:
+            raise ValueError(f"slab {j} is not in 0..{self.n_parts - 1}")
         lo, hi = self.bounds[j], self.bounds[j + 1]
         return self.shape[:self.axis] + (int(hi - lo),) + self.shape[self.axis + 1:]
 

@@ -60,6 +60,17 @@ if VQVI:
                                  f"{PUDDLE_DIR}/fig4_7.png"]
 
 
+LAYERED = VQ.get("layered") if VQ else None
+if LAYERED:
+    ALL_TARGETS = ALL_TARGETS + [f"{PUDDLE_DIR}/{name}" for name in
+                                 ("fig4_15.csv", "fig4_15.png", "table4_2.csv", "table4_3.csv")]
+
+
+def finer_map(n):
+    """The next finer puddle map after n (Tables 4.2 and 4.3 pair each map with it)."""
+    return min(m for m in PUDDLE_N if m > int(n))
+
+
 def horizontal_state_value(n, kind):
     """A store of the state-value, horizontal-blocking VQ maps of map n."""
     return f"{VQ_DIR}/n~{n}/wx~{n}/wy~1/distortion~state_value/{kind}"

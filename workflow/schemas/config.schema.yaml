@@ -148,6 +148,34 @@ $defs:
             properties:
               n: {type: integer}
               n_codewords: {type: integer, minimum: 1}
+      layered:
+        description: Multi-layered VQ (Sec. 4.3) of the VQ maps after value iteration (needs vq.vqvi).
+        type: object
+        additionalProperties: false
+        required: [n_layers, table4_3]
+        properties:
+          n_layers:
+            description: 2 is the thesis's double layered (DLVQ) map; each more layer decomposes the tables again.
+            type: integer
+            minimum: 1
+          table4_3:
+            description: Table 4.3's search, N_c of the next finer map tuned against each uncompressed map.
+            type: object
+            additionalProperties: false
+            required: [maps, n_codewords]
+            properties:
+              maps:
+                description: Uncompressed maps (n of puddle.n, each with a finer n in puddle.n and vq.maps).
+                type: array
+                minItems: 1
+                uniqueItems: true
+                items: {type: integer}
+              n_codewords:
+                description: The N_c scanned in ascending order before bisection.
+                type: array
+                minItems: 1
+                uniqueItems: true
+                items: {type: integer, minimum: 1}
       checkpoint_every_seconds:
         description: Save clustering progress beside the output at least this often.
         type: number

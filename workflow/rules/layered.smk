@@ -1,0 +1,81 @@
+# Multi-layered VQ (thesis Sec. 4.3-4.4): DLVQ maps of the VQ maps after value iteration
+# (Fig. 4.15, Table 4.2) and Table 4.3's tuned search.
+
+if LAYERED:
+
+    rule puddle_dlvq:
+        input:
+            vq=horizontal_state_value("{n}", "vqmaps.zarr"),
+            vqvi=horizontal_state_value("{n}", "vqvi.zarr"),
+            fig4_6=f"{PUDDLE_DIR}/fig4_6.csv",
+        output:
+            store=directory(horizontal_state_value("{n}", "dlvq.zarr")),
+            csv=horizontal_state_value("{n}", "dlvq.csv"),
+        params:
+            n_layers=LAYERED["n_layers"],
+            code=code_hash("vqmdp.experiments.puddle_layered"),
+        log:
+            f"{LOGS}/puddle/dlvq_n{{n}}.log",
+        benchmark:
+            f"{BENCH}/puddle/dlvq_n{{n}}.tsv"
+        script:
+            "../scripts/puddle_dlvq.py"
+
+    rule puddle_fig4_15:
+        input:
+            dlvq=[horizontal_state_value(n, "dlvq.csv") for n in VQVI["maps"]],
+            plain=f"{PUDDLE_DIR}/fig2_13.csv",
+        output:
+            fig4_15=f"{PUDDLE_DIR}/fig4_15.csv",
+            table4_2=f"{PUDDLE_DIR}/table4_2.csv",
+            png=report(f"{PUDDLE_DIR}/fig4_15.png", caption="../report/fig4_15.rst",
+                       category="Puddle world VQ"),
+        params:
+            code=code_hash("vqmdp.experiments.puddle_layered", "vqmdp.plots"),
+        log:
+            f"{LOGS}/puddle/fig4_15.log",
+        benchmark:
+            f"{BENCH}/puddle/fig4_15.tsv"
+        script:
+            "../scripts/puddle_fig4_15.py"
+
+    rule puddle_tune_dlvq:
+        input:
+            mdp=lambda w: f"{PUDDLE_DIR}/n{finer_map(w.n)}/mdp.zarr",
+            vi=lambda w: f"{PUDDLE_DIR}/n{finer_map(w.n)}/vi.zarr",
+            distortion=lambda w: horizontal_state_value(finer_map(w.n), "distortion.zarr"),
+            target=f"{PUDDLE_DIR}/n{{n}}/evaluation.json",
+            kernels=rules.compile_kernels.output,
+        output:
+            store=directory(f"{PUDDLE_DIR}/tuned/n{{n}}.zarr"),
+            csv=f"{PUDDLE_DIR}/tuned/n{{n}}.csv",
+        params:
+            n_codewords=LAYERED["table4_3"]["n_codewords"],
+            lloyd_max_iterations=VQ["lloyd_max_iterations"],
+            vqvi_max_sweeps=VQVI["max_sweeps"],
+            theta=VQVI["theta"],
+            evaluation=PUDDLE["evaluation"],
+            n_layers=LAYERED["n_layers"],
+            code=code_hash("vqmdp.experiments.puddle_layered"),
+        threads: 2
+        log:
+            f"{LOGS}/puddle/tune_dlvq_n{{n}}.log",
+        benchmark:
+            f"{BENCH}/puddle/tune_dlvq_n{{n}}.tsv"
+        script:
+            "../scripts/puddle_tune_dlvq.py"
+
+    rule puddle_table4_3:
+        input:
+            tuned=[f"{PUDDLE_DIR}/tuned/n{n}.csv" for n in LAYERED["table4_3"]["maps"]],
+            plain=f"{PUDDLE_DIR}/fig2_13.csv",
+        output:
+            f"{PUDDLE_DIR}/table4_3.csv",
+        params:
+            code=code_hash("vqmdp.experiments.puddle_layered"),
+        log:
+            f"{LOGS}/puddle/table4_3.log",
+        benchmark:
+            f"{BENCH}/puddle/table4_3.tsv"
+        script:
+            "../scripts/puddle_table4_3.py"
