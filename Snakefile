@@ -11,6 +11,8 @@ include: "workflow/rules/cluster.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/tabulate.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/value_loss.smk"
+include: "workflow/rules/blocking.smk"
 include: "workflow/rules/layered.smk"
 
 

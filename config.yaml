@@ -35,6 +35,17 @@ vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
     max_sweeps: 100
     theta: 1.0e-6
     fig4_7: {n: 20, n_codewords: 3}
+  blocking_study:                # Sec. 4.2: made on demand (snakemake results/puddle/fig4_11.png)
+    in_all: false                # whether the default target makes them too
+    fig4_10: {maps: [10, 20, 40, 100, 200, 400]}   # horizontal against vertical blocking
+    fig4_11:                     # every (w_x, w_y) of one map against its entropy
+      n: 40
+      minus_J_steps: [20.52, 21.0]     # the thesis's targets (its uncompressed map: 20.51)
+      above_uncompressed: [0.01, 0.49] # the same margins over our uncompressed map's -J
+  value_loss:                    # Sec. 4.1.1: value lost when actions change (Fig. 4.1-4.3)
+    fig4_1: {n: 100, change: {x: 0.705, y: 0.905, action: left}}   # a right action turned left
+    fig4_2: {n: 20}                # every single change tried, the most serious drawn
+    fig4_3: {n: 20}                # every facing pair of neighbours tried
   layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
     n_layers: 2                  # the double layered (DLVQ) map
     table4_3:                    # N_c of the next finer map tuned against each of these maps

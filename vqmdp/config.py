@@ -107,6 +107,22 @@ def _check_vq(cfg: dict, puddle_n) -> None:
         if "state_value" not in cfg["distortions"] or [0, 1] not in cfg["blockings"]:
             raise ConfigError("config key 'vq.vqvi': needs the state_value distortion and the "
                               "horizontal blocking [0, 1] in vq.distortions and vq.blockings")
+    if "blocking_study" in cfg:
+        study = cfg["blocking_study"]
+        for key, maps in (("fig4_10.maps", study["fig4_10"]["maps"]),
+                          ("fig4_11.n", [study["fig4_11"]["n"]])):
+            for n in maps:
+                if n not in puddle_n:
+                    raise ConfigError(f"config key 'vq.blocking_study.{key}': map {n} is not one "
+                                      f"of puddle.n = {puddle_n}")
+        f411 = study["fig4_11"]
+        if not f411["minus_J_steps"] and not f411["above_uncompressed"]:
+            raise ConfigError("config key 'vq.blocking_study.fig4_11': give at least one target "
+                              "in minus_J_steps or above_uncompressed")
+    for name, spec in cfg.get("value_loss", {}).items():
+        if spec["n"] not in puddle_n:
+            raise ConfigError(f"config key 'vq.value_loss.{name}.n': {spec['n']} is not one of "
+                              f"puddle.n = {puddle_n}")
     if "layered" in cfg:
         if "vqvi" not in cfg:
             raise ConfigError("config key 'vq.layered': needs vq.vqvi (DLVQ maps are made of the "
@@ -116,6 +132,9 @@ def _check_vq(cfg: dict, puddle_n) -> None:
             if n not in puddle_n or not finer:
                 raise ConfigError(f"config key 'vq.layered.table4_3.maps': {n} needs to be one of "
                                   f"puddle.n = {puddle_n} with a finer map after it")
+            if min(cfg["layered"]["table4_3"]["n_codewords"]) > finer[0]:
+                raise ConfigError(f"config key 'vq.layered.table4_3.n_codewords': no N_c up to the "
+                                  f"{finer[0]} vectors of map {finer[0]}, the VQ maps for {n}")
     n10 = figs["fig3_10"]["n"]
     for k, b in enumerate(figs["fig3_10"]["blockings"]):
         _check_widths(f"vq.figures.fig3_10.blockings.{k}", n10, b)

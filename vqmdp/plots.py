@@ -401,3 +401,52 @@ def value_loss_maps(result, path, title, with_original=True):
     fig.suptitle(title)
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def blocking_comparison(table, plain, path):
+    """Fig. 4.10: horizontal against vertical blocking, one panel per N."""
+    vq = table[table["blocking"].isin(["horizontal", "vertical"])]
+    Ns = sorted(vq["N"].unique())
+    fig, axes = _panel_grid(len(Ns))
+    for ax, N in zip(axes, Ns):
+        _uncompressed_curve(ax, plain)
+        for kind, style in (("horizontal", "o-"), ("vertical", "s--")):
+            g = vq[(vq["N"] == N) & (vq["blocking"] == kind)].sort_values("n_codewords")
+            ax.plot(g["size_bits"], g["minus_J_steps"], style, ms=4, label=kind)
+        _size_axes(ax, plain)
+        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.suptitle("Horizontal (√N, 1) and vertical (1, √N) blocking (Fig. 4.10)")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def entropy_vs_ratio(table, path):
+    """Fig. 4.11: normalised entropy of each blocking against the compression ratio of its
+    smallest VQ map meeting a target -J; marks by vector dimension (which axes are blocked)."""
+    targets = list(table.groupby(["target_kind", "target_value"], sort=True))
+    fig, axes = _panel_grid(len(targets))
+    for ax, ((kind, value), g) in zip(axes, targets):
+        g = g.dropna(subset=["compression_ratio", "normalised_entropy"])
+        dims = np.where((g["w_x"] > 1) & (g["w_y"] > 1), "2-D blocks",
+                        np.where(g["w_x"] > 1, "rows (w_y = 1)",
+                                 np.where(g["w_y"] > 1, "columns (w_x = 1)", "single cells")))
+        for label, marker in (("2-D blocks", "o"), ("rows (w_y = 1)", "^"),
+                              ("columns (w_x = 1)", "v"), ("single cells", "x")):
+            sel = g[dims == label]
+            if len(sel):
+                ax.plot(sel["normalised_entropy"], sel["compression_ratio"], marker, ls="none",
+                        ms=5, label=label)
+        goal = g["target_minus_J_steps"].iloc[0] if len(g) else value
+        name = (f"-J ≤ {value:.2f}" if kind == "minus_J"
+                else f"-J ≤ uncompressed + {value:.2f} = {goal:.2f}")
+        ax.set_title(f"{name} ({len(g)} blockings)", fontsize=9)
+        ax.set_xlabel("normalised entropy (Eq. 4.4)")
+        ax.set_ylabel("compression ratio L_VQ / L")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    N = int(table["N"].iloc[0])
+    fig.suptitle(f"Entropy of a blocking and the compression it reached, N = "
+                 f"{int(round(np.sqrt(N)))}$^2$ (Fig. 4.11)")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

@@ -63,16 +63,16 @@ def _layer_row(vqmap: VQMap, n_layers: int) -> tuple[multilayer.QuantisedTable, 
     return layered, row
 
 
-def dlvq(vq_path, vqvi_path, fig4_6_csv, store_path, csv_path, n_layers: int = 2) -> pd.DataFrame:
-    """The DLVQ map of every VQ map of one store after VQ value iteration (Fig. 4.15)."""
+def dlvq(vq_path, vqvi_path, vqvi_eval_csv, store_path, csv_path, n_layers: int = 2) -> pd.DataFrame:
+    """The DLVQ map of every VQ map of one store after VQ value iteration (Fig. 4.15); of the
+    two algorithms the one with the better -J, ties to ``free`` as Fig. 4.6 draws them."""
     attrs = store.read_attrs(vqvi_path)
     n = int(attrs["n"])
-    best = pd.read_csv(fig4_6_csv)
-    best = best[best["N"] == n * n].set_index("n_codewords")
+    after = pd.read_csv(vqvi_eval_csv).set_index(["n_codewords", "method"])
     before = load_vqmaps(vq_path)
     arrays, structures, rows = {}, {}, []
     for c, vqmap in sorted(before.items()):
-        method = best.loc[c, "best_method"]
+        method = min(METHODS, key=lambda m: (after.loc[(c, m), "minus_J_steps"], m != "free"))
         improved = VQMap(vqmap.omega, store.read_array(vqvi_path, f"codebook_{method}_{c}"),
                          vqmap.blocking, vqmap.n_actions)
         layered, row = _layer_row(improved, n_layers)
@@ -80,11 +80,11 @@ def dlvq(vq_path, vqvi_path, fig4_6_csv, store_path, csv_path, n_layers: int = 2
         structures[str(c)] = layered.to_dict()
         rows.append({"N": n * n, "n_codewords": c, "method": method,
                      "size_bits": improved.size_bits, **row,
-                     "minus_J_steps": best.loc[c, "best_minus_J_steps"],
-                     "capped_runs": best.loc[c, f"{method}_capped_runs"]})
+                     "minus_J_steps": after.loc[(c, method), "minus_J_steps"],
+                     "capped_runs": int(after.loc[(c, method), "capped_runs"])})
     store.write_store(store_path, arrays, store.provenance(
         __name__, kind="dlvq", task="puddle", n=n, n_layers=n_layers, structures=structures,
-        summary=rows))
+        summary=json.loads(pd.DataFrame(rows).to_json(orient="records"))))
     df = pd.DataFrame(rows)
     df.to_csv(csv_path, index=False, float_format="%.6g")
     return df
@@ -167,6 +167,9 @@ def tune(mdp_path, vi_path, dist_path, target_eval_json, path, csv_path, n_codew
     attrs = store.read_attrs(dist_path)
     blocking = Blocking(**{k: tuple(v) for k, v in attrs["blocking"].items()})
     grid = sorted({int(c) for c in n_codewords if int(c) <= blocking.n_vectors})
+    if not grid:
+        raise ValueError(f"no n_codewords {sorted(n_codewords)} is at most the {blocking.n_vectors} "
+                         f"vectors of the finer map")
     evaluation = {"seed": seed, "max_steps": max_steps}
     starts = sim.start_points(starts_per_axis)
     goal = target["minus_J_steps"]

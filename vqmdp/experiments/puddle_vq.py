@@ -329,3 +329,55 @@ def vqvi_table(vq: pd.DataFrame, after_paths, path) -> pd.DataFrame:
     wide = wide.sort_values(["N", "n_codewords"])
     wide.to_csv(path, index=False, float_format="%.6g")
     return wide
+
+
+def blocking_comparison(eval_csvs, plain: pd.DataFrame, path) -> pd.DataFrame:
+    """Fig. 4.10: VQ maps with horizontal and with vertical blocking on the same axes."""
+    vq = pd.concat([pd.read_csv(p) for p in eval_csvs], ignore_index=True)
+    n = np.sqrt(vq["N"]).round().astype(int)
+    vq["blocking"] = np.where((vq["w_y"] == 1) & (vq["w_x"] == n), "horizontal",
+                              np.where((vq["w_x"] == 1) & (vq["w_y"] == n), "vertical", "other"))
+    out = pd.concat([plain.assign(blocking="uncompressed", n_codewords=np.nan), vq],
+                    ignore_index=True)[["blocking", "N", "w_x", "w_y", "n_codewords", "size_bits",
+                                        "minus_J_steps", "minus_J_stderr", "capped_runs"]]
+    out = out.sort_values(["blocking", "N", "n_codewords"])
+    out.to_csv(path, index=False, float_format="%.6g")
+    return out
+
+
+def entropy_vs_ratio(eval_csvs, vi_path, plain_eval_json, path, minus_J_steps=(),
+                     above_uncompressed=()) -> pd.DataFrame:
+    """Fig. 4.11: for every blocking of one map and each target, the smallest VQ map whose -J
+    meets it, its compression ratio and the blocking's normalised entropy (Eq. 4.4).
+
+    Targets are absolute -J (the thesis's 20.52 and 21.00 step) or offsets above the measured
+    -J of the uncompressed map (the thesis's map had 20.51 step; ours differs a little)."""
+    import json
+
+    with open(plain_eval_json) as f:
+        plain = json.load(f)
+    n, _, policy, _ = load_solution(vi_path)
+    targets = [("minus_J", float(t), float(t)) for t in minus_J_steps]
+    targets += [("above_uncompressed", float(d), plain["minus_J_steps"] + float(d))
+                for d in above_uncompressed]
+    rows = []
+    for p in eval_csvs:
+        ev = pd.read_csv(p)
+        wx, wy = int(ev["w_x"].iloc[0]), int(ev["w_y"].iloc[0])
+        b = blocking_for(n, wx, wy)
+        base = {"N": n * n, "w_x": wx, "w_y": wy, "n_elements": b.n_elements,
+                "n_vectors": b.n_vectors,
+                "mean_entropy": entropy.mean_entropy(policy, b, len(puddle.ACTIONS)),
+                "normalised_entropy": entropy.normalised_entropy(policy, b, len(puddle.ACTIONS))}
+        for kind, value, goal in targets:
+            row = {**base, "target_kind": kind, "target_value": value, "target_minus_J_steps": goal}
+            ok = ev[ev["minus_J_steps"] <= goal]
+            if len(ok):
+                best = ok.sort_values(["size_bits", "minus_J_steps"]).iloc[0]
+                row.update(n_codewords=int(best["n_codewords"]), size_bits=int(best["size_bits"]),
+                           minus_J_steps=best["minus_J_steps"],
+                           compression_ratio=best["size_bits"] / plain["size_bits"])
+            rows.append(row)
+    df = pd.DataFrame(rows).sort_values(["target_kind", "target_value", "n_elements", "w_x"])
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df

@@ -5,10 +5,14 @@ A sweep visits every (i_c, i_eps), picks the action with the largest summed back
 (Fig. 4.4 line 7) and writes it into the codebook.
 
 - ``free`` (Fig. 4.4): the states' values are set to their backups under the new action.
-  The iteration need not converge, so it is bounded by ``max_sweeps`` and the codebook of the
-  sweep with the largest sum of values is kept.
+  The iteration need not converge, so it is bounded by ``max_sweeps``, and of the distinct
+  codebooks it passed through (the given one included) the one whose map has the largest sum
+  of its own values (policy evaluation) is kept. The sum of V during the sweeps is no map's
+  value: from V* it only falls, and would always pick the first sweep.
 - ``monotone`` (Fig. 4.5): starts from the VQ map's own values (policy evaluation), and takes
-  a new action only if no state of I loses value; values never decrease, so it converges.
+  a new action only if no state of I loses value (beyond MONOTONE_TOLERANCE, rounding);
+  values never decrease, so it converges. As Fig. 4.5 reads, a rejected group keeps its
+  values too, so V is a lower bound of the map's values.
 
 Backups are exact: CSR rows for a ``SparseMDP``; on a ``SeparableGridMDP``, the y-kernel over
 H, the x-convolution of V per action, which each value change updates in place (states are
@@ -31,11 +35,12 @@ METHODS = ("free", "monotone")
 @dataclass
 class VQVIResult:
     vqmap: VQMap            # the codebook kept (best value sum for ``free``; the last for ``monotone``)
-    V: np.ndarray           # values after the kept sweep
+    V: np.ndarray           # its values (for ``free``, the kept map's own policy values)
     sweeps: int
     residuals: np.ndarray   # largest change of a state's value per sweep
     value_sums: np.ndarray  # sum of V after each sweep
     converged: bool
+    kept_sweep: int = 0     # the sweep whose codebook was kept (0: the map as given)
 
 
 @numba.njit(cache=True)
@@ -87,6 +92,11 @@ def _q(s, a, V, H, separable, sp, sep, reward):
     return _q_sparse(s, a, V, indptr, succ, prob, reward)
 
 
+# Fig. 4.5 line 10 compares backups with values; a loss below this is rounding (the sum order
+# of a backup differs between MDP kinds), not a loss: the change is accepted, the value kept.
+MONOTONE_TOLERANCE = 1e-9
+
+
 @numba.njit(cache=True)
 def _sweep(V, H, codebook, group_ptr, group_states, monotone, separable, sp, sep, reward):
     """One sweep over (i_c, i_eps) in order; returns the largest change of a value.
@@ -113,7 +123,7 @@ def _sweep(V, H, codebook, group_ptr, group_states, monotone, separable, sp, sep
             ok = True
             for k in range(lo, hi):
                 s = group_states[k]
-                if _q(s, arg, V, H, separable, sp, sep, reward) < V[s]:
+                if _q(s, arg, V, H, separable, sp, sep, reward) < V[s] - MONOTONE_TOLERANCE:
                     ok = False
                     break
             if not ok:
@@ -122,6 +132,8 @@ def _sweep(V, H, codebook, group_ptr, group_states, monotone, separable, sp, sep
         for k in range(lo, hi):
             s = group_states[k]
             v = _q(s, arg, V, H, separable, sp, sep, reward)
+            if monotone and v < V[s]:
+                v = V[s]              # a rounding-level loss accepted above: keep V monotone
             d = abs(v - V[s])
             if d > delta:
                 delta = d
@@ -173,6 +185,7 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
         V = _map_values(mdp, vqmap.to_policy(), V0, theta, evaluation_sweeps)
     else:
         V = np.array(V0, dtype=np.float64, copy=True)
+        V[mdp.terminal] = mdp.terminal_value[mdp.terminal]   # final values are fixed (Eq. 2.9)
     group_ptr, group_states = element_groups(vqmap, mdp.terminal)
     codebook = vqmap.codebook.copy()
     if isinstance(mdp, SeparableGridMDP):
@@ -188,20 +201,33 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
     else:
         raise TypeError(f"not an MDP: {type(mdp).__name__}")
     residuals, sums = [], []
-    best_sum, best = -np.inf, (codebook.copy(), V.copy())
+    # ``free``: the distinct codebooks met, to be compared by their maps' own values at the end
+    # (V during the sweeps mixes old and new actions, so its sum is not any map's value)
+    seen = [(0, codebook.copy())]
     converged = False
-    for _ in range(max_sweeps):
+    for sweep in range(1, max_sweeps + 1):
         # H afresh each sweep, so the incremental updates do not accumulate rounding
         H = dp._separable_H(mdp, V) if separable else np.zeros((1, 1, 1))
         delta = _sweep(V, H, codebook, group_ptr, group_states, method == "monotone", separable,
                        sp, sep, mdp.reward)
         residuals.append(delta)
         sums.append(float(V.sum()))
-        if method == "monotone" or sums[-1] > best_sum:
-            best_sum, best = sums[-1], (codebook.copy(), V.copy())
+        if method == "free" and not np.array_equal(codebook, seen[-1][1]):
+            seen.append((sweep, codebook.copy()))
         if delta < theta:
             converged = True
             break
-    kept = VQMap(vqmap.omega, best[0], vqmap.blocking, vqmap.n_actions)
-    return VQVIResult(kept, best[1], len(residuals), np.array(residuals), np.array(sums),
-                      converged)
+    if method == "monotone":
+        kept_sweep, kept_codebook, kept_V = len(residuals), codebook, V
+    else:
+        kept_sweep, kept_codebook, kept_V, best_sum = 0, None, None, -np.inf
+        for sweep, cb in seen:
+            values = _map_values(mdp, VQMap(vqmap.omega, cb, vqmap.blocking,
+                                            vqmap.n_actions).to_policy(), V, theta,
+                                 evaluation_sweeps)
+            total = float(values.sum())
+            if total >= best_sum:           # ties go to the later sweep
+                kept_sweep, kept_codebook, kept_V, best_sum = sweep, cb, values, total
+    kept = VQMap(vqmap.omega, kept_codebook, vqmap.blocking, vqmap.n_actions)
+    return VQVIResult(kept, kept_V, len(residuals), np.array(residuals), np.array(sums),
+                      converged, kept_sweep)

@@ -60,6 +60,22 @@ if VQVI:
                                  f"{PUDDLE_DIR}/fig4_7.png"]
 
 
+VALUE_LOSS = VQ.get("value_loss") if VQ else None
+if VALUE_LOSS:
+    ALL_TARGETS = ALL_TARGETS + [f"{PUDDLE_DIR}/{name}" for name in
+                                 ("fig4_1.png", "fig4_2.png", "fig4_3.png", "fig4_1_3.csv")]
+BLOCKING = VQ.get("blocking_study") if VQ else None
+if BLOCKING:
+    BLOCKING_N = BLOCKING["fig4_11"]["n"]
+    if BLOCKING["in_all"]:
+        ALL_TARGETS = ALL_TARGETS + [f"{PUDDLE_DIR}/{name}" for name in
+                                     ("fig4_10.csv", "fig4_10.png", "fig4_11.csv", "fig4_11.png")]
+
+
+def divisors(n):
+    return [d for d in range(1, n + 1) if n % d == 0]
+
+
 LAYERED = VQ.get("layered") if VQ else None
 if LAYERED:
     ALL_TARGETS = ALL_TARGETS + [f"{PUDDLE_DIR}/{name}" for name in

@@ -7,7 +7,7 @@ if LAYERED:
         input:
             vq=horizontal_state_value("{n}", "vqmaps.zarr"),
             vqvi=horizontal_state_value("{n}", "vqvi.zarr"),
-            fig4_6=f"{PUDDLE_DIR}/fig4_6.csv",
+            after=horizontal_state_value("{n}", "vqvi_evaluation.csv"),
         output:
             store=directory(horizontal_state_value("{n}", "dlvq.zarr")),
             csv=horizontal_state_value("{n}", "dlvq.csv"),

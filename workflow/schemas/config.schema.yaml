@@ -148,6 +148,72 @@ $defs:
             properties:
               n: {type: integer}
               n_codewords: {type: integer, minimum: 1}
+      blocking_study:
+        description: Choice of blocking (Sec. 4.2, Fig. 4.10 and 4.11); each blocking is a VQ store of the state-value distortion.
+        type: object
+        additionalProperties: false
+        required: [in_all, fig4_10, fig4_11]
+        properties:
+          in_all:
+            description: Whether the default target builds these figures (every blocking of fig4_11.n is a VQ store).
+            type: boolean
+          fig4_10:
+            type: object
+            additionalProperties: false
+            required: [maps]
+            properties:
+              maps:
+                type: array
+                minItems: 1
+                uniqueItems: true
+                items: {type: integer}
+          fig4_11:
+            type: object
+            additionalProperties: false
+            required: [n, minus_J_steps, above_uncompressed]
+            properties:
+              n: {type: integer}
+              minus_J_steps:
+                description: Absolute targets for -J [step].
+                type: array
+                items: {type: number, exclusiveMinimum: 0}
+              above_uncompressed:
+                description: Targets as margins [step] over the uncompressed map's measured -J.
+                type: array
+                items: {type: number, minimum: 0}
+      value_loss:
+        description: Value lost over the map when actions change (Sec. 4.1.1, Fig. 4.1-4.3).
+        type: object
+        additionalProperties: false
+        required: [fig4_1, fig4_2, fig4_3]
+        properties:
+          fig4_1:
+            type: object
+            additionalProperties: false
+            required: [n, change]
+            properties:
+              n: {type: integer}
+              change:
+                description: The cell holding (x, y) gets this action.
+                type: object
+                additionalProperties: false
+                required: [x, y, action]
+                properties:
+                  x: {type: number, minimum: 0, maximum: 1}
+                  y: {type: number, minimum: 0, maximum: 1}
+                  action: {enum: [left, right, down, up]}
+          fig4_2:
+            type: object
+            additionalProperties: false
+            required: [n]
+            properties:
+              n: {type: integer}
+          fig4_3:
+            type: object
+            additionalProperties: false
+            required: [n]
+            properties:
+              n: {type: integer}
       layered:
         description: Multi-layered VQ (Sec. 4.3) of the VQ maps after value iteration (needs vq.vqvi).
         type: object
@@ -165,7 +231,7 @@ $defs:
             required: [maps, n_codewords]
             properties:
               maps:
-                description: Uncompressed maps (n of puddle.n, each with a finer n in puddle.n and vq.maps).
+                description: Uncompressed maps (n of puddle.n, each with a finer n in puddle.n; the VQ maps come from the next finer one, horizontal blocking).
                 type: array
                 minItems: 1
                 uniqueItems: true

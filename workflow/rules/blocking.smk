@@ -1,0 +1,44 @@
+# Choice of blocking (thesis Sec. 4.2): horizontal against vertical (Fig. 4.10) and every
+# rectangular blocking of one map against its entropy (Fig. 4.11). Each blocking is an ordinary
+# VQ store, built on demand through the wildcard rules of the VQ stages.
+
+if BLOCKING:
+
+    rule puddle_fig4_10:
+        input:
+            vq=[f"{VQ_DIR}/n~{n}/wx~{wx}/wy~{wy}/distortion~state_value/evaluation.csv"
+                for n in BLOCKING["fig4_10"]["maps"] for wx, wy in ((n, 1), (1, n))],
+            plain=f"{PUDDLE_DIR}/fig2_13.csv",
+        output:
+            csv=f"{PUDDLE_DIR}/fig4_10.csv",
+            png=report(f"{PUDDLE_DIR}/fig4_10.png", caption="../report/fig4_10.rst",
+                       category="Puddle world VQ"),
+        params:
+            code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
+        log:
+            f"{LOGS}/puddle/fig4_10.log",
+        benchmark:
+            f"{BENCH}/puddle/fig4_10.tsv"
+        script:
+            "../scripts/puddle_fig4_10.py"
+
+    rule puddle_fig4_11:
+        input:
+            vq=[f"{VQ_DIR}/n~{BLOCKING_N}/wx~{wx}/wy~{wy}/distortion~state_value/evaluation.csv"
+                for wx in divisors(BLOCKING_N) for wy in divisors(BLOCKING_N)],
+            vi=f"{PUDDLE_DIR}/n{BLOCKING_N}/vi.zarr",
+            plain=f"{PUDDLE_DIR}/n{BLOCKING_N}/evaluation.json",
+        output:
+            csv=f"{PUDDLE_DIR}/fig4_11.csv",
+            png=report(f"{PUDDLE_DIR}/fig4_11.png", caption="../report/fig4_11.rst",
+                       category="Puddle world VQ"),
+        params:
+            minus_J_steps=BLOCKING["fig4_11"]["minus_J_steps"],
+            above_uncompressed=BLOCKING["fig4_11"]["above_uncompressed"],
+            code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
+        log:
+            f"{LOGS}/puddle/fig4_11.log",
+        benchmark:
+            f"{BENCH}/puddle/fig4_11.tsv"
+        script:
+            "../scripts/puddle_fig4_11.py"

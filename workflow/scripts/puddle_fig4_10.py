@@ -1,0 +1,8 @@
+from vqmdp import plots
+from vqmdp.experiments import puddle_vq
+from vqmdp.jobs import setup
+
+setup(snakemake)
+plain = puddle_vq.uncompressed_table(snakemake.input.plain)
+table = puddle_vq.blocking_comparison(snakemake.input.vq, plain, snakemake.output.csv)
+plots.blocking_comparison(table, plain, snakemake.output.png)
