@@ -13,7 +13,7 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from vqmdp import store
-from vqmdp.experiments import puddle_layered, puddle_vq
+from vqmdp.experiments import puddle_layered, puddle_vq, puddle_vqvi
 from vqmdp.sim import puddle as sim
 from vqmdp.vq import multilayer
 from vqmdp.vq.blocking import Blocking
@@ -391,7 +391,7 @@ def test_dlvq_on_hand_built_inputs(tmp_path, model10, vi10):
                                 "terminal": model10.terminal}, {"n": 10})
     puddle_vq.distortions(mdp_path, vi_path, tmp_path / "d.zarr", "state_value", 10, 1)
     puddle_vq.cluster(tmp_path / "d.zarr", tmp_path / "vq.zarr", [1, 2, 3, 4], 20)
-    puddle_vq.vq_value_iterate(mdp_path, vi_path, tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
+    puddle_vqvi.vq_value_iterate(mdp_path, vi_path, tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
                                max_sweeps=20, theta=1e-6)
     # -J of each map after each algorithm: 1 free better, 2 monotone better, 3 a tie (goes to
     # free), 4 monotone better

@@ -47,7 +47,7 @@ if VQVI:
             f"{VQ_DIR}/n~{{n}}/wx~{{n}}/wy~1/distortion~state_value/vqvi_evaluation.csv",
         params:
             evaluation=PUDDLE["evaluation"],
-            code=code_hash("vqmdp.experiments.puddle_vq"),
+            code=code_hash("vqmdp.experiments.puddle_vqvi"),
         threads: 2
         log:
             f"{LOGS}/puddle/evaluate_vqvi_n{{n}}.log",

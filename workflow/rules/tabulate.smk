@@ -101,7 +101,7 @@ if VQVI:
         output:
             f"{PUDDLE_DIR}/fig4_6.csv",
         params:
-            code=code_hash("vqmdp.experiments.puddle_vq"),
+            code=code_hash("vqmdp.experiments.puddle_vqvi"),
         log:
             f"{LOGS}/puddle/fig4_6_table.log",
         benchmark:

@@ -29,7 +29,7 @@ if VQVI:
         params:
             max_sweeps=VQVI["max_sweeps"],
             theta=VQVI["theta"],
-            code=code_hash("vqmdp.experiments.puddle_vq"),
+            code=code_hash("vqmdp.experiments.puddle_vqvi"),
         threads: 2
         log:
             f"{LOGS}/puddle/vqvi_n{{n}}.log",

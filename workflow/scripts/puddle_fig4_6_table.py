@@ -1,7 +1,7 @@
 import pandas as pd
 
-from vqmdp.experiments import puddle_vq
+from vqmdp.experiments import puddle_vqvi
 from vqmdp.jobs import setup
 
 setup(snakemake)
-puddle_vq.vqvi_table(pd.read_csv(snakemake.input.vq), snakemake.input.after, snakemake.output[0])
+puddle_vqvi.vqvi_table(pd.read_csv(snakemake.input.vq), snakemake.input.after, snakemake.output[0])

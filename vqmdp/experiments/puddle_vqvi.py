@@ -1,0 +1,84 @@
+"""Value iteration for VQ maps on the puddle world (thesis Sec. 4.1.2-4.1.3, Fig. 4.6).
+
+Kept apart from ``puddle_vq`` so that a change to ``vqmdp.vq.vqvi`` reruns only these steps.
+"""
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+
+from .. import store
+from ..sim import puddle as sim
+from ..vq.vqmap import VQMap
+from ..vq.vqvi import METHODS, vq_value_iteration
+from .puddle import load_solution
+from .puddle_vq import horizontal_rows, load_vqmaps
+
+log = logging.getLogger(__name__)
+
+
+def vq_value_iterate(mdp_path, vi_path, vq_path, path, max_sweeps: int, theta: float):
+    """Both algorithms of Sec. 4.1.2 on every VQ map of a store, clustering kept."""
+    model = store.load_mdp(mdp_path)
+    _, V, _, _ = load_solution(vi_path)
+    attrs = store.read_attrs(vq_path)
+    arrays, rows = {}, []
+    for c, vqmap in load_vqmaps(vq_path).items():
+        for method in METHODS:
+            res = vq_value_iteration(model, vqmap, V0=V, method=method, theta=theta,
+                                     max_sweeps=max_sweeps)
+            arrays[f"codebook_{method}_{c}"] = res.vqmap.codebook.astype(np.uint8)
+            rows.append({"n_codewords": c, "method": method, "sweeps": res.sweeps,
+                         "converged": bool(res.converged),
+                         "value_sum": float(res.value_sums.max())})
+            log.info("N_c=%d %s: %d sweeps, converged %s", c, method, res.sweeps, res.converged)
+    store.write_store(path, arrays, store.provenance(
+        __name__, kind="vq_value_iteration", task="puddle", n=attrs["n"],
+        measure=attrs["measure"], blocking=attrs["blocking"], n_actions=attrs["n_actions"],
+        n_codewords=attrs["n_codewords"], max_sweeps=max_sweeps, theta=theta, summary=rows))
+    return rows
+
+
+def evaluate_vqvi(vq_path, vqvi_path, path, starts_per_axis: int, seed: int,
+                  max_steps: int) -> pd.DataFrame:
+    """The VQ maps after value iteration, run as every other map is."""
+    attrs = store.read_attrs(vqvi_path)
+    n = int(attrs["n"])
+    starts = sim.start_points(starts_per_axis)
+    before = load_vqmaps(vq_path)
+    summary = {(r["n_codewords"], r["method"]): r for r in attrs["summary"]}
+    rows = []
+    for (c, method), info in summary.items():
+        vqmap = VQMap(before[c].omega, store.read_array(vqvi_path, f"codebook_{method}_{c}"),
+                      before[c].blocking, before[c].n_actions)
+        ev = sim.evaluate(vqmap.to_policy(), n, starts, seed=seed, max_steps=max_steps).summary()
+        rows.append({"N": n * n, "n_codewords": c, "method": method, "size_bits": vqmap.size_bits,
+                     "sweeps": info["sweeps"], "converged": info["converged"],
+                     "minus_J_steps": ev["minus_J_steps"], "minus_J_stderr": ev["minus_J_stderr"],
+                     "capped_runs": ev["capped_runs"]})
+    df = pd.DataFrame(rows)
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def vqvi_table(vq: pd.DataFrame, after_paths, path) -> pd.DataFrame:
+    """Fig. 4.6: each VQ map before and after both algorithms; 'best' is the better -J."""
+    after = pd.concat([pd.read_csv(p) for p in after_paths], ignore_index=True)
+    before = horizontal_rows(vq[vq["distortion"] == "state_value"])[
+        ["N", "n_codewords", "size_bits", "minus_J_steps", "capped_runs"]]
+    wide = before.rename(columns={"minus_J_steps": "before_minus_J_steps",
+                                  "capped_runs": "before_capped_runs"})
+    for method in METHODS:
+        a = after[after["method"] == method][["N", "n_codewords", "minus_J_steps", "capped_runs",
+                                              "sweeps", "converged"]]
+        wide = wide.merge(a.rename(columns={k: f"{method}_{k}" for k in
+                                            ("minus_J_steps", "capped_runs", "sweeps", "converged")}),
+                          on=["N", "n_codewords"])
+    wide["best_minus_J_steps"] = wide[[f"{m}_minus_J_steps" for m in METHODS]].min(axis=1)
+    wide["best_method"] = np.where(wide["free_minus_J_steps"] <= wide["monotone_minus_J_steps"],
+                                   "free", "monotone")
+    wide = wide.sort_values(["N", "n_codewords"])
+    wide.to_csv(path, index=False, float_format="%.6g")
+    return wide
