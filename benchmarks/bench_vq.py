@@ -1,5 +1,6 @@
 """PNN + Lloyd on the puddle world's N = 400^2 map, horizontal blocking, whole N_c grid;
-the exact PNN against the brute-force PNN of Fig. 3.8 at the same N_nu = 400.
+the exact PNN against the brute-force PNN of Fig. 3.8 at the same N_nu = 400; PNN over
+N_p slabs of a partitioned map (Sec. 4.3.4) against PNN over the whole map.
 
 Run: python benchmarks/bench_vq.py [--n 400] [--repeats 3]
 Writes results/bench/vq.csv. Medians over repeats; numba compilation excluded.
@@ -9,17 +10,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numba
 import pandas as pd
 
-from _timing import median_time
+from _timing import median_time, solved_puddle
 
-from vqmdp import dp
-from vqmdp.experiments.warmup import compile_kernels
-from vqmdp.tasks import puddle
 from vqmdp.vq import distortion as vqd
 from vqmdp.vq.blocking import Blocking
 from vqmdp.vq.lloyd import lloyd
+from vqmdp.vq.partition import Partition
 from vqmdp.vq.pnn import pnn, pnn_bruteforce
 
 GRID = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
@@ -32,12 +30,9 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="results/bench/vq.csv")
     args = ap.parse_args()
-    numba.set_num_threads(args.threads)
-    compile_kernels()
-    model = puddle.build_model(args.n)
-    result = dp.value_iteration(model, theta=1e-6)
+    model, result, d = solved_puddle(args.n, args.threads)
     blocking = Blocking.horizontal((args.n, args.n))
-    table = vqd.blocked(vqd.state_value_distortion(model, result.V, result.policy), blocking)
+    table = vqd.blocked(d, blocking)
     grid = [c for c in GRID if c <= blocking.n_vectors]
 
     t_pnn, clusters = median_time(lambda: pnn(table, grid), args.repeats)
@@ -57,6 +52,21 @@ def main():
          "N_eps": blocking.n_elements, "n_grid": len(grid), "seconds": t_brute,
          "speedup_exact_vs_bruteforce": t_brute / t_pnn, "identical": same},
     ]
+    # Sec. 4.3.4: PNN over N_p slabs instead of the whole map, on a blocking with many vectors
+    # (rows of 20 cells, N_nu = 8,000 at 400^2): O(M N^3 / (N_eps N_p)^2) against N_p = 1
+    fine = Blocking((args.n, args.n), (1, 20))
+    whole = vqd.blocked(d, fine)
+    target = 64
+    t_whole, _ = median_time(lambda: pnn(whole, [target]), 1)
+    for n_parts in (4, 16):
+        part = Partition.even((args.n, args.n), 0, n_parts)
+        slabs = [Blocking(part.part_shape(j), (1, 20)).vectors(d[part.states(j)])
+                 for j in range(n_parts)]
+        t_parts, _ = median_time(lambda: [pnn(s, [target // n_parts]) for s in slabs], 1)
+        rows.append({"step": f"pnn_partitioned_Np{n_parts}", "n": args.n,
+                     "N_nu": fine.n_vectors, "N_eps": fine.n_elements, "n_grid": 1,
+                     "seconds": t_parts, "whole_map_seconds": t_whole,
+                     "speedup_partitioned": t_whole / t_parts})
     df = pd.DataFrame(rows)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     df.to_csv(args.out, index=False, float_format="%.4g")

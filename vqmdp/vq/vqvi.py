@@ -6,8 +6,8 @@ A sweep visits every (i_c, i_eps), picks the action with the largest summed back
 
 - ``free`` (Fig. 4.4): the states' values are set to their backups under the new action.
   The iteration need not converge, so it is bounded by ``max_sweeps``, and of the distinct
-  codebooks it passed through (the given one included) the one whose map has the largest sum
-  of its own values (policy evaluation) is kept. The sum of V during the sweeps is no map's
+  codebooks it passed through (the given one and the last ``max_evaluations``) the one whose
+  map has the largest sum of its own values (policy evaluation) is kept. The sum of V during the sweeps is no map's
   value: from V* it only falls, and would always pick the first sweep.
 - ``monotone`` (Fig. 4.5): starts from the VQ map's own values (policy evaluation), and takes
   a new action only if no state of I loses value (beyond MONOTONE_TOLERANCE, rounding);
@@ -169,9 +169,43 @@ def _map_values(mdp, policy, V0, theta, sweeps):
     return dp.policy_evaluation(mdp, policy, theta=theta, max_sweeps=sweeps, V0=V0).V.copy()
 
 
+CANDIDATE_SWEEPS = 200
+
+
+def _score(values):
+    """A map's value sum, extended to maps that strand states (value -inf): more states with
+    a finite value first, then the sum of the finite values."""
+    finite = np.isfinite(values)
+    return int(finite.sum()), float(values[finite].sum())
+
+
+def _best_codebook(mdp, vqmap, candidates, V, theta, evaluation_sweeps, max_evaluations):
+    """Of (sweep, codebook) candidates, the one whose map has the best value sum (Fig. 4.4 kept
+    bounded). The given map and the last ``max_evaluations`` distinct codebooks are evaluated:
+    a run that does not settle passes through many, each a policy evaluation."""
+    candidates = sorted(candidates, key=lambda sc: sc[0])
+    chosen = candidates[:1] + candidates[1:][-max_evaluations:]
+    direct = mdp.n_states <= DIRECT_EVALUATION_MAX_STATES
+    rows = mdp.to_sparse() if direct and isinstance(mdp, SeparableGridMDP) else mdp
+    best = None
+    for sweep, cb in chosen:
+        policy = VQMap(vqmap.omega, cb, vqmap.blocking, vqmap.n_actions).to_policy()
+        if direct:
+            values = dp.policy_evaluation(rows, policy, method="direct", traps="inf").V
+        else:
+            # warm-started from the last sweep's V; a few hundred sweeps rank a map that
+            # strands agents (its values keep falling) below one that does not
+            values = dp.policy_evaluation(mdp, policy, theta=theta, V0=V,
+                                          max_sweeps=min(evaluation_sweeps, CANDIDATE_SWEEPS)).V
+        score = _score(values)
+        if best is None or score >= best[0]:          # ties go to the later sweep
+            best = (score, sweep, cb, values)
+    return best[1], best[2], best[3]
+
+
 def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
                        theta: float = 1e-6, max_sweeps: int = 200,
-                       evaluation_sweeps: int = 1000) -> VQVIResult:
+                       evaluation_sweeps: int = 1000, max_evaluations: int = 4) -> VQVIResult:
     """Fig. 4.4 (``free``) or Fig. 4.5 (``monotone``) on ``vqmap``, clustering fixed.
 
     ``V0`` is where ``free`` starts (the uncompressed map's V*, line 1 of Fig. 4.4); without
@@ -203,7 +237,7 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
     residuals, sums = [], []
     # ``free``: the distinct codebooks met, to be compared by their maps' own values at the end
     # (V during the sweeps mixes old and new actions, so its sum is not any map's value)
-    seen = [(0, codebook.copy())]
+    seen = {codebook.tobytes(): (0, codebook.copy())}
     converged = False
     for sweep in range(1, max_sweeps + 1):
         # H afresh each sweep, so the incremental updates do not accumulate rounding
@@ -212,22 +246,17 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
                        sp, sep, mdp.reward)
         residuals.append(delta)
         sums.append(float(V.sum()))
-        if method == "free" and not np.array_equal(codebook, seen[-1][1]):
-            seen.append((sweep, codebook.copy()))
+        if method == "free":
+            seen.pop(codebook.tobytes(), None)        # keep the latest sweep of a repeat
+            seen[codebook.tobytes()] = (sweep, codebook.copy())
         if delta < theta:
             converged = True
             break
     if method == "monotone":
         kept_sweep, kept_codebook, kept_V = len(residuals), codebook, V
     else:
-        kept_sweep, kept_codebook, kept_V, best_sum = 0, None, None, -np.inf
-        for sweep, cb in seen:
-            values = _map_values(mdp, VQMap(vqmap.omega, cb, vqmap.blocking,
-                                            vqmap.n_actions).to_policy(), V, theta,
-                                 evaluation_sweeps)
-            total = float(values.sum())
-            if total >= best_sum:           # ties go to the later sweep
-                kept_sweep, kept_codebook, kept_V, best_sum = sweep, cb, values, total
+        kept_sweep, kept_codebook, kept_V = _best_codebook(
+            mdp, vqmap, list(seen.values()), V, theta, evaluation_sweeps, max_evaluations)
     kept = VQMap(vqmap.omega, kept_codebook, vqmap.blocking, vqmap.n_actions)
     return VQVIResult(kept, kept_V, len(residuals), np.array(residuals), np.array(sums),
                       converged, kept_sweep)
