@@ -20,12 +20,17 @@ change the choice. A sample that lands in X_f reads the final value 0 (Eq. 2.9 f
 final states), not whatever the lattice cell holding it stores; for grids whose cells tile X_f
 exactly (sqrt(N) a multiple of 10) the two agree.
 
-Stored values are quantised to z bits (Sec. 2.4.2, lines 878-880: "We use 32[bit] for computing it
-and reduce the number to z[bit] at recording. Each value is rounded off to a number from 0 to
+Stored values are quantised to z bits (Sec. 2.4.2, thesis line 878: "We use 32[bit] for computing
+it and reduce the number to z[bit] at recording. Each value is rounded off to a number from 0 to
 2^z - 1 evenly"): read here as a uniform quantiser over [min V, max V] of all stored values,
 code = floor((V - min) / (max - min) * (2^z - 1) + 1/2), decoded min + code (max - min)/(2^z - 1).
-The two end points are not counted in the size, as the thesis does not (Eq. 2.22, Sec. 2.2.1:
-"zN [bit]"): size = (number of stored values) * z.
+Values are computed in float64 (the thesis: 32 bits) and rounded only at recording. The two end
+points are not counted in the size, as the thesis does not (Sec. 2.2.1, line 639: "zN[bit]";
+Eq. 2.22): size = (number of stored values) * z.
+
+Sec. 2.4.4 uses N >= 20^2 for these functions. At N = 10^2 a step (0.05) is half a cell, the
+look-ahead samples of every action mostly read the agent's own cell, and ties on such plateaus
+can hold the agent between two cells until the step cap (about 7 % of runs at l = 100).
 
 Runs in the continuous world (``evaluate_value_policy``) are those of ``sim.puddle.evaluate``
 (same start points, same step and wall rule, same two return conventions, same per-start keys
