@@ -49,7 +49,7 @@ vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
   layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
     n_layers: 2                  # the double layered (DLVQ) map
     table4_3:                    # N_c of the next finer map tuned against each of these maps
-      maps: [10, 20, 40]
+      maps: [10, 20]             # config/chapter4.yaml adds 40, 100, 200
       n_codewords: [1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 96, 128]
   figures:
     fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}

@@ -169,6 +169,9 @@ def _map_values(mdp, policy, V0, theta, sweeps):
     return dp.policy_evaluation(mdp, policy, theta=theta, max_sweeps=sweeps, V0=V0).V.copy()
 
 
+# Candidates are ranked by a linear solve up to this many states (exact, and it marks stranded
+# states); above it by sweeps warm-started from the last V, far cheaper than a solve per candidate.
+CANDIDATE_DIRECT_MAX_STATES = 2_500
 CANDIDATE_SWEEPS = 200
 
 
@@ -185,7 +188,7 @@ def _best_codebook(mdp, vqmap, candidates, V, theta, evaluation_sweeps, max_eval
     a run that does not settle passes through many, each a policy evaluation."""
     candidates = sorted(candidates, key=lambda sc: sc[0])
     chosen = candidates[:1] + candidates[1:][-max_evaluations:]
-    direct = mdp.n_states <= DIRECT_EVALUATION_MAX_STATES
+    direct = mdp.n_states <= CANDIDATE_DIRECT_MAX_STATES
     rows = mdp.to_sparse() if direct and isinstance(mdp, SeparableGridMDP) else mdp
     best = None
     for sweep, cb in chosen:
