@@ -7,8 +7,8 @@ A sweep visits every (i_c, i_eps), picks the action with the largest summed back
 - ``free`` (Fig. 4.4): the states' values are set to their backups under the new action.
   The iteration need not converge, so it is bounded by ``max_sweeps``, and of the distinct
   codebooks it passed through (the given one and the last ``max_evaluations``) the one whose
-  map has the largest sum of its own values (policy evaluation) is kept. The sum of V during the sweeps is no map's
-  value: from V* it only falls, and would always pick the first sweep.
+  map has the largest sum of its own values (policy evaluation) is kept. The sum of V during
+  the sweeps is no map's value: from V* it only falls, and would always pick the first sweep.
 - ``monotone`` (Fig. 4.5): starts from the VQ map's own values (policy evaluation), and takes
   a new action only if no state of I loses value (beyond MONOTONE_TOLERANCE, rounding);
   values never decrease, so it converges. As Fig. 4.5 reads, a rejected group keeps its
