@@ -28,6 +28,7 @@ def main():
     ap.add_argument("--n", type=int, default=400)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--partition-n", type=int, default=200)
     ap.add_argument("--out", default="results/bench/vq.csv")
     args = ap.parse_args()
     model, result, d = solved_puddle(args.n, args.threads)
@@ -53,17 +54,20 @@ def main():
          "speedup_exact_vs_bruteforce": t_brute / t_pnn, "identical": same},
     ]
     # Sec. 4.3.4: PNN over N_p slabs instead of the whole map, on a blocking with many vectors
-    # (rows of 20 cells, N_nu = 8,000 at 400^2): O(M N^3 / (N_eps N_p)^2) against N_p = 1
-    fine = Blocking((args.n, args.n), (1, 20))
+    # (rows of 20 cells of the --partition-n map): O(M N^3 / (N_eps N_p)^2) against N_p = 1.
+    # At 400^2 (N_nu = 8,000) the whole-map PNN alone runs for more than 6 minutes.
+    if args.partition_n != args.n:
+        model, result, d = solved_puddle(args.partition_n, args.threads)
+    fine = Blocking((args.partition_n, args.partition_n), (1, 20))
     whole = vqd.blocked(d, fine)
     target = 64
     t_whole, _ = median_time(lambda: pnn(whole, [target]), 1)
     for n_parts in (4, 16):
-        part = Partition.even((args.n, args.n), 0, n_parts)
+        part = Partition.even((args.partition_n, args.partition_n), 0, n_parts)
         slabs = [Blocking(part.part_shape(j), (1, 20)).vectors(d[part.states(j)])
                  for j in range(n_parts)]
         t_parts, _ = median_time(lambda: [pnn(s, [target // n_parts]) for s in slabs], 1)
-        rows.append({"step": f"pnn_partitioned_Np{n_parts}", "n": args.n,
+        rows.append({"step": f"pnn_partitioned_Np{n_parts}", "n": args.partition_n,
                      "N_nu": fine.n_vectors, "N_eps": fine.n_elements, "n_grid": 1,
                      "seconds": t_parts, "whole_map_seconds": t_whole,
                      "speedup_partitioned": t_whole / t_parts})
