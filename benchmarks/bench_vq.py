@@ -62,7 +62,7 @@ def main():
     whole = vqd.blocked(d, fine)
     target = 64
     t_whole, _ = median_time(lambda: pnn(whole, [target]), 1)
-    for n_parts in (4, 16):
+    for n_parts in (4, 8):
         part = Partition.even((args.partition_n, args.partition_n), 0, n_parts)
         slabs = [Blocking(part.part_shape(j), (1, 20)).vectors(d[part.states(j)])
                  for j in range(n_parts)]
