@@ -312,23 +312,31 @@ def ratio_limit(table, path):
     plt.close(fig)
 
 
-def vqvi_size_efficiency(table, plain, path):
-    """Fig. 4.6: VQ maps before and after value iteration (the better algorithm drawn)."""
+def _per_n_panels(table, plain, path, title, draw):
+    """One size-efficiency panel per N of ``table``, the uncompressed maps in each;
+    ``draw(ax, rows of that N)`` adds the panel's curves."""
     Ns = sorted(table["N"].unique())
     fig, axes = _panel_grid(len(Ns))
     for ax, N in zip(axes, Ns):
         _uncompressed_curve(ax, plain)
-        g = table[table["N"] == N].sort_values("n_codewords")
+        draw(ax, table[table["N"] == N].sort_values("n_codewords"))
+        _size_axes(ax, plain)
+        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def vqvi_size_efficiency(table, plain, path):
+    """Fig. 4.6: VQ maps before and after value iteration (the better algorithm drawn)."""
+    def draw(ax, g):
         ax.plot(g["size_bits"], g["before_minus_J_steps"], "o--", color="C0", ms=4, mfc="none",
                 label="VQ maps (Fig. 3.11)")
         ax.plot(g["size_bits"], g["best_minus_J_steps"], "o-", color="C3", ms=4,
                 label="after value iteration")
-        _size_axes(ax, plain)
-        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
-        ax.legend(fontsize=7)
-    fig.suptitle("VQ maps before and after value iteration for VQ maps (Fig. 4.6)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _per_n_panels(table, plain, path,
+                  "VQ maps before and after value iteration for VQ maps (Fig. 4.6)", draw)
 
 
 def map_row(maps, path, title):
@@ -345,22 +353,13 @@ def map_row(maps, path, title):
 
 def dlvq_size_efficiency(table, plain, path):
     """Fig. 4.15: VQ maps after value iteration and their DLVQ maps (same policy, fewer bits)."""
-    vq = table[table["kind"] == "vq_after_vi"]
-    Ns = sorted(vq["N"].unique())
-    fig, axes = _panel_grid(len(Ns))
-    for ax, N in zip(axes, Ns):
-        _uncompressed_curve(ax, plain)
-        g = vq[vq["N"] == N].sort_values("n_codewords")
+    def draw(ax, g):
         ax.plot(g["size_bits"], g["minus_J_steps"], "o--", color="C0", ms=4, mfc="none",
                 label="VQ maps after VI")
         ax.plot(g["dlvq_size_bits"], g["minus_J_steps"], "s-", color="C2", ms=4,
                 label="DLVQ maps")
-        _size_axes(ax, plain)
-        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
-        ax.legend(fontsize=7)
-    fig.suptitle("Double layered VQ maps (Fig. 4.15)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _per_n_panels(table[table["kind"] == "vq_after_vi"], plain, path,
+                  "Double layered VQ maps (Fig. 4.15)", draw)
 
 
 def value_loss_maps(result, path, title, with_original=True):
@@ -405,20 +404,12 @@ def value_loss_maps(result, path, title, with_original=True):
 
 def blocking_comparison(table, plain, path):
     """Fig. 4.10: horizontal against vertical blocking, one panel per N."""
-    vq = table[table["blocking"].isin(["horizontal", "vertical"])]
-    Ns = sorted(vq["N"].unique())
-    fig, axes = _panel_grid(len(Ns))
-    for ax, N in zip(axes, Ns):
-        _uncompressed_curve(ax, plain)
+    def draw(ax, g):
         for kind, style in (("horizontal", "o-"), ("vertical", "s--")):
-            g = vq[(vq["N"] == N) & (vq["blocking"] == kind)].sort_values("n_codewords")
-            ax.plot(g["size_bits"], g["minus_J_steps"], style, ms=4, label=kind)
-        _size_axes(ax, plain)
-        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
-        ax.legend(fontsize=7)
-    fig.suptitle("Horizontal (√N, 1) and vertical (1, √N) blocking (Fig. 4.10)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+            sel = g[g["blocking"] == kind]
+            ax.plot(sel["size_bits"], sel["minus_J_steps"], style, ms=4, label=kind)
+    _per_n_panels(table[table["blocking"].isin(["horizontal", "vertical"])], plain, path,
+                  "Horizontal (√N, 1) and vertical (1, √N) blocking (Fig. 4.10)", draw)
 
 
 def entropy_vs_ratio(table, path):
