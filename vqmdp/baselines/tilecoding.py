@@ -31,7 +31,7 @@ import numpy as np
 
 from .. import dp
 from ..mdp import SparseMDP
-from ..tasks.puddle import ACTIONS, PuddleParams, puddle_penalty
+from ..tasks.puddle import ACTIONS, PuddleParams, puddle_penalty, wall_crossing
 from .valuefn import ValueFunction, _make
 
 # S_0, S_2, S_3, S_4, S_5 (the thesis names them so): shifts in cells along (x, y)
@@ -178,15 +178,8 @@ def _layer_pass(xe, ye, width, Rx, Ry, Px, Py, fx, sx, fy, sy, tcx, tcy, termina
                         continue
                     # step 1: where the line between the centres of s and s' meets a wall
                     dx, dy = tcx[jx] - cx, tcy[jy] - cy
-                    t_x, t_y = np.inf, np.inf
-                    if tx >= mx:
-                        t_x = (1.0 - cx) / dx
-                    elif tx < 0:
-                        t_x = (0.0 - cx) / dx
-                    if ty >= my:
-                        t_y = (1.0 - cy) / dy
-                    elif ty < 0:
-                        t_y = (0.0 - cy) / dy
+                    t_x, t_y = wall_crossing(cx, cy, dx, dy, (tx >= mx) - (tx < 0),
+                                             (ty >= my) - (ty < 0))
                     vertical = t_x <= t_y  # a vertical wall: the segment runs along y
                     if vertical:
                         mid, e, fixed = cy + t_x * dy, ye, (mx - 1 if tx >= mx else 0)

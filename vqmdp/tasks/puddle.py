@@ -138,6 +138,23 @@ def axis_kernel(n: int, shift: float, sigma: float, eta: float):
 
 
 @numba.njit(cache=True)
+def wall_crossing(cx, cy, dx, dy, side_x, side_y):
+    """Where the line (cx, cy) + t (dx, dy) leaves the unit square through the walls it crosses:
+    (t at x = 0 or 1, t at y = 0 or 1), inf for an axis it stays inside. ``side_x``/``side_y``
+    are +1 beyond 1, -1 below 0, 0 inside (App. A.2, step 1)."""
+    t_x, t_y = np.inf, np.inf
+    if side_x > 0:
+        t_x = (1.0 - cx) / dx
+    elif side_x < 0:
+        t_x = (0.0 - cx) / dx
+    if side_y > 0:
+        t_y = (1.0 - cy) / dy
+    elif side_y < 0:
+        t_y = (0.0 - cy) / dy
+    return t_x, t_y
+
+
+@numba.njit(cache=True)
 def _wall_share(n, iy, ix, ty, tx):
     """App. A.2 for the out-of-world cell (ty, tx) reached from (iy, ix).
 
@@ -147,15 +164,7 @@ def _wall_share(n, iy, ix, ty, tx):
     w = 1.0 / n
     cx, cy = (ix + 0.5) * w, (iy + 0.5) * w
     dx, dy = (tx - ix) * w, (ty - iy) * w
-    t_x, t_y = np.inf, np.inf
-    if tx >= n:
-        t_x = (1.0 - cx) / dx
-    elif tx < 0:
-        t_x = (0.0 - cx) / dx
-    if ty >= n:
-        t_y = (1.0 - cy) / dy
-    elif ty < 0:
-        t_y = (0.0 - cy) / dy
+    t_x, t_y = wall_crossing(cx, cy, dx, dy, (tx >= n) - (tx < 0), (ty >= n) - (ty < 0))
     if t_x <= t_y:  # vertical wall x = 0 or 1: the segment runs along y
         c1, p1, c2, p2 = _split_unit_segment((cy + t_x * dy) * n, n)
         col = n - 1 if tx >= n else 0
