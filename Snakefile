@@ -14,6 +14,7 @@ include: "workflow/rules/report.smk"
 include: "workflow/rules/value_loss.smk"
 include: "workflow/rules/blocking.smk"
 include: "workflow/rules/layered.smk"
+include: "workflow/rules/baselines.smk"
 
 
 rule all:

@@ -41,3 +41,23 @@ vq:
     fig3_10: {n: 20, n_codewords: 4, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 20, n_codewords: 4}
     fig3_13: {uncompressed: [10, 20], cells_per_axis: 20}
+baselines:                       # Sec. 2.4, 3.6.2 and the peers
+  in_all: false
+  value_functions:
+    samples: [2, 10]
+    bits: [8, 16]
+    plain: [10, 20]
+    interpolation: [10, 20]
+    tile: [10]
+    starts_per_axis: 20
+    fig2_15: [10]
+    fig2_17: [10, 20]
+  trees:
+    maps: [10, 20]
+    max_nodes: 300
+    fig3_16: {n: 20, n_nodes: [30, 200]}
+  peers:
+    maps: [10, 20]
+    max_leaf_nodes: 100
+    compressors: [zlib, lzma, zstd]
+  targets_minus_J_steps: [20.5, 21.0, 22.0]

@@ -50,6 +50,8 @@ def validate_config(config: dict, schema_path=None) -> dict:
     _check_puddle(config["puddle"])
     if "vq" in config:
         _check_vq(config["vq"], config["puddle"]["n"])
+    if "baselines" in config:
+        _check_baselines(config["baselines"], config["puddle"]["n"], config.get("vq"))
     return config
 
 
@@ -147,3 +149,36 @@ def _check_vq(cfg: dict, puddle_n) -> None:
         if n not in puddle_n:
             raise ConfigError(f"config key 'vq.figures.fig3_13.uncompressed': {n} is not one of "
                               f"puddle.n = {puddle_n}")
+
+
+def _check_baselines(cfg: dict, puddle_n, vq) -> None:
+    from .baselines.tree import thesis_node_counts
+
+    if not vq or "layered" not in vq:
+        raise ConfigError("config key 'baselines': needs vq with vq.vqvi and vq.layered (the "
+                          "comparisons draw the VQ and DLVQ maps)")
+    if "state_value" not in vq["distortions"] or [0, 1] not in vq["blockings"]:
+        raise ConfigError("config key 'baselines': needs the state_value distortion and the "
+                          "horizontal blocking [0, 1] in vq.distortions and vq.blockings")
+    vf = cfg["value_functions"]
+    for key, maps, within, where in (
+            ("value_functions.plain", vf["plain"], puddle_n, "puddle.n"),
+            ("value_functions.interpolation", vf["interpolation"], puddle_n, "puddle.n"),
+            ("value_functions.tile", vf["tile"], puddle_n, "puddle.n"),
+            ("value_functions.fig2_15", vf["fig2_15"], vf["tile"], "baselines.value_functions.tile"),
+            ("value_functions.fig2_17", vf["fig2_17"], puddle_n, "puddle.n"),
+            ("trees.maps", cfg["trees"]["maps"], puddle_n, "puddle.n"),
+            ("peers.maps", cfg["peers"]["maps"], vq["maps"], "vq.maps")):
+        for n in maps:
+            if n not in within:
+                raise ConfigError(f"config key 'baselines.{key}': {n} is not one of {where} = "
+                                  f"{list(within)}")
+    f316 = cfg["trees"]["fig3_16"]
+    if f316["n"] not in cfg["trees"]["maps"]:
+        raise ConfigError(f"config key 'baselines.trees.fig3_16.n': {f316['n']} is not one of "
+                          f"baselines.trees.maps = {cfg['trees']['maps']}")
+    counts = thesis_node_counts(cfg["trees"]["max_nodes"])
+    for k in f316["n_nodes"]:
+        if k not in counts:
+            raise ConfigError(f"config key 'baselines.trees.fig3_16.n_nodes': {k} is not an "
+                              f"n 10^m up to baselines.trees.max_nodes = {cfg['trees']['max_nodes']}")

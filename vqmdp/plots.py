@@ -312,14 +312,14 @@ def ratio_limit(table, path):
     plt.close(fig)
 
 
-def _per_n_panels(table, plain, path, title, draw):
+def _per_n_panels(table, plain, path, title, draw, order="n_codewords"):
     """One size-efficiency panel per N of ``table``, the uncompressed maps in each;
-    ``draw(ax, rows of that N)`` adds the panel's curves."""
+    ``draw(ax, rows of that N sorted by order)`` adds the panel's curves."""
     Ns = sorted(table["N"].unique())
     fig, axes = _panel_grid(len(Ns))
     for ax, N in zip(axes, Ns):
         _uncompressed_curve(ax, plain)
-        draw(ax, table[table["N"] == N].sort_values("n_codewords"))
+        draw(ax, table[table["N"] == N].sort_values(order))
         _size_axes(ax, plain)
         ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
         ax.legend(fontsize=7)

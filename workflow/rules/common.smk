@@ -82,6 +82,16 @@ if LAYERED:
                                  ("fig4_15.csv", "fig4_15.png", "table4_2.csv", "table4_3.csv")]
 
 
+BASELINES = config.get("baselines")
+BASELINES_DIR = f"{PUDDLE_DIR}/baselines"
+BASELINE_TARGETS = [f"{PUDDLE_DIR}/{name}" for name in
+                    ("fig2_15.png", "fig2_17.png", "fig2_18.csv", "fig2_18.png", "fig3_16.png",
+                     "fig3_17.csv", "fig3_17.png", "fig3_18.png", "table3_2.csv", "fig4_16.png",
+                     "peers.csv", "peers.png", "peers_smallest.csv")]
+if BASELINES and BASELINES["in_all"]:
+    ALL_TARGETS = ALL_TARGETS + BASELINE_TARGETS
+
+
 def finer_map(n):
     """The next finer puddle map after n (Tables 4.2 and 4.3 pair each map with it)."""
     return min(m for m in PUDDLE_N if m > int(n))

@@ -6,6 +6,8 @@ required: [puddle]
 properties:
   vq:
     $ref: "#/$defs/vq"
+  baselines:
+    $ref: "#/$defs/baselines"
   puddle:
     description: Puddle world, thesis ch. 2.
     type: object
@@ -93,6 +95,90 @@ properties:
               minItems: 2
               maxItems: 2
 $defs:
+  sizes:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 1, maximum: 2000}
+  baselines:
+    description: Value-function agents, tile coding, interpolation (Sec. 2.4), binary trees (Sec. 3.6.2) and peers; needs vq with vqvi and layered.
+    type: object
+    additionalProperties: false
+    required: [in_all, value_functions, trees, peers, targets_minus_J_steps]
+    properties:
+      in_all:
+        description: Whether the default target builds every baseline figure.
+        type: boolean
+      value_functions:
+        type: object
+        additionalProperties: false
+        required: [samples, bits, plain, interpolation, tile, starts_per_axis, fig2_15, fig2_17]
+        properties:
+          samples:
+            description: l, Monte Carlo samples of the next state per action (Eq. 2.19).
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer, minimum: 1, maximum: 100000}
+          bits:
+            description: z, bits per recorded value (Sec. 2.4.2).
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer, minimum: 1, maximum: 32}
+          plain: {$ref: "#/$defs/sizes", description: "sqrt N of the plain value functions (each a puddle.n)."}
+          interpolation: {$ref: "#/$defs/sizes", description: "sqrt N of the interpolated value functions (each a puddle.n)."}
+          tile: {$ref: "#/$defs/sizes", description: "sqrt N_tile of the tile codings (each a puddle.n)."}
+          starts_per_axis:
+            description: The value-function agents run from starts_per_axis^2 starts.
+            type: integer
+            minimum: 1
+            maximum: 1000
+          fig2_15: {$ref: "#/$defs/sizes", description: "N_tile drawn in Fig. 2.15 (each in tile)."}
+          fig2_17: {$ref: "#/$defs/sizes", description: "N drawn in Fig. 2.17 (each a puddle.n)."}
+      trees:
+        type: object
+        additionalProperties: false
+        required: [maps, max_nodes, fig3_16]
+        properties:
+          maps: {$ref: "#/$defs/sizes", description: "Value functions the trees are grown from (each a puddle.n)."}
+          max_nodes:
+            description: N_node before the cuts runs over n 10^m up to this.
+            type: integer
+            minimum: 1
+            maximum: 1000000
+          fig3_16:
+            type: object
+            additionalProperties: false
+            required: [n, n_nodes]
+            properties:
+              n: {type: integer, description: "The value function of Fig. 3.16 and Table 3.2 (one of trees.maps)."}
+              n_nodes:
+                description: Trees drawn, by N_node before the cuts (each n 10^m, at most max_nodes).
+                type: array
+                minItems: 1
+                uniqueItems: true
+                items: {type: integer, minimum: 1}
+      peers:
+        type: object
+        additionalProperties: false
+        required: [maps, max_leaf_nodes, compressors]
+        properties:
+          maps: {$ref: "#/$defs/sizes", description: "Maps the peers are made from (each in vq.maps)."}
+          max_leaf_nodes:
+            description: CART trees of n 10^m leaves from 2 up to this.
+            type: integer
+            minimum: 2
+            maximum: 1000000
+          compressors:
+            type: array
+            uniqueItems: true
+            items: {enum: [zlib, lzma, zstd]}
+      targets_minus_J_steps:
+        description: -J levels [step] at which peers_smallest.csv gives each kind's smallest policy.
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0}
   blocking:
     description: Block widths (w_x, w_y) in cells; 0 means the whole axis (sqrt N), so [0, 1] is Eq. 3.31.
     type: array
