@@ -58,3 +58,23 @@ vq:
     fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
     fig7_2: {n: 100, n_codewords: 4}
     fig3_13: {uncompressed: [20, 40], cells_per_axis: 100}
+baselines:                       # Sec. 2.4, 3.6.2 and the peers: made on demand
+  in_all: true
+  value_functions:               # agents acting from V by Monte Carlo look-ahead (Fig. 2.15-2.18)
+    samples: [10, 100]           # l, next-state samples per action (Eq. 2.19)
+    bits: [8, 16]                # z, bits per stored value
+    plain: [20, 40, 100, 200, 400]          # sqrt N of the plain tables (Sec. 2.4.4)
+    interpolation: [20, 40, 100, 200, 400]  # sqrt N of the interpolated tables
+    tile: [10, 20, 40, 100, 200]            # sqrt N_tile (Sec. 2.4.4 lists 20..200; its text also uses 10)
+    starts_per_axis: 1000        # the maps' 10^6 starts (about 1.5 h for Fig. 2.18 on 2 cores)
+    fig2_15: [10, 20, 40]        # N_tile drawn
+    fig2_17: [10, 20, 40, 100]   # N drawn
+  trees:                         # binary-tree policies (Fig. 3.16-3.18, Table 3.2, Fig. 4.16)
+    maps: [10, 20, 40, 100, 200, 400]       # value functions the distortion comes from
+    max_nodes: 9000              # N_node = n 10^m up to this, before the cuts
+    fig3_16: {n: 400, n_nodes: [300, 2000]} # the thesis's trees (a) and (b)
+  peers:                         # what a user would pick instead
+    maps: [10, 20, 40, 100, 200, 400]
+    max_leaf_nodes: 9000         # CART trees of n 10^m leaves (2 .. this)
+    compressors: [zlib, lzma, zstd]
+  targets_minus_J_steps: [20.3, 20.35, 20.4, 20.5, 20.6, 20.8, 21.0, 21.5, 22.0, 25.0]

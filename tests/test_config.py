@@ -14,9 +14,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.fixture(scope="module")
 def base():
-    """The default config without its VQ part: the puddle checks alone."""
+    """The default config without its VQ and baseline parts: the puddle checks alone."""
     cfg = load_config(ROOT / "config.yaml")
     cfg.pop("vq")
+    cfg.pop("baselines")
     return cfg
 
 
@@ -28,7 +29,7 @@ def full():
 def test_shipped_configs_pass():
     for path in ("config.yaml", "config/test.yaml", "config/full.yaml"):
         cfg = load_config(ROOT / path)
-        assert set(cfg) == {"puddle", "vq"}
+        assert set(cfg) == {"puddle", "vq", "baselines"}
         assert set(cfg["vq"]["maps"]) <= set(cfg["puddle"]["n"])
         assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]
     default = load_config(ROOT / "config.yaml")["puddle"]

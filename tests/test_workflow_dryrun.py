@@ -41,6 +41,34 @@ def test_dry_run_plans_the_chapter_4_targets(tmp_path):
                    if p.is_dir()), "a dry run must not write results"
 
 
+BASELINE_TARGETS = [f"results/puddle/{name}" for name in
+                    ("fig2_15.png", "fig2_17.png", "fig2_18.png", "fig3_16.png", "fig3_17.png",
+                     "fig3_18.png", "table3_2.csv", "fig4_16.png", "peers.png")]
+
+
+@pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
+def test_dry_run_plans_the_baseline_targets(tmp_path):
+    cmd = ["snakemake", "-n", "--nolock", "--cores", "1", "-s", str(ROOT / "Snakefile"),
+           "--configfile", str(ROOT / "config" / "test.yaml"), "--directory", str(tmp_path),
+           *BASELINE_TARGETS]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-4000:]
+    count = lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))  # noqa: E731
+    # config/test.yaml: plain and interpolated 10^2, 20^2; tile coding of 10^2
+    assert count("puddle_value_function_agents") == 5
+    assert count("puddle_tile_values") == 1
+    assert count("puddle_trees") == 2 and count("puddle_peers") == 2
+    for rule in ("puddle_fig2_15_17", "puddle_fig2_18", "puddle_fig3_16", "puddle_fig3_17_18",
+                 "puddle_table3_2", "puddle_peers_compare", "compile_baseline_kernels"):
+        assert count(rule) == 1, rule
+    assert "results/puddle/baselines/value_functions/tile/n~10.csv" in out
+    # not in the default target unless baselines.in_all
+    plain = subprocess.run(cmd[:-len(BASELINE_TARGETS)] + ["all"], capture_output=True, text=True,
+                           timeout=120)
+    assert plain.returncode == 0 and "puddle_peers" not in plain.stdout
+
+
 # ----------------------------------------------------------------------------- rule <-> script
 def _rules(text):
     """{rule name: {section: set of declared names, 'script': path}} of one .smk file."""

@@ -12,9 +12,9 @@
    (1 bit) and its threshold as a cell boundary t / n (ceil(log2 n) bits): CART thresholds lie
    midway between cell centres, i.e. on boundaries, so the tree is constant on every cell.
 2. ``kmeans_vqmap``: a VQ map whose codebook comes from Euclidean k-means over one-hot action
-   vectors (scikit-learn ``KMeans``), in place of the state-value distortion; each centroid is
-   turned back into actions element by element (largest one-hot weight, the lowest action on
-   ties). Same blocking and same size (Eq. 3.18) as the VQ maps.
+   vectors (scikit-learn ``KMeans``), in place of the state-value distortion; each cluster's
+   centroid is turned back into actions element by element (the members' most frequent action,
+   the lowest on ties). Same blocking and same size (Eq. 3.18) as the VQ maps.
 3. ``compressed_sizes``: the packed map (2 bits a state, ``samap``) through zlib, lzma and
    zstandard at their strongest settings. No random access: a size floor, not a policy.
 """
@@ -109,10 +109,16 @@ class LearnedTreePolicy:
     @property
     def n_leaves(self) -> int:
         """Leaves of the tree the shared DAG stands for."""
-        count = np.zeros(self.n_nodes, dtype=np.int64)
-        for i in range(self.n_nodes - 1, -1, -1):      # children come after parents (BFS order)
-            count[i] = sum(1 if f < self.n_actions else count[f - self.n_actions]
-                           for f in self.fields[i])
+        M, count = self.n_actions, {}
+        stack = [0]
+        while stack:                  # post-order over the DAG: a shared node is counted once
+            i = stack[-1]
+            pending = [f - M for f in self.fields[i] if f >= M and f - M not in count]
+            if pending:
+                stack += pending
+                continue
+            stack.pop()
+            count[i] = sum(1 if f < M else count[f - M] for f in self.fields[i])
         return int(count[0])
 
     def _encode(self) -> np.ndarray:
@@ -256,7 +262,13 @@ def kmeans_vqmap(policy, blocking: Blocking, n_actions: int, n_codewords: int,
         omega = np.array([np.flatnonzero((distinct == v).all(axis=1))[0] for v in vectors])
         return VQMap(omega, codebook, blocking, n_actions)
     km = KMeans(n_clusters=k, n_init=n_init, random_state=random_state).fit(onehot)
-    centres = km.cluster_centers_.reshape(k, blocking.n_elements, n_actions)
+    # the centroid of each final cluster (sklearn's centres are one update behind its labels)
+    centres = km.cluster_centers_.copy()
+    for c in range(k):
+        members = km.labels_ == c
+        if members.any():
+            centres[c] = onehot[members].mean(axis=0)
+    centres = centres.reshape(k, blocking.n_elements, n_actions)
     return VQMap(km.labels_, np.argmax(centres, axis=2), blocking, n_actions)
 
 
