@@ -15,6 +15,7 @@ include: "workflow/rules/value_loss.smk"
 include: "workflow/rules/blocking.smk"
 include: "workflow/rules/layered.smk"
 include: "workflow/rules/baselines.smk"
+include: "workflow/rules/acrobot.smk"
 
 
 rule all:

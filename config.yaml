@@ -75,3 +75,17 @@ baselines:                       # Sec. 2.4, 3.6.2 and the peers: made on demand
     max_leaf_nodes: 9000         # CART trees of n 10^m leaves (2 .. this)
     compressors: [zlib, lzma, zstd]
   targets_minus_J_steps: [20.3, 20.35, 20.4, 20.5, 20.6, 20.8, 21.0, 21.5, 22.0, 25.0]
+acrobot:                         # the height task, thesis ch. 5: made on demand
+  in_all: false                  # snakemake --cores 2 results/acrobot/table5_6.csv (about 20 min)
+  maps:                          # Table 5.3 and the coarse maps of Sec. 5.3.4 (dense ones: config/full.yaml)
+    normal: {n_theta1: 36, n_theta2: 36, n_dtheta1: 144, n_dtheta2: 324}
+    coarse_a: {n_theta1: 18, n_theta2: 36, n_dtheta1: 144, n_dtheta2: 324}
+    coarse_b: {n_theta1: 18, n_theta2: 18, n_dtheta1: 144, n_dtheta2: 324, final_rule: centre}
+  substeps: 1                    # RK4 steps per 0.2 s transition (NOTES.md: one)
+  theta: 1.0e-5                  # Sec. 5.3.2
+  max_sweeps: 10000
+  max_time_s: 200                # a trial still running then is unfinished
+  vq:                            # Sec. 5.4: (theta1, theta2) slices, PNN then Lloyd
+    map: normal
+    n_codewords: [1, 2, 4, 8, 16, 32, 64, 128, 256]
+    lloyd_max_iterations: 100

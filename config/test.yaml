@@ -61,3 +61,16 @@ baselines:                       # Sec. 2.4, 3.6.2 and the peers
     max_leaf_nodes: 100
     compressors: [zlib, lzma, zstd]
   targets_minus_J_steps: [20.5, 21.0, 22.0]
+acrobot:                         # a coarse-velocity grid: the whole chain in seconds
+  in_all: false
+  maps:
+    normal: {n_theta1: 36, n_theta2: 36, n_dtheta1: 24, n_dtheta2: 54}
+    coarse_b: {n_theta1: 18, n_theta2: 18, n_dtheta1: 24, n_dtheta2: 54, final_rule: centre}
+  substeps: 1
+  theta: 1.0e-5
+  max_sweeps: 5000
+  max_time_s: 60
+  vq:
+    map: normal
+    n_codewords: [1, 2, 4, 8, 16, 32, 64, 128]
+    lloyd_max_iterations: 20

@@ -206,3 +206,37 @@ def test_evaluation_matches_the_trajectory_recorder(solved):
         if ev.status[k] == sim.SUCCESS:
             assert tr["y2"][-1] >= acrobot.HEIGHT and tr["t_s"][-1] == pytest.approx(ev.times_s[k])
             assert np.all(tr["y2"][:-1] < acrobot.HEIGHT)
+
+
+# ----------------------------------------------------------------------------- gymnasium
+def test_gymnasium_observation_is_our_state():
+    gym = pytest.importorskip("gymnasium")
+    from vqmdp.tasks.acrobot_gym import observation_to_state
+
+    env = gym.make("Acrobot-v1")
+    obs, _ = env.reset(seed=4)
+    for _ in range(30):
+        obs, *_ = env.step(2)
+    raw = np.array(env.unwrapped.state)
+    ours = observation_to_state(obs)
+    assert_allclose(np.cos(ours[:2]), np.cos(raw[:2]), atol=1e-6)
+    assert_allclose(np.sin(ours[:2]), np.sin(raw[:2]), atol=1e-6)
+    assert_allclose(ours[2:], raw[2:], atol=1e-6)
+    # one env step is our RK4 over 0.2 s with the same torque (gymnasium: the "book" dynamics)
+    env.step(0)
+    ours_next = acrobot.rk4_step(raw, -1.0, 0.2)
+    theirs = np.array(env.unwrapped.state)
+    assert abs(ours_next[2]) < 4 * pi and abs(ours_next[3]) < 9 * pi     # no clipping here
+    assert_allclose(np.cos(theirs[:2]), np.cos(ours_next[:2]), atol=1e-6)
+    assert_allclose(theirs[2:], ours_next[2:], atol=1e-6)
+
+
+def test_a_map_swings_up_gymnasium_acrobot(solved):
+    pytest.importorskip("gymnasium")
+    from vqmdp.tasks.acrobot_gym import MapPolicy, run_episodes
+
+    mdp, res = solved
+    episodes = run_episodes(MapPolicy(SOLVED_GRID, res.policy), episodes=5, seed=11)
+    assert all(e["terminated"] for e in episodes)            # y2 > 1 within 500 steps
+    lazy = run_episodes(lambda obs: 1, episodes=2, seed=11)   # no torque never gets there
+    assert not any(e["terminated"] for e in lazy)

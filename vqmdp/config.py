@@ -52,6 +52,8 @@ def validate_config(config: dict, schema_path=None) -> dict:
         _check_vq(config["vq"], config["puddle"]["n"])
     if "baselines" in config:
         _check_baselines(config["baselines"], config["puddle"]["n"], config.get("vq"))
+    if "acrobot" in config:
+        _check_acrobot(config["acrobot"])
     return config
 
 
@@ -182,3 +184,16 @@ def _check_baselines(cfg: dict, puddle_n, vq) -> None:
         if k not in counts:
             raise ConfigError(f"config key 'baselines.trees.fig3_16.n_nodes': {k} is not an "
                               f"n 10^m up to baselines.trees.max_nodes = {cfg['trees']['max_nodes']}")
+
+
+def _check_acrobot(cfg: dict) -> None:
+    vq = cfg["vq"]
+    if vq["map"] not in cfg["maps"]:
+        raise ConfigError(f"config key 'acrobot.vq.map': {vq['map']!r} is not one of acrobot.maps = "
+                          f"{sorted(cfg['maps'])}")
+    grid = cfg["maps"][vq["map"]]
+    n_vectors = grid["n_theta1"] // 2 * grid["n_theta2"]
+    for c in vq["n_codewords"]:
+        if c > n_vectors:
+            raise ConfigError(f"config key 'acrobot.vq.n_codewords': {c} exceeds the {n_vectors} "
+                              f"(theta1, theta2) slices of map {vq['map']!r}")

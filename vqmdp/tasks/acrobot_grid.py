@@ -17,8 +17,15 @@ velocities at the four combinations of the interval ends; each is integrated ove
 interval (0.2 s) by RK4 in ``substeps`` steps (1 as the thesis reads: NOTES.md); the cell
 holding the end point is a successor with P = 1/4. A sample whose velocity leaves the domain
 is the failure state (V = -1000 s). Final (success) cells are those whose whole (theta1,
-theta2) rectangle has y2 >= h (Eq. 5.3); the minimum of y2 over the rectangle is found
-exactly (corners, and the edge and interior stationary points of the cosines).
+theta2) rectangle has y2 >= h (Eq. 5.3, ``final_rule="whole"``); the minimum of y2 over the
+rectangle is found exactly (corners, and the edge and interior stationary points).
+
+With 20 deg angle cells on both axes (coarse map b) no cell has y2 >= 1.9 everywhere (the
+best, [160, 180] x [0, 20] deg, dips to 1.879 m at its corner), so under that reading the map
+has no goal at all, while the thesis evaluates coarse map b (18.0 s on average). For such grids
+``final_rule="centre"`` makes a cell final when y2 >= h at its median angles, the point the
+transitions sample; it is a reading chosen to make the thesis's coarse map b exist, and the
+default stays "whole".
 """
 from __future__ import annotations
 
@@ -35,6 +42,7 @@ from .acrobot import (DECISION_INTERVAL, HEIGHT, TORQUES, VELOCITY_LIMITS, Acrob
 FAILURE_VALUE = -1000.0        # s, V of S_failure (Sec. 5.3.1)
 STEP_REWARD = -DECISION_INTERVAL   # Eq. 5.7: -0.2 s a decision
 TIE_ORDER = (1, 0, 2)          # tau = 0 first on ties, then -1, +1 (NOTES.md)
+FINAL_RULES = ("whole", "centre")
 
 
 @dataclass(frozen=True)
@@ -46,8 +54,11 @@ class AcrobotGrid:
     n_dtheta1: int = 144
     n_dtheta2: int = 324
     velocity_limits: tuple = VELOCITY_LIMITS     # rad/s
+    final_rule: str = "whole"                    # or "centre": see the module docstring
 
     def __post_init__(self):
+        if self.final_rule not in FINAL_RULES:
+            raise ValueError(f"final_rule must be one of {FINAL_RULES}, got {self.final_rule!r}")
         for name in ("n_theta1", "n_theta2", "n_dtheta1", "n_dtheta2"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be positive")
@@ -81,7 +92,7 @@ class AcrobotGrid:
     def to_dict(self) -> dict:
         return {"n_theta1": self.n_theta1, "n_theta2": self.n_theta2,
                 "n_dtheta1": self.n_dtheta1, "n_dtheta2": self.n_dtheta2,
-                "velocity_limits": list(self.velocity_limits)}
+                "velocity_limits": list(self.velocity_limits), "final_rule": self.final_rule}
 
 
 # the maps of Sec. 5.3.4: twice or half the intervals on some axes
@@ -91,7 +102,7 @@ GRIDS = {
     "dense_b": AcrobotGrid(72, 72, 144, 324),
     "dense_c": AcrobotGrid(72, 72, 288, 324),
     "coarse_a": AcrobotGrid(18, 36, 144, 324),
-    "coarse_b": AcrobotGrid(18, 18, 144, 324),
+    "coarse_b": AcrobotGrid(18, 18, 144, 324, final_rule="centre"),
 }
 
 
@@ -176,9 +187,14 @@ def _min_height(a0, a1, b0, b1, params: AcrobotParams) -> float:
 
 def success_cells(grid: AcrobotGrid, h: float = HEIGHT, params: AcrobotParams | None = None
                   ) -> np.ndarray:
-    """(n_theta1, n_theta2) bool over the full angle grid: y2 >= h on the whole cell."""
+    """(n_theta1, n_theta2) bool over the full angle grid: y2 >= h on the whole cell (or at its
+    median angles, ``grid.final_rule == "centre"``)."""
     params = params or AcrobotParams()
     w1, w2 = 2 * pi / grid.n_theta1, 2 * pi / grid.n_theta2
+    if grid.final_rule == "centre":
+        c1, c2 = np.meshgrid((np.arange(grid.n_theta1) + 0.5) * w1,
+                             (np.arange(grid.n_theta2) + 0.5) * w2, indexing="ij")
+        return height(c1, c2, params) >= h
     out = np.zeros((grid.n_theta1, grid.n_theta2), dtype=bool)
     for i1 in range(grid.n_theta1):
         for i2 in range(grid.n_theta2):

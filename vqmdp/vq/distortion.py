@@ -32,9 +32,17 @@ def _check(policy, n_actions, terminal):
 def state_value_distortion(mdp, V, policy, zero_where=None, states=None) -> np.ndarray:
     """Eq. 3.22 for every state (or the given ``states``) and action, shape (N, M);
     ``zero_where`` masks states to ignore."""
-    policy, terminal = _check(policy, mdp.n_actions, mdp.terminal)
     states = np.arange(mdp.n_states) if states is None else np.asarray(states, np.int64).ravel()
     Q = dp.q_values(mdp, V, states)
+    return state_value_distortion_from_q(Q, policy, mdp.terminal, zero_where, states)
+
+
+def state_value_distortion_from_q(Q, policy, terminal, zero_where=None, states=None) -> np.ndarray:
+    """Eq. 3.22 from action values Q (len(states), M) of the given states (default: all),
+    for MDP forms whose own ``q_values`` computed Q (e.g. ``fanout``)."""
+    Q = np.asarray(Q, dtype=np.float64)
+    policy, terminal = _check(policy, Q.shape[1], terminal)
+    states = np.arange(policy.size) if states is None else np.asarray(states, np.int64).ravel()
     d = Q[np.arange(states.size), policy[states]][:, None] - Q
     d[terminal[states]] = 0.0
     if zero_where is not None:

@@ -92,6 +92,22 @@ if BASELINES and BASELINES["in_all"]:
     ALL_TARGETS = ALL_TARGETS + BASELINE_TARGETS
 
 
+ACROBOT = config.get("acrobot")
+ACROBOT_DIR = "results/acrobot"
+# Fig. 5.7-5.12: the VQ maps of N_c = 32 ... 1; Fig. 5.16: the N_c = 128 codebook
+ACROBOT_VQ_FIGURES = {"fig5_7": 32, "fig5_8": 16, "fig5_9": 8, "fig5_10": 4, "fig5_11": 2,
+                      "fig5_12": 1, "fig5_16": 128}
+if ACROBOT:
+    ACROBOT_VQ_FIGURES = {k: c for k, c in ACROBOT_VQ_FIGURES.items()
+                          if c in ACROBOT["vq"]["n_codewords"]}
+    ACROBOT_TARGETS = [f"{ACROBOT_DIR}/{name}" for name in
+                       ["table5_4.csv", "table5_5.csv", "table5_6.csv", "fig5_2.png", "fig5_3.png",
+                        "fig5_4.png", "fig5_5.png", "fig5_14.png", "fig5_15.png"]
+                       + [f"{k}.png" for k in ACROBOT_VQ_FIGURES]]
+    if ACROBOT["in_all"]:
+        ALL_TARGETS = ALL_TARGETS + ACROBOT_TARGETS
+
+
 def finer_map(n):
     """The next finer puddle map after n (Tables 4.2 and 4.3 pair each map with it)."""
     return min(m for m in PUDDLE_N if m > int(n))

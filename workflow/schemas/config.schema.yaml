@@ -8,6 +8,8 @@ properties:
     $ref: "#/$defs/vq"
   baselines:
     $ref: "#/$defs/baselines"
+  acrobot:
+    $ref: "#/$defs/acrobot"
   puddle:
     description: Puddle world, thesis ch. 2.
     type: object
@@ -95,6 +97,52 @@ properties:
               minItems: 2
               maxItems: 2
 $defs:
+  acrobot_grid:
+    description: Intervals per axis (theta1, theta2 over 360 deg; velocities over their domain, Table 5.3).
+    type: object
+    additionalProperties: false
+    required: [n_theta1, n_theta2, n_dtheta1, n_dtheta2]
+    properties:
+      n_theta1: {type: integer, minimum: 2, maximum: 720, multipleOf: 2, description: "Even: the mirror symmetry stores theta1 < 180 deg."}
+      n_theta2: {type: integer, minimum: 1, maximum: 720}
+      n_dtheta1: {type: integer, minimum: 1, maximum: 2880}
+      n_dtheta2: {type: integer, minimum: 1, maximum: 6480}
+      final_rule: {enum: [whole, centre], description: "Final cell: y2 >= h on the whole cell, or at its median angles."}
+  acrobot:
+    description: Acrobot height task, thesis ch. 5.
+    type: object
+    additionalProperties: false
+    required: [in_all, maps, substeps, theta, max_sweeps, max_time_s, vq]
+    properties:
+      in_all:
+        description: Whether the default target builds the Acrobot tables and figures.
+        type: boolean
+      maps:
+        description: The maps of Sec. 5.3.4 by name (Table 5.4 rows); 'minimum' (Eq. 5.8) is always added.
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[a-z][a-z0-9_]*$", not: {const: minimum}}
+        additionalProperties: {$ref: "#/$defs/acrobot_grid"}
+      substeps:
+        description: RK4 steps per 0.2 s transition (the thesis reads as 1).
+        type: integer
+        minimum: 1
+        maximum: 100
+      theta: {type: number, exclusiveMinimum: 0, description: "Value iteration stops below this change (thesis 1e-5)."}
+      max_sweeps: {type: integer, minimum: 1}
+      max_time_s: {type: number, exclusiveMinimum: 0, description: "A trial still running at this time is unfinished."}
+      vq:
+        type: object
+        additionalProperties: false
+        required: [map, n_codewords, lloyd_max_iterations]
+        properties:
+          map: {type: string, description: "The map compressed (one of acrobot.maps)."}
+          n_codewords:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer, minimum: 1}
+          lloyd_max_iterations: {type: integer, minimum: 1}
   sizes:
     type: array
     minItems: 1
