@@ -240,3 +240,39 @@ def test_a_map_swings_up_gymnasium_acrobot(solved):
     assert all(e["terminated"] for e in episodes)            # y2 > 1 within 500 steps
     lazy = run_episodes(lambda obs: 1, episodes=2, seed=11)   # no torque never gets there
     assert not any(e["terminated"] for e in lazy)
+
+
+# ----------------------------------------------------------------------------- workflow steps
+def test_chunked_transitions_and_resumed_value_iteration(tmp_path, monkeypatch):
+    from vqmdp import store
+    from vqmdp.checkpoint import Checkpoint
+    from vqmdp.experiments import acrobot as exp
+
+    g = ag.AcrobotGrid(36, 36, 6, 9)
+    exp.transitions(g, tmp_path / "mdp.zarr")
+    whole = ag.build_mdp(g)
+    stored = exp.load_mdp(tmp_path / "mdp.zarr")
+    assert_array_equal(stored.succ, whole.succ)
+    assert_array_equal(stored.terminal, whole.terminal)
+    ref = fanout.value_iteration(whole, theta=1e-5, max_sweeps=5000, tie_order=ag.TIE_ORDER)
+    # a run killed after some sweeps leaves a checkpoint; the rerun resumes and ends the same
+    saves = []
+    real_save = Checkpoint.save
+
+    def save_then_die(self, step, arrays, progress=None):
+        real_save(self, step, arrays, progress)
+        saves.append(step)
+        if step >= 7:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(Checkpoint, "save", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        exp.value_iterate(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", 1e-5, 5000,
+                          checkpoint_every_seconds=0.0)
+    monkeypatch.setattr(Checkpoint, "save", real_save)
+    res = exp.value_iterate(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", 1e-5, 5000,
+                            checkpoint_every_seconds=1e9)
+    assert saves[-1] == 7 and res.sweeps == ref.sweeps
+    assert_array_equal(store.read_array(tmp_path / "vi.zarr", "V"), ref.V)
+    assert_array_equal(store.read_array(tmp_path / "vi.zarr", "policy"), ref.policy)
+    assert store.read_attrs(tmp_path / "vi.zarr")["size_bits"] == 2 * g.n_states

@@ -78,8 +78,8 @@ def test_bad_values_name_the_key(base, dotted, value, key, words):
 
 def test_unknown_top_level_key(base):
     cfg = copy.deepcopy(base)
-    cfg["acrobot"] = {}
-    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['acrobot'\]"):
+    cfg["scoring"] = {}
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['scoring'\]"):
         validate_config(cfg)
 
 

@@ -69,6 +69,28 @@ def test_dry_run_plans_the_baseline_targets(tmp_path):
     assert plain.returncode == 0 and "puddle_peers" not in plain.stdout
 
 
+ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
+                   ("table5_4.csv", "table5_5.csv", "table5_6.csv", "fig5_2.png", "fig5_4.png",
+                    "fig5_7.png", "fig5_15.png")]
+
+
+@pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
+def test_dry_run_plans_the_acrobot_targets(tmp_path):
+    cmd = ["snakemake", "-n", "--nolock", "--cores", "1", "-s", str(ROOT / "Snakefile"),
+           "--configfile", str(ROOT / "config" / "test.yaml"), "--directory", str(tmp_path),
+           *ACROBOT_TARGETS]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-4000:]
+    count = lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))  # noqa: E731
+    # config/test.yaml: maps normal and coarse_b, plus the 2-bit minimum map (no store)
+    assert count("acrobot_transitions") == 2 and count("acrobot_value_iteration") == 2
+    assert count("acrobot_evaluate") == 3
+    for rule in ("acrobot_table5_4", "acrobot_compress", "acrobot_vq_tables", "acrobot_figures"):
+        assert count(rule) == 1, rule
+    assert "results/acrobot/minimum/evaluation.json" in out
+
+
 # ----------------------------------------------------------------------------- rule <-> script
 def _rules(text):
     """{rule name: {section: set of declared names, 'script': path}} of one .smk file."""

@@ -77,9 +77,10 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int,
     if saved is not None:
         log.info("resuming after sweep %d", len(residuals0))
     t0 = time.perf_counter()
+    sweeps_before = 0 if residuals0 is None else len(residuals0)
 
     def progress(sweep, V, residuals):
-        rate = mdp.n_states * mdp.n_actions * mdp.fanout * (sweep - len(residuals0 or ())) / \
+        rate = mdp.n_states * mdp.n_actions * mdp.fanout * (sweep - sweeps_before) / \
             max(time.perf_counter() - t0, 1e-9)
         log.info("sweep %d: residual %.3g, %.3g successor reads/s", sweep, residuals[-1], rate)
         ckpt.maybe_save(sweep, lambda: {"V": V, "residuals": np.asarray(residuals)})

@@ -70,9 +70,16 @@ if ACROBOT:
             vi=f"{ACROBOT_DIR}/{ACROBOT['vq']['map']}/vi.zarr",
             vq=f"{ACROBOT_DIR}/vq/vqmaps.zarr",
         output:
-            **{name: report(f"{ACROBOT_DIR}/{name}.png", caption=f"../report/acrobot.rst",
-                            category="Acrobot")
-               for name in ("fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_14")},
+            fig5_2=report(f"{ACROBOT_DIR}/fig5_2.png", caption="../report/acrobot.rst",
+                          category="Acrobot"),
+            fig5_3=report(f"{ACROBOT_DIR}/fig5_3.png", caption="../report/acrobot.rst",
+                          category="Acrobot"),
+            fig5_4=report(f"{ACROBOT_DIR}/fig5_4.png", caption="../report/acrobot.rst",
+                          category="Acrobot"),
+            fig5_5=report(f"{ACROBOT_DIR}/fig5_5.png", caption="../report/acrobot.rst",
+                          category="Acrobot"),
+            fig5_14=report(f"{ACROBOT_DIR}/fig5_14.png", caption="../report/acrobot.rst",
+                           category="Acrobot"),
         params:
             motion_n_codewords=1,
             code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
