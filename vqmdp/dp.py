@@ -201,7 +201,10 @@ def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback, residuals0=No
         no_q = np.empty((0, 0))
         sweep = lambda: _separable_sweep(mdp, V, H, fixed, descending, row_buf, no_q)  # noqa: E731
     elif isinstance(mdp, SparseMDP):
-        sweep = lambda: _sparse_sweep(mdp.indptr, mdp.succ, mdp.prob, mdp.reward,  # noqa: E731
+        # unsigned views of the same buffers: numba then skips the negative-index wrap in the
+        # inner loop (1.3-1.8x per sweep in benchmarks/bench_dp.py, bitwise the same V)
+        indptr, succ = mdp.indptr.view(np.uint64), mdp.succ.view(np.uint32)
+        sweep = lambda: _sparse_sweep(indptr, succ, mdp.prob, mdp.reward,  # noqa: E731
                                       mdp.terminal, V, fixed, descending)
     else:
         raise TypeError(f"not an MDP: {type(mdp).__name__}")

@@ -169,3 +169,40 @@ def vq_vs_maps(vq_table, maps_table, path):
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
+
+
+def measure_codewords(grid, codewords: dict, path):
+    """Fig. 7.3: the N_c = 1 representative vector under each distortion measure."""
+    fig, axes = plt.subplots(1, len(codewords), figsize=(3.6 * len(codewords), 3.4),
+                             squeeze=False, layout="constrained")
+    for ax, (label, vector) in zip(axes[0], codewords.items()):
+        ax.imshow(_torque_image(np.asarray(vector).reshape(grid.n_dtheta1, grid.n_dtheta2)),
+                  cmap="gray", vmin=0, vmax=1, origin="lower", extent=_velocity_extent(grid),
+                  aspect="auto", interpolation="nearest")
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("θ̇2 [deg/s]", fontsize=8)
+        ax.set_ylabel("θ̇1 [deg/s]", fontsize=8)
+    fig.suptitle("N_c = 1 maps by three distortion measures (Fig. 7.3; black +1, grey 0, "
+                 "white −1 N m)", fontsize=9)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def measure_times(table, path):
+    """Fig. 7.4: average time of the VQ maps of each measure against N_c."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), layout="constrained")
+    for k, m in enumerate(("state_value", "difference_count", "control_input")):
+        col = f"{m}_avg_time_s"
+        if col in table:
+            ax.plot(table["n_codewords"], table[col], "o-", color=f"C{k}", ms=4,
+                    label=m.replace("_", " "))
+            ax.plot(table["n_codewords"], table[f"thesis_{m}_avg_time_s"], "s--", color=f"C{k}",
+                    mfc="none", ms=4, lw=0.7, label=f"thesis, {m.replace('_', ' ')}")
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("N_c")
+    ax.set_ylabel("average time to h [s]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("VQ maps by three distortion measures (Fig. 7.4)", fontsize=10)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

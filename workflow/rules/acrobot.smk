@@ -65,10 +65,13 @@ if ACROBOT:
         script:
             "../scripts/acrobot_table5_4.py"
 
+    def acrobot_vq(kind, measure="state_value"):
+        return f"{ACROBOT_DIR}/vq/distortion~{measure}/{kind}"
+
     rule acrobot_figures:
         input:
             vi=f"{ACROBOT_DIR}/{ACROBOT['vq']['map']}/vi.zarr",
-            vq=f"{ACROBOT_DIR}/vq/vqmaps.zarr",
+            vq=acrobot_vq("vqmaps.zarr"),
         output:
             fig5_2=report(f"{ACROBOT_DIR}/fig5_2.png", caption="../report/acrobot.rst",
                           category="Acrobot"),
@@ -95,22 +98,43 @@ if ACROBOT:
             mdp=f"{ACROBOT_DIR}/{ACROBOT['vq']['map']}/mdp.zarr",
             vi=f"{ACROBOT_DIR}/{ACROBOT['vq']['map']}/vi.zarr",
         output:
-            directory(f"{ACROBOT_DIR}/vq/vqmaps.zarr"),
+            directory(acrobot_vq("vqmaps.zarr", "{measure}")),
+        wildcard_constraints:
+            measure="state_value|difference_count|control_input",
         params:
             n_codewords=ACROBOT["vq"]["n_codewords"],
             lloyd_max_iterations=ACROBOT["vq"]["lloyd_max_iterations"],
             code=code_hash("vqmdp.experiments.acrobot_vq"),
         threads: 2
         log:
-            f"{LOGS}/acrobot/compress.log",
+            f"{LOGS}/acrobot/compress_{{measure}}.log",
         benchmark:
-            f"{BENCH}/acrobot/compress.tsv"
+            f"{BENCH}/acrobot/compress_{{measure}}.tsv"
         script:
             "../scripts/acrobot_compress.py"
 
+    rule acrobot_evaluate_vq:
+        input:
+            acrobot_vq("vqmaps.zarr", "{measure}"),
+        output:
+            table5_6=acrobot_vq("evaluation.csv", "{measure}"),
+            table5_5=acrobot_vq("times.csv", "{measure}"),
+        params:
+            max_time=ACROBOT["max_time_s"],
+            code=code_hash("vqmdp.experiments.acrobot_vq"),
+        threads: 2
+        log:
+            f"{LOGS}/acrobot/evaluate_vq_{{measure}}.log",
+        benchmark:
+            f"{BENCH}/acrobot/evaluate_vq_{{measure}}.tsv"
+        script:
+            "../scripts/acrobot_evaluate_vq.py"
+
     rule acrobot_vq_tables:
         input:
-            vq=f"{ACROBOT_DIR}/vq/vqmaps.zarr",
+            vq=acrobot_vq("vqmaps.zarr"),
+            evaluation=acrobot_vq("evaluation.csv"),
+            times=acrobot_vq("times.csv"),
             table5_4=f"{ACROBOT_DIR}/table5_4.csv",
         output:
             table5_5=f"{ACROBOT_DIR}/table5_5.csv",
@@ -120,13 +144,52 @@ if ACROBOT:
             **{name: report(f"{ACROBOT_DIR}/{name}.png", caption="../report/acrobot.rst",
                             category="Acrobot") for name in ACROBOT_VQ_FIGURES},
         params:
-            max_time=ACROBOT["max_time_s"],
             figures=ACROBOT_VQ_FIGURES,
             code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
-        threads: 2
         log:
             f"{LOGS}/acrobot/vq_tables.log",
         benchmark:
             f"{BENCH}/acrobot/vq_tables.tsv"
         script:
             "../scripts/acrobot_vq_tables.py"
+
+    rule acrobot_measures:
+        input:
+            vq=[acrobot_vq("vqmaps.zarr", m) for m in ACROBOT_MEASURES],
+            evaluation=[acrobot_vq("evaluation.csv", m) for m in ACROBOT_MEASURES],
+        output:
+            table7_5=f"{ACROBOT_DIR}/table7_5.csv",
+            fig7_3=report(f"{ACROBOT_DIR}/fig7_3.png", caption="../report/acrobot.rst",
+                          category="Acrobot"),
+            fig7_4=report(f"{ACROBOT_DIR}/fig7_4.png", caption="../report/acrobot.rst",
+                          category="Acrobot"),
+        params:
+            measures=ACROBOT_MEASURES,
+            code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
+        log:
+            f"{LOGS}/acrobot/measures.log",
+        benchmark:
+            f"{BENCH}/acrobot/measures.tsv"
+        script:
+            "../scripts/acrobot_measures.py"
+
+    rule acrobot_robustness:
+        input:
+            vi=f"{ACROBOT_DIR}/{ACROBOT['vq']['map']}/vi.zarr",
+            vq=acrobot_vq("vqmaps.zarr"),
+            maps=f"{ACROBOT_DIR}/table5_4.csv",
+            vq_evaluation=acrobot_vq("evaluation.csv"),
+        output:
+            f"{ACROBOT_DIR}/{{table}}.csv",
+        wildcard_constraints:
+            table="tableA_[123]",
+        params:
+            max_time=ACROBOT["max_time_s"],
+            code=code_hash("vqmdp.experiments.acrobot_vq"),
+        threads: 2
+        log:
+            f"{LOGS}/acrobot/{{table}}.log",
+        benchmark:
+            f"{BENCH}/acrobot/{{table}}.tsv"
+        script:
+            "../scripts/acrobot_robustness.py"

@@ -100,9 +100,12 @@ ACROBOT_VQ_FIGURES = {"fig5_7": 32, "fig5_8": 16, "fig5_9": 8, "fig5_10": 4, "fi
 if ACROBOT:
     ACROBOT_VQ_FIGURES = {k: c for k, c in ACROBOT_VQ_FIGURES.items()
                           if c in ACROBOT["vq"]["n_codewords"]}
+    ACROBOT_MEASURES = ["state_value", "difference_count", "control_input"]
     ACROBOT_TARGETS = [f"{ACROBOT_DIR}/{name}" for name in
                        ["table5_4.csv", "table5_5.csv", "table5_6.csv", "fig5_2.png", "fig5_3.png",
-                        "fig5_4.png", "fig5_5.png", "fig5_14.png", "fig5_15.png"]
+                        "fig5_4.png", "fig5_5.png", "fig5_14.png", "fig5_15.png", "table7_5.csv",
+                        "fig7_3.png", "fig7_4.png", "tableA_1.csv", "tableA_2.csv",
+                        "tableA_3.csv"]
                        + [f"{k}.png" for k in ACROBOT_VQ_FIGURES]]
     if ACROBOT["in_all"]:
         ALL_TARGETS = ALL_TARGETS + ACROBOT_TARGETS
