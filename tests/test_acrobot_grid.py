@@ -276,3 +276,42 @@ def test_chunked_transitions_and_resumed_value_iteration(tmp_path, monkeypatch):
     assert_array_equal(store.read_array(tmp_path / "vi.zarr", "V"), ref.V)
     assert_array_equal(store.read_array(tmp_path / "vi.zarr", "policy"), ref.policy)
     assert store.read_attrs(tmp_path / "vi.zarr")["size_bits"] == 2 * g.n_states
+
+
+def test_vq_chain_on_a_tiny_grid(tmp_path):
+    """Transitions -> value iteration -> VQ maps of the slices -> evaluation, every measure."""
+    import pandas as pd
+
+    from vqmdp import store
+    from vqmdp.experiments import acrobot as exp
+    from vqmdp.experiments import acrobot_vq as vqexp
+
+    g = ag.AcrobotGrid(36, 36, 6, 9)
+    exp.transitions(g, tmp_path / "mdp.zarr")
+    exp.value_iterate(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", 1e-5, 5000)
+    V = store.read_array(tmp_path / "vi.zarr", "V")
+    policy = store.read_array(tmp_path / "vi.zarr", "policy").astype(np.int64)
+    mdp = exp.load_mdp(tmp_path / "mdp.zarr")
+    for measure in vqexp.MEASURES:
+        d = vqexp.distortion_table(mdp, V, policy, g, measure)
+        assert d.shape == (18 * 36, g.slice_size, 3)
+        flat = d.reshape(-1, 3)
+        assert np.all(flat[np.arange(g.n_states), policy] == 0)       # pi's own action is free
+        assert np.all(flat[V < vqexp.VALUE_FLOOR] == 0)
+        out = tmp_path / f"{measure}.zarr"
+        vqexp.compress(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", out, [1, 2, 4, 648], 50,
+                       measure=measure)
+        _, maps = vqexp.load_vqmaps(out)
+        assert maps[1].size_bits == g.slice_size * 2                  # N_c = 1: one codeword
+        assert maps[4].size_bits == 648 * 2 + 4 * g.slice_size * 2    # Eq. 3.18
+        if measure == "state_value":
+            # 648 codewords for 648 slices: the map itself comes back (zero distortion)
+            lossless = maps[648].to_policy()
+            assert np.all(flat[np.arange(g.n_states), lossless] == 0)
+            totals = [float(np.take_along_axis(d, maps[c].codebook[maps[c].omega][..., None],
+                                               axis=2).sum()) for c in (1, 2, 4)]
+            assert totals[0] >= totals[1] >= totals[2]                 # doubling never hurts
+    df = vqexp.evaluate_vqmaps(tmp_path / "state_value.zarr", tmp_path / "t55.csv",
+                               tmp_path / "t56.csv", max_time=20.0)
+    assert list(df["n_codewords"]) == [1, 2, 4, 648] and (df["trials"] == 14_167).all()
+    assert pd.read_csv(tmp_path / "t55.csv")["n_codewords"].astype(str).tolist()[-1] == "all d(s, a)"
