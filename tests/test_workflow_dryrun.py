@@ -46,15 +46,20 @@ BASELINE_TARGETS = [f"results/puddle/{name}" for name in
                      "fig3_18.png", "table3_2.csv", "fig4_16.png", "peers.png")]
 
 
-@pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
-def test_dry_run_plans_the_baseline_targets(tmp_path):
+def _dry_run(tmp_path, targets):
+    """(output, count of planned jobs per rule) of a dry run of config/test.yaml."""
     cmd = ["snakemake", "-n", "--nolock", "--cores", "1", "-s", str(ROOT / "Snakefile"),
            "--configfile", str(ROOT / "config" / "test.yaml"), "--directory", str(tmp_path),
-           *BASELINE_TARGETS]
+           *targets]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
-    count = lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))  # noqa: E731
+    return out, lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))
+
+
+@pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
+def test_dry_run_plans_the_baseline_targets(tmp_path):
+    out, count = _dry_run(tmp_path, BASELINE_TARGETS)
     # config/test.yaml: plain and interpolated 10^2, 20^2; tile coding of 10^2
     assert count("puddle_value_function_agents") == 5
     assert count("puddle_tile_values") == 1
@@ -64,9 +69,8 @@ def test_dry_run_plans_the_baseline_targets(tmp_path):
         assert count(rule) == 1, rule
     assert "results/puddle/baselines/value_functions/tile/n~10.csv" in out
     # not in the default target unless baselines.in_all
-    plain = subprocess.run(cmd[:-len(BASELINE_TARGETS)] + ["all"], capture_output=True, text=True,
-                           timeout=120)
-    assert plain.returncode == 0 and "puddle_peers" not in plain.stdout
+    plain, _ = _dry_run(tmp_path, ["all"])
+    assert "puddle_peers" not in plain
 
 
 ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
@@ -76,13 +80,7 @@ ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
 
 @pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
 def test_dry_run_plans_the_acrobot_targets(tmp_path):
-    cmd = ["snakemake", "-n", "--nolock", "--cores", "1", "-s", str(ROOT / "Snakefile"),
-           "--configfile", str(ROOT / "config" / "test.yaml"), "--directory", str(tmp_path),
-           *ACROBOT_TARGETS]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, out[-4000:]
-    count = lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))  # noqa: E731
+    out, count = _dry_run(tmp_path, ACROBOT_TARGETS)
     # config/test.yaml: maps normal and coarse_b, plus the 2-bit minimum map (no store)
     assert count("acrobot_transitions") == 2 and count("acrobot_value_iteration") == 2
     assert count("acrobot_evaluate") == 3

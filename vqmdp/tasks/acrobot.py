@@ -117,33 +117,28 @@ def derivatives(state, torque, params: AcrobotParams | None = None) -> np.ndarra
     return np.stack(np.broadcast_arrays(*out), axis=-1)
 
 
-def rk4_step(state, torque, dt, params: AcrobotParams | None = None, substeps: int = 1) -> np.ndarray:
-    """State (..., 4) after dt [s] of constant ``torque``, by RK4 in ``substeps`` equal steps.
+@numba.njit(cache=True)
+def _rk4_rows(x, tau, dt, substeps, p, out):
+    for r in range(x.shape[0]):
+        out[r, 0], out[r, 1], out[r, 2], out[r, 3] = _rk4(x[r, 0], x[r, 1], x[r, 2], x[r, 3],
+                                                          tau[r], dt, substeps, p)
 
-    The same arithmetic as ``_rk4``; angles are not wrapped.
-    """
+
+def rk4_step(state, torque, dt, params: AcrobotParams | None = None, substeps: int = 1) -> np.ndarray:
+    """State (..., 4) after dt [s] of constant ``torque``, by RK4 in ``substeps`` equal steps:
+    ``_rk4`` applied to every state (torque broadcasts against state[..., 0]); angles are not
+    wrapped."""
     substeps = int(substeps)
     if substeps < 1:
         raise ValueError(f"substeps must be >= 1, got {substeps}")
     x = np.asarray(state, dtype=np.float64)
     tau = np.asarray(torque, dtype=np.float64)
-    x = np.broadcast_to(x, np.broadcast_shapes(x.shape, tau.shape + (4,)))
-    p = _p(params)
-    f = _derivs.py_func
-    h = dt / substeps
-    th1, th2, dth1, dth2 = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
-    for _ in range(substeps):
-        a1, a2, a3, a4 = f(th1, th2, dth1, dth2, tau, p)
-        b1, b2, b3, b4 = f(th1 + 0.5 * h * a1, th2 + 0.5 * h * a2,
-                           dth1 + 0.5 * h * a3, dth2 + 0.5 * h * a4, tau, p)
-        c1, c2, c3, c4 = f(th1 + 0.5 * h * b1, th2 + 0.5 * h * b2,
-                           dth1 + 0.5 * h * b3, dth2 + 0.5 * h * b4, tau, p)
-        e1, e2, e3, e4 = f(th1 + h * c1, th2 + h * c2, dth1 + h * c3, dth2 + h * c4, tau, p)
-        th1 = th1 + h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + e1)
-        th2 = th2 + h / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + e2)
-        dth1 = dth1 + h / 6.0 * (a3 + 2.0 * b3 + 2.0 * c3 + e3)
-        dth2 = dth2 + h / 6.0 * (a4 + 2.0 * b4 + 2.0 * c4 + e4)
-    return np.stack(np.broadcast_arrays(th1, th2, dth1, dth2), axis=-1)
+    shape = np.broadcast_shapes(x.shape[:-1], tau.shape)
+    rows = np.ascontiguousarray(np.broadcast_to(x, shape + (4,)).reshape(-1, 4))
+    out = np.empty_like(rows)
+    _rk4_rows(rows, np.ascontiguousarray(np.broadcast_to(tau, shape).ravel()), float(dt),
+              substeps, _p(params), out)
+    return out.reshape(shape + (4,))
 
 
 def height(theta1, theta2, params: AcrobotParams | None = None):
