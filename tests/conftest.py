@@ -159,3 +159,21 @@ def vi10(model10):
 def vi20(model20):
     return (dp.value_iteration(model20, theta=1e-10),
             dp.value_iteration(model20.to_sparse(), theta=1e-10))
+
+
+@pytest.fixture(scope="session")
+def stores20(tmp_path_factory, model20, vi20):
+    """mdp.zarr, vi.zarr and the state-value distortion store (horizontal blocking) of the
+    n = 20 map, as the workflow writes them; read-only for the tests that share it."""
+    from vqmdp import store
+    from vqmdp.experiments import puddle_vq
+
+    res = vi20[0]
+    d = tmp_path_factory.mktemp("stores20")
+    mdp_path, vi_path, dist_path = d / "mdp.zarr", d / "vi.zarr", d / "distortion.zarr"
+    store.save_mdp(mdp_path, model20)
+    store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
+                                "terminal": model20.terminal}, {"n": 20})
+    table = puddle_vq.distortions(mdp_path, vi_path, dist_path, "state_value", 20, 1)
+    return {"dir": d, "mdp": mdp_path, "vi": vi_path, "dist": dist_path, "table": table,
+            "V": res.V, "policy": res.policy, "model": model20}

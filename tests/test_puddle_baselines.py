@@ -10,23 +10,14 @@ from vqmdp import store
 from vqmdp.baselines import peers, tilecoding, tree, valuefn
 from vqmdp.baselines.plots import pareto
 from vqmdp.experiments import puddle_baselines as pb
-from vqmdp.experiments import puddle_vq
 from vqmdp.sim import puddle as sim
 
 EVAL = {"starts_per_axis": 30, "seed": 3, "max_steps": 400}
 
 
 @pytest.fixture(scope="module")
-def stores(tmp_path_factory, model20, vi20):
-    res = vi20[0]
-    d = tmp_path_factory.mktemp("baselines")
-    mdp_path, vi_path, dist_path = d / "mdp.zarr", d / "vi.zarr", d / "distortion.zarr"
-    store.save_mdp(mdp_path, model20)
-    store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
-                                "terminal": model20.terminal}, {"n": 20})
-    table = puddle_vq.distortions(mdp_path, vi_path, dist_path, "state_value", 20, 1)
-    return {"dir": d, "vi": vi_path, "dist": dist_path, "d": table.reshape(400, -1),
-            "V": res.V, "policy": res.policy}
+def stores(stores20):
+    return {**stores20, "d": stores20["table"].reshape(400, -1)}
 
 
 # ----------------------------------------------------------------------------- resumption

@@ -174,17 +174,9 @@ LLOYD, SWEEPS, THETA = 20, 30, 1e-6
 
 
 @pytest.fixture(scope="module")
-def finer(tmp_path_factory, model20, vi20):
+def finer(stores20):
     """mdp.zarr, vi.zarr and the state-value distortion store of the n = 20 map."""
-    res = vi20[0]
-    d = tmp_path_factory.mktemp("tune")
-    mdp_path, vi_path, dist_path = d / "mdp.zarr", d / "vi.zarr", d / "distortion.zarr"
-    store.save_mdp(mdp_path, model20)
-    store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
-                                "terminal": model20.terminal}, {"n": 20})
-    table = puddle_vq.distortions(mdp_path, vi_path, dist_path, "state_value", 20, 1)
-    return {"dir": d, "mdp": mdp_path, "vi": vi_path, "dist": dist_path, "table": table,
-            "V": res.V, "model": model20}
+    return stores20
 
 
 @pytest.fixture(scope="module")
