@@ -1,0 +1,190 @@
+"""Going to ball (Sec. 6.2): motion model, state index, final states, factored operator."""
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+from vqmdp.tasks import ball as b
+from vqmdp.tasks import ball_dp as bd
+from vqmdp.tasks import ball_tables as bt
+
+COARSE = b.GRIDS["coarse"]
+
+
+@pytest.fixture(scope="module")
+def coarse_tables():
+    return bt.factor_tables(COARSE, robot_samples=4000, ball_samples=2000, seed=3)
+
+
+def test_thesis_grid_sizes_and_index():
+    g = b.GRIDS["thesis"]
+    assert g.n_states == 765_450
+    assert_allclose(np.diff(g.r_edges), [100, 100, 100, 200, 300, 400, 500, 600, 700])
+    # Eq. 6.1 strides
+    assert_array_equal(g.grid.strides, [36450, 2430, 135, 15, 1])
+    edges = g.edges()
+    # Table 6.1(c): i_r = floor(3/2 + sqrt(2r - 675) / 10) for r >= 450
+    for r in (450.0, 649.9, 650.0, 1000.0, 2449.0, 3149.9):
+        want = int(np.floor(1.5 + np.sqrt(2 * r - 675) / 10))
+        assert b.state_index(*edges, -2100.0, -1350.0, -180.0, r, -75.0) == want * 15
+    x, y, th, r, ph = 150.0, -100.0, 35.0, 300.0, 12.0
+    want = (36450 * ((x + 2100) // 200) + 2430 * ((y + 1350) // 180)
+            + 135 * ((th + 180) // 20) + 15 * ((r - 150) // 100) + (ph + 75) // 10)
+    assert b.state_index(*edges, x, y, th, r, ph) == want
+    assert b.state_index(*edges, 2100.0, 0.0, 0.0, 300.0, 0.0) == -1
+    assert b.state_index(*edges, 0.0, 0.0, 0.0, 3150.0, 0.0) == -1
+    assert b.state_index(*edges, 0.0, 0.0, 0.0, 300.0, 75.0) == -1
+    assert b.state_index(*edges, 0.0, 0.0, 180.0, 300.0, 0.0) == b.state_index(
+        *edges, 0.0, 0.0, -180.0, 300.0, 0.0)
+
+
+def test_final_state_counts():
+    # union as printed: 11,060; intersection reading: 8,274 (NOTES.md); thesis 8,175
+    assert b.terminal_mask(b.BallGrid(final_rule="union")).sum() == 11_060
+    assert b.terminal_mask(b.BallGrid(final_rule="intersection")).sum() == 8_274
+    t = b.terminal_mask(b.GRIDS["thesis"]).reshape(b.GRIDS["thesis"].shape)
+    # only [r]_0 and [phi]_4..10; [theta]_7..10 everywhere on the field
+    assert not t[:, :, :, 1:].any()
+    assert not t[..., :4].any() and not t[..., 11:].any()
+    assert t[:, :, 7:11, 0, 4:11].all()
+    # S_robot_f2: at [x]_0 any theta in [theta]_3..14 is final
+    assert t[0, :, 3:15, 0, 4:11].all()
+    # the goal behind the robot (theta = 180 in the field's middle) is not final
+    assert not t[10, 7, 0, 0].any()
+
+
+@pytest.mark.parametrize("a", range(len(b.ACTIONS)))
+def test_motion_is_rigid(a):
+    rng = np.random.default_rng(a)
+    n = 200
+    state = np.column_stack([rng.uniform(-2000, 2000, n), rng.uniform(-1300, 1300, n),
+                             rng.uniform(-180, 180, n), rng.uniform(150, 3150, n),
+                             rng.uniform(-75, 75, n)])
+    after = b.step(state, a)
+    # the ball's field position does not move
+    before_ball = np.array([b.ball_field_position(*s) for s in state])
+    after_ball = np.array([b.ball_field_position(*s) for s in after])
+    assert_allclose(after_ball, before_ball, atol=1e-8)
+    # distance moved equals the displacement's length; composing with the inverse move
+    dx, dy, dth = b.DISPLACEMENTS[a]
+    assert_allclose(np.hypot(after[:, 0] - state[:, 0], after[:, 1] - state[:, 1]),
+                    np.hypot(dx, dy), atol=1e-9)
+    back = np.empty_like(after)
+    for m in range(n):
+        # inverse: turn back, then move by -(dx, dy) in the original frame
+        x, y, th = after[m, :3]
+        th0 = th - dth
+        t0 = np.radians(th0)
+        back[m, 0] = x - (dx * np.sin(t0) + dy * np.cos(t0))
+        back[m, 1] = y - (-dx * np.cos(t0) + dy * np.sin(t0))
+        back[m, 2] = (th0 + 180) % 360 - 180
+    assert_allclose(back[:, :2], state[:, :2], atol=1e-8)
+    assert_allclose(np.cos(np.radians(back[:, 2] - state[:, 2])), 1.0, atol=1e-12)
+
+
+def test_forward_and_turn_directions():
+    # facing +x (theta = 0), Forward moves +x; RightSide moves -y (to the robot's right)
+    s = np.array([0.0, 0.0, 0.0, 1000.0, 0.0])
+    f = b.step(s, 0)
+    assert_allclose(f[:3], [113.0, 0.0, 0.0], atol=1e-9)
+    assert_allclose(f[3:], [887.0, 0.0], atol=1e-9)
+    side = b.step(s, 5)
+    assert side[1] == pytest.approx(-114.0) and side[2] == pytest.approx(5.0)
+    # a ball dead ahead appears to the left after a step to the right
+    assert side[4] > 0
+    # TurnLeft turns counter-clockwise: the ball ahead moves to the right (phi < 0)
+    assert b.step(s, 2)[4] < 0
+
+
+def test_tables_probabilities_and_thesis_rows():
+    g = b.GRIDS["thesis"]
+    robot = bt.robot_table(g, samples=20_000)
+    ptr, di, dj, kk, p = robot
+    assert ptr.size == 38 * 18 + 1
+    sums = np.add.reduceat(p, ptr[:-1])
+    assert_allclose(sums, 1.0, atol=1e-12)
+    assert p.min() >= 0.01
+    # a_0 (Forward 113 mm) facing theta in [-180, -160): the robot moves towards -x, so
+    # Delta i is -1 or 0, and theta stays in its interval
+    rows = slice(ptr[0], ptr[1])
+    assert set(di[rows]) <= {-1, 0} and set(kk[rows]) == {0}
+    # closed form: a point uniform in the cell moves by (dx, dy) = 113 (cos t, sin t), so
+    # P(Delta i = -1) = |dx| / 200 and P(Delta j = -1) = |dy| / 180, independent given t
+    t = np.radians(np.linspace(-180, -160, 20_001))
+    px, py = 113 * np.abs(np.cos(t)) / 200, 113 * np.abs(np.sin(t)) / 180
+    want = [np.mean(px * py), np.mean(px * (1 - py)), np.mean((1 - px) * py),
+            np.mean((1 - px) * (1 - py))]
+    got = {(int(i), int(j)): q for i, j, q in zip(di[rows], dj[rows], p[rows])}
+    # (the thesis prints 6, 52, 4 and 38 % for these rows; the closed form gives 6, 49, 5, 40)
+    assert_allclose([got[(-1, -1)], got[(-1, 0)], got[(0, -1)], got[(0, 0)]], want, atol=0.01)
+    # the thesis's 3,741 rows from 10^5 samples; 3,715 from ours at 2 * 10^4 is within 2 %
+    assert abs(ptr[-1] - 3741) / 3741 < 0.02
+
+
+def _explicit_q(op, C, s):
+    """One state's backups from its materialised rows; inf where a successor is outside S."""
+    t = op.tables
+    nx, ny, nt, nr, nph = op.shape
+    i, j, k, h, l = np.unravel_index(s, op.shape)
+    Q = np.full(op.n_actions, np.inf)
+    for a in range(op.n_actions):
+        q, ok = 0.0, True
+        bk = (a * nr + h) * nph + l
+        for rr in range(t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]):
+            i2, j2 = i + t.robot_di[rr], j + t.robot_dj[rr]
+            ok &= 0 <= i2 < nx and 0 <= j2 < ny
+            for bb in range(t.ball_ptr[bk], t.ball_ptr[bk + 1]):
+                if t.ball_h[bb] < 0:
+                    ok = False
+                elif ok:
+                    s2 = np.ravel_multi_index((i2, j2, t.robot_k[rr], t.ball_h[bb],
+                                               t.ball_l[bb]), op.shape)
+                    q += t.robot_p[rr] * t.ball_p[bb] * C[s2]
+        if ok:
+            Q[a] = 100 + q
+    return Q
+
+
+def test_factored_operator_equals_materialised():
+    tiny = b.BallGrid(n_x=5, n_y=4, n_theta=6, r_edges=(150.0, 450.0, 1350.0, 3150.0), n_phi=5)
+    op = bd.BallOperator(bt.factor_tables(tiny, 3000, 2000, seed=5), b.terminal_mask(tiny))
+    assert op.terminal.any()
+    rng = np.random.default_rng(0)
+    C = rng.integers(0, 5000, op.n_states).astype(np.uint16)
+    C[op.terminal] = 0
+    want = np.array([_explicit_q(op, C.astype(np.float64), s) for s in range(op.n_states)])
+    want[op.terminal] = 0.0
+    got = bd.q_costs(op, C) / bd.COST_UNIT
+    finite = np.isfinite(want)
+    assert_array_equal(np.isfinite(got), finite)
+    assert finite.any() and (~finite).any()
+    assert_allclose(got[finite], want[finite], rtol=1e-5)
+    # one sweep in the colour order equals serial Gauss-Seidel in that order on the explicit
+    # operator
+    C1 = C.copy()
+    bd.sweep(op, C1)
+    C2 = C.astype(np.float64)
+    order = np.concatenate([np.flatnonzero(np.unravel_index(np.arange(op.n_states),
+                                                            op.shape)[0] % op.colours == c)
+                            for c in range(op.colours)])
+    for s in order:
+        if op.terminal[s]:
+            continue
+        q = _explicit_q(op, C2, s).min()
+        C2[s] = bd.SATURATED if not np.isfinite(q) else min(bd.SATURATED, np.floor(q + 0.5))
+    assert_array_equal(C1, C2.astype(np.uint16))
+
+
+def test_value_iteration_fixed_point(coarse_tables):
+    op = bd.BallOperator(coarse_tables, b.terminal_mask(COARSE))
+    for initial in bd.INITIAL_VALUES:
+        res = bd.value_iteration(op, initial)
+        assert res.converged and res.deltas[-1] == 0
+        C = res.costs.copy()
+        assert bd.sweep(op, C) == 0  # a fixed point of the rounded operator
+        Q = bd.q_costs(op, res.costs)
+        best = Q.min(axis=1)
+        live = ~op.terminal & np.isfinite(best)
+        assert_allclose(res.costs[live] * bd.COST_UNIT,
+                        np.minimum(best[live], 655.35), atol=0.005 + 1e-6)
+        assert (res.costs[op.terminal] == 0).all()
+        assert (res.costs[~np.isfinite(best) & ~op.terminal] == bd.SATURATED).all()

@@ -1,0 +1,252 @@
+"""RoboCup going to ball (thesis Sec. 6.2): state space, actions, rigid motion, final states.
+
+State (x, y, theta, r, phi) of Table 6.1: the robot's position [mm] and heading [deg] on the
+field, and the ball's distance [mm] and direction [deg] seen from the robot. Index Eq. 6.1:
+i = 36450 i_x + 2430 i_y + 135 i_theta + 15 i_r + i_phi (axes slowest first).
+
+Frames (Sec. 6.1.2, NOTES.md). theta is the direction of the robot's forward axis (its
+y-axis), counter-clockwise from the field's x-axis; delta_y of Table 6.2 is forward, delta_x
+to the robot's right, delta_theta counter-clockwise (TurnLeft has +28 deg). Eq. 6.8 as printed
+mixes the axes; we read it as the rigid motion it describes:
+  (x', y') = (x, y) + delta_x (sin theta, -cos theta) + delta_y (cos theta, sin theta),
+  theta' = theta + delta_theta,
+and phi is the ball's direction from the forward axis, positive to the left:
+  forward' = r cos phi - delta_y,  left' = r sin phi + delta_x,
+  r' = |(forward', left')|,  phi' = atan2(left', forward') - delta_theta.
+The ball's field position is unchanged by the move (tested).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from ..grid import Axis, Grid
+
+FIELD_X = (-2100.0, 2100.0)
+FIELD_Y = (-1350.0, 1350.0)
+GOAL = (2100.0, 0.0)  # the sky-blue goal's centre, the point phi_G aims at (Eq. 6.5)
+
+# Table 6.2: (delta_x [mm] to the right, delta_y [mm] forward, delta_theta [deg] to the left)
+ACTIONS = (
+    ("Forward", 0.0, 113.0, 0.0), ("TurnRight", 20.0, 5.0, -32.5),
+    ("TurnLeft", -15.0, 5.0, 28.0), ("RightForward", 77.0, 75.0, 0.0),
+    ("LeftForward", -79.0, 72.5, 0.0), ("RightSide", 114.0, 0.0, 5.0),
+    ("LeftSide", -107.0, 0.0, -5.0), ("RollRight", 30.0, 35.0, 17.0),
+    ("RollLeft", -30.0, 35.0, -30.0), ("ShortForward", 0.0, 66.0, 0.0),
+    ("ShortRightForward", 58.0, 55.0, 0.0), ("ShortLeftForward", -65.0, 56.0, 0.0),
+    ("ShortRightSide", 80.0, 0.0, 0.0), ("ShortLeftSide", -66.0, 0.0, 0.0),
+    ("ShortRollRight", 25.0, 30.0, 18.0), ("ShortRollLeft", -25.0, 30.0, -30.0),
+    ("RightBackward", 84.0, -83.0, -2.8), ("LeftBackward", -73.0, -69.0, 2.0),
+    ("RightForward15", 16.0, 84.0, 2.0), ("LeftForward15", -14.0, 102.0, -2.6),
+    ("RightForward30", 36.0, 74.0, 0.0), ("LeftForward30", -32.0, 102.0, -4.4),
+    ("RightForward60", 102.0, 48.0, 0.0), ("LeftForward60", -102.0, 46.0, 0.0),
+    ("RightForward75", 116.0, 34.0, 0.0), ("LeftForward75", -121.0, 26.0, 0.0),
+    ("RightBackward15", 36.0, -94.0, 0.0), ("LeftBackward15", -35.0, -95.0, 0.0),
+    ("RightBackward30", 56.0, -86.0, 0.0), ("LeftBackward30", -55.0, -84.0, 0.0),
+    ("RightBackward60", 110.0, -40.0, 0.0), ("LeftBackward60", -106.0, -42.0, -4.0),
+    ("RightBackward75", 115.0, -26.0, 0.0), ("LeftBackward75", -95.0, -23.0, -5.0),
+    ("RightForwardTurnLeft", 30.0, 50.0, 17.0), ("LeftForwardTurnRight", -25.0, 70.0, -15.0),
+    ("RightForwardTurnRight", 92.0, 80.0, -15.0), ("LeftForwardTurnLeft", -100.0, 80.0, 15.0),
+)
+ACTION_NAMES = tuple(a[0] for a in ACTIONS)
+DISPLACEMENTS = np.array([a[1:] for a in ACTIONS], dtype=np.float64)  # (38, 3)
+FORWARD = 0  # a_0, the push of Sec. 6.2.6
+STEP_COST = 1.0  # Eq. 6.12: -1 step per action
+
+# Final states (Eq. 6.4-6.7) as ranges of the state variables; a cell belongs when it lies
+# inside the range, which on the thesis's grid gives exactly the printed index sets.
+BALL_PHI_RANGE = (-35.0, 35.0)         # [phi]_4 .. [phi]_10, with [r]_0
+FACING_THETA_RANGE = (-40.0, 40.0)     # [theta]_7 .. [theta]_10
+GOAL_BEARING_LIMIT = 40.0              # -40 <= phi_G < 40 for every point of the cell
+WALL_THETA_RANGES = (("y", 0, (-60.0, 20.0)),    # [y]_0, [theta]_6 .. [theta]_9
+                     ("y", -1, (-20.0, 60.0)),   # [y]_14, [theta]_8 .. [theta]_11
+                     ("x", 0, (-120.0, 120.0)))  # [x]_0, [theta]_3 .. [theta]_14
+FINAL_RULES = ("union", "intersection")
+
+
+def thesis_r_edges() -> np.ndarray:
+    """Table 6.1(b): three 100 mm intervals from 150 mm, then widths 200, 300, ..., 700 mm."""
+    widths = [100.0] * 3 + [100.0 * w for w in range(2, 8)]
+    return 150.0 + np.concatenate([[0.0], np.cumsum(widths)])
+
+
+@dataclass(frozen=True)
+class BallGrid:
+    """Discretisation of the going-to-ball state space; counts of uniform intervals per axis.
+
+    ``final_rule`` reads S_robot_f1 of Eq. 6.5: "union" as printed (theta in [-40, 40) deg, or
+    the goal within +-40 deg of the heading over the whole cell: 11,060 final states);
+    "intersection" asks theta in [-40, 40) and the goal's field bearing within +-40 deg over
+    the cell (8,274). The thesis has 8,175, which neither reading gives (NOTES.md).
+    """
+
+    n_x: int = 21
+    n_y: int = 15
+    n_theta: int = 18
+    r_edges: tuple = tuple(thesis_r_edges())
+    n_phi: int = 15
+    phi_range: tuple = (-75.0, 75.0)
+    final_rule: str = "union"
+
+    def __post_init__(self):
+        if self.final_rule not in FINAL_RULES:
+            raise ValueError(f"final_rule must be one of {FINAL_RULES}, got {self.final_rule!r}")
+        for name in ("n_x", "n_y", "n_theta", "n_phi"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be at least 1")
+        object.__setattr__(self, "r_edges", tuple(float(e) for e in self.r_edges))
+
+    @property
+    def grid(self) -> Grid:
+        return Grid((
+            Axis("x", np.linspace(*FIELD_X, self.n_x + 1)),
+            Axis("y", np.linspace(*FIELD_Y, self.n_y + 1)),
+            Axis("theta", np.linspace(-180.0, 180.0, self.n_theta + 1), periodic=True),
+            Axis("r", np.asarray(self.r_edges)),
+            Axis("phi", np.linspace(*self.phi_range, self.n_phi + 1)),
+        ))
+
+    @property
+    def shape(self) -> tuple[int, int, int, int, int]:
+        return (self.n_x, self.n_y, self.n_theta, len(self.r_edges) - 1, self.n_phi)
+
+    @property
+    def n_states(self) -> int:
+        return int(np.prod(self.shape))
+
+    def edges(self) -> tuple[np.ndarray, ...]:
+        """Interval edges of the five axes, for the numba kernels."""
+        return tuple(np.ascontiguousarray(a.edges) for a in self.grid.axes)
+
+    def to_dict(self) -> dict:
+        return {"n_x": self.n_x, "n_y": self.n_y, "n_theta": self.n_theta,
+                "r_edges": list(self.r_edges), "n_phi": self.n_phi,
+                "phi_range": list(self.phi_range), "final_rule": self.final_rule}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "BallGrid":
+        d = dict(d)
+        for key in ("r_edges", "phi_range"):
+            if key in d:
+                d[key] = tuple(d[key])
+        return cls(**d)
+
+
+GRIDS = {
+    "thesis": BallGrid(),
+    # a coarse grid with the same field, final-state ranges and actions, for tests and CI
+    "coarse": BallGrid(n_x=7, n_y=5, n_theta=12, r_edges=(150.0, 450.0, 1350.0, 3150.0),
+                       n_phi=5),
+}
+
+
+def _inside(lo, hi, low, high):
+    return (lo >= low - 1e-9) & (hi <= high + 1e-9)
+
+
+def _goal_bearings(x_lo, x_hi, y_lo, y_hi):
+    """Smallest and largest field bearing [deg] of the goal over an (x, y) box (at corners)."""
+    corners = [(x, y) for x in (x_lo, x_hi) for y in (y_lo, y_hi)]
+    b = np.stack([np.degrees(np.arctan2(GOAL[1] - y, GOAL[0] - x)) for x, y in corners])
+    return b.min(axis=0), b.max(axis=0)
+
+
+def terminal_mask(grid: BallGrid) -> np.ndarray:
+    """S_f = S_ball_f and (S_robot_f1 or S_robot_f2), Eq. 6.7, on the flat state index."""
+    ex, ey, et, er, ep = grid.edges()
+    nx, ny, nt, nr, nph = grid.shape
+    ix, iy, it = np.meshgrid(np.arange(nx), np.arange(ny), np.arange(nt), indexing="ij")
+    th_lo, th_hi = et[it], et[it + 1]
+    facing = _inside(th_lo, th_hi, *FACING_THETA_RANGE)
+    b_lo, b_hi = _goal_bearings(ex[ix], ex[ix + 1], ey[iy], ey[iy + 1])
+    # phi_G = bearing - theta over the cell; bearings lie in [-90, 90] and theta in
+    # [-180, 180), so |phi_G| < 40 needs no wrap-around
+    goal_ahead = (b_hi - th_lo < GOAL_BEARING_LIMIT) & (b_lo - th_hi >= -GOAL_BEARING_LIMIT)
+    if grid.final_rule == "union":
+        robot_f1 = facing | goal_ahead
+    else:  # facing, and the goal's field bearing within +-40 deg from the whole cell
+        robot_f1 = facing & (b_hi < GOAL_BEARING_LIMIT) & (b_lo >= -GOAL_BEARING_LIMIT)
+    robot_f2 = np.zeros_like(robot_f1)
+    for axis, at, theta_range in WALL_THETA_RANGES:
+        index = ix if axis == "x" else iy
+        count = nx if axis == "x" else ny
+        robot_f2 |= (index == at % count) & _inside(th_lo, th_hi, *theta_range)
+    robot_final = robot_f1 | robot_f2  # (nx, ny, nt)
+    ball_final = np.zeros((nr, nph), dtype=bool)
+    ball_final[0] = _inside(ep[:-1], ep[1:], *BALL_PHI_RANGE)
+    return (robot_final[:, :, :, None, None] & ball_final[None, None, None]).ravel()
+
+
+# ----------------------------------------------------------------------------- motion
+@numba.njit(cache=True, inline="always")
+def _wrap_deg(a):
+    return (a + 180.0) % 360.0 - 180.0
+
+
+@numba.njit(cache=True)
+def robot_motion(x, y, theta, dx, dy, dtheta):
+    """The robot's pose after a move (dx right, dy forward, dtheta left) in its own frame."""
+    t = np.radians(theta)
+    s, c = np.sin(t), np.cos(t)
+    return x + dx * s + dy * c, y - dx * c + dy * s, _wrap_deg(theta + dtheta)
+
+
+@numba.njit(cache=True)
+def ball_motion(r, phi, dx, dy, dtheta):
+    """The ball's (r, phi) seen from the robot after the same move."""
+    p = np.radians(phi)
+    forward = r * np.cos(p) - dy
+    left = r * np.sin(p) + dx
+    return np.hypot(forward, left), _wrap_deg(np.degrees(np.arctan2(left, forward)) - dtheta)
+
+
+@numba.njit(cache=True)
+def ball_field_position(x, y, theta, r, phi):
+    t = np.radians(theta + phi)
+    return x + r * np.cos(t), y + r * np.sin(t)
+
+
+@numba.njit(cache=True)
+def relative_ball(x, y, theta, bx, by):
+    """(r, phi) of a ball at field position (bx, by) seen from pose (x, y, theta)."""
+    r = np.hypot(bx - x, by - y)
+    return r, _wrap_deg(np.degrees(np.arctan2(by - y, bx - x)) - theta)
+
+
+@numba.njit(cache=True)
+def _interval(edges, v):
+    """Index of the interval holding v, -1 outside [edges[0], edges[-1])."""
+    if v < edges[0] or v >= edges[-1]:
+        return -1
+    return np.searchsorted(edges, v, side="right") - 1
+
+
+@numba.njit(cache=True)
+def state_index(ex, ey, et, er, ep, x, y, theta, r, phi):
+    """Eq. 6.2; -1 when the state is outside the state space."""
+    ix, iy, ir, ip = _interval(ex, x), _interval(ey, y), _interval(er, r), _interval(ep, phi)
+    it = _interval(et, _wrap_deg(theta))
+    if ix < 0 or iy < 0 or ir < 0 or ip < 0 or it < 0:
+        return -1
+    ny, nt, nr, nph = ey.size - 1, et.size - 1, er.size - 1, ep.size - 1
+    return (((ix * ny + iy) * nt + it) * nr + ir) * nph + ip
+
+
+def step(state, action):
+    """Vectorised (x, y, theta, r, phi) after ``action`` (an index or array of indices)."""
+    state = np.asarray(state, dtype=np.float64)
+    action = np.broadcast_to(np.asarray(action, dtype=np.int64), state.shape[:-1])
+    out = np.empty_like(state)
+    _step_many(state.reshape(-1, 5), action.ravel(), DISPLACEMENTS, out.reshape(-1, 5))
+    return out
+
+
+@numba.njit(cache=True)
+def _step_many(states, actions, disp, out):
+    for n in range(states.shape[0]):
+        x, y, th, r, ph = states[n]
+        dx, dy, dth = disp[actions[n], 0], disp[actions[n], 1], disp[actions[n], 2]
+        out[n, 0], out[n, 1], out[n, 2] = robot_motion(x, y, th, dx, dy, dth)
+        out[n, 3], out[n, 4] = ball_motion(r, ph, dx, dy, dth)

@@ -1,0 +1,225 @@
+"""Value iteration of the going-to-ball task on the factored operator (Eq. 6.11, Sec. 6.2.1).
+
+Successors are formed on the fly: for state (i, j, k, h, l) and action a, every robot row
+(Delta i, Delta j, k', p_r) of (a, k) is paired with every ball row (h', l', p_b) of (a, h, l),
+P = p_r p_b (Eq. 6.11). The 765,450 x 38 rows are never stored.
+
+Values are fixed point, as the thesis records them (Sec. 6.2.1 and 6.4.6): the cost to go
+-V in units of 0.01 step, unsigned 16 bit, saturating at 65,535 (655.35 steps). An action
+with any successor outside S (after the 1 % cut) has reward -inf (Eq. 6.12) and is not
+allowed; a state with no allowed action saturates, and saturated values then propagate as
+large finite costs. Each backup is computed in floating point from the stored costs and
+rounded to the nearest 0.01 step; sweeps run until no stored value changes (Delta = 0).
+
+Sweep order: Gauss-Seidel within each x-slab (fixed i_x), slabs taken in colour classes
+i_x mod (D + 1), where D = max |Delta i|: slabs of one class read no slab of the same class,
+so the class is swept in parallel and the result equals the serial in-place sweep in the order
+(class 0 slabs, class 1 slabs, ...), whatever the thread count.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .ball_tables import FactorTables
+
+COST_UNIT = 0.01   # steps per fixed-point unit
+SATURATED = 65535  # 655.35 steps
+INITIAL_VALUES = ("zero", "saturated")
+
+
+@dataclass
+class BallOperator:
+    """The factored Bellman operator: tables plus the final-state mask."""
+
+    tables: FactorTables
+    terminal: np.ndarray  # (N,) bool
+
+    def __post_init__(self):
+        t = self.tables
+        self.shape = tuple(int(s) for s in t.shape)
+        self.n_states = int(np.prod(self.shape))
+        if self.terminal.shape != (self.n_states,):
+            raise ValueError(f"terminal mask must have {self.n_states} entries")
+        self.n_actions = t.n_actions
+        M, nt = self.n_actions, self.shape[2]
+        keys = np.repeat(np.arange(M * nt), np.diff(t.robot_ptr))
+        self.di_min = _group(np.minimum, t.robot_di, keys, M * nt, 1 << 20)
+        self.di_max = _group(np.maximum, t.robot_di, keys, M * nt, -(1 << 20))
+        self.dj_min = _group(np.minimum, t.robot_dj, keys, M * nt, 1 << 20)
+        self.dj_max = _group(np.maximum, t.robot_dj, keys, M * nt, -(1 << 20))
+        self.ball_ok = np.ascontiguousarray(t.ball_allowed().ravel())
+        self.colours = int(np.max(np.abs(t.robot_di))) + 1
+        # flat-index offsets: successor = index of (i, j, k, 0, 0) + robot offset + ball offset
+        nx, ny, nt, nr, nph = self.shape
+        k = keys % nt
+        self.robot_offset = (((t.robot_di * ny + t.robot_dj) * nt + (t.robot_k - k)) * nr
+                             * nph).astype(np.int64)
+        # robot rows by falling probability inside each (a, k), so partial sums grow fast
+        order = np.lexsort((-t.robot_p, keys))
+        self.robot_offset, self.robot_p = self.robot_offset[order], t.robot_p[order]
+        self.hint = np.zeros(self.n_states, dtype=np.uint8)  # best action of the last sweep
+        self.ball_offset = np.where(t.ball_h < 0, 0, t.ball_h * nph + t.ball_l).astype(np.int64)
+
+
+def _group(ufunc, values, keys, n, init):
+    out = np.full(n, init, dtype=np.int64)
+    ufunc.at(out, keys, values)
+    return out
+
+
+@numba.njit(cache=True)
+def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min, di_max,
+          dj_min, dj_max, step_units, saturated, Q, hint):
+    """Back up every state of the x-slab i in index order. With an empty ``Q`` the new costs
+    are written in place (Gauss-Seidel) and the largest change is returned; otherwise Q[s, a]
+    gets the backed-up cost of each action [units] (inf: not allowed) and C is left alone."""
+    nx, ny, nt, nr, nph = shape[0], shape[1], shape[2], shape[3], shape[4]
+    M = (rptr.size - 1) // nt
+    fill_q = Q.shape[0] > 0
+    delta = 0
+    s = i * ny * nt * nr * nph
+    for j in range(ny):
+        for k in range(nt):
+            s_block = s  # index of (i, j, k, 0, 0); a successor is s_block + roff + boff
+            for h in range(nr):
+                for l in range(nph):
+                    if terminal[s]:
+                        if fill_q:
+                            Q[s, :] = 0.0
+                        s += 1
+                        continue
+                    best = np.inf
+                    arg = hint[s]
+                    # the previous sweep's best action first: with every term >= 0 a partial
+                    # sum above the best so far can stop early, and the minimum is unchanged
+                    for t in range(M):
+                        a = arg if t == 0 else (t - 1 if t - 1 < arg else t)
+                        bkey = (a * nr + h) * nph + l
+                        rkey = a * nt + k
+                        q = np.inf
+                        if (ball_ok[bkey] and i + di_min[rkey] >= 0 and i + di_max[rkey] < nx
+                                and j + dj_min[rkey] >= 0 and j + dj_max[rkey] < ny):
+                            b0, b1 = bptr[bkey], bptr[bkey + 1]
+                            q = step_units
+                            for rr in range(rptr[rkey], rptr[rkey + 1]):
+                                base = s_block + roff[rr]
+                                acc = 0.0
+                                for bb in range(b0, b1):
+                                    acc += bp[bb] * C[base + boff[bb]]
+                                q += rp[rr] * acc
+                                if q > best and not fill_q:
+                                    break
+                        if fill_q:
+                            Q[s, a] = q
+                        elif q < best:
+                            best = q
+                            hint[s] = a
+                    if not fill_q:
+                        new = saturated
+                        if best < np.inf:
+                            new = min(saturated, int(best + 0.5))
+                        d = abs(new - int(C[s]))
+                        if d > delta:
+                            delta = d
+                        C[s] = new
+                    s += 1
+    return delta
+
+
+def _sweep_impl(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min,
+                di_max, dj_min, dj_max, step_units, saturated, Q, hint):
+    nx = shape[0]
+    deltas = np.zeros(nx, dtype=np.int64)
+    for c in range(colours):
+        n_slabs = (nx - c + colours - 1) // colours
+        for m in numba.prange(n_slabs):
+            i = c + m * colours
+            deltas[i] = _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok,
+                              di_min, di_max, dj_min, dj_max, step_units, saturated, Q, hint)
+    return deltas.max()
+
+
+# small grids sweep serially: a parallel region per colour class costs more than the work
+_sweep_parallel = numba.njit(cache=True, parallel=True)(_sweep_impl)
+_sweep_serial = numba.njit(cache=True)(_sweep_impl)
+PARALLEL_MIN_STATES = 100_000
+_NO_Q = np.empty((0, 1), dtype=np.float32)
+
+
+def _kernel(op):
+    return _sweep_parallel if op.n_states >= PARALLEL_MIN_STATES else _sweep_serial
+
+
+def _args(op: BallOperator):
+    t = op.tables
+    return (np.array(op.shape, dtype=np.int64), op.colours, t.robot_ptr, op.robot_offset, op.robot_p,
+            t.ball_ptr, op.ball_offset, t.ball_p, op.ball_ok, op.di_min, op.di_max, op.dj_min,
+            op.dj_max)
+
+
+def initial_costs(op: BallOperator, initial: str = "zero") -> np.ndarray:
+    """Fixed-point costs before the first sweep; final states cost 0."""
+    if initial not in INITIAL_VALUES:
+        raise ValueError(f"initial values must be one of {INITIAL_VALUES}, got {initial!r}")
+    C = np.full(op.n_states, 0 if initial == "zero" else SATURATED, dtype=np.uint16)
+    C[op.terminal] = 0
+    return C
+
+
+@dataclass
+class BallVIResult:
+    costs: np.ndarray        # (N,) uint16, cost to go in 0.01 steps (V = -costs / 100)
+    deltas: np.ndarray       # max change per sweep [steps]
+    seconds: np.ndarray      # wall time per sweep
+    converged: bool
+
+
+def sweep(op: BallOperator, C: np.ndarray) -> float:
+    """One in-place sweep; returns Delta, the largest change [steps]."""
+    d = _kernel(op)(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, _NO_Q,
+                    op.hint)
+    return d * COST_UNIT
+
+
+def value_iteration(op: BallOperator, initial: str = "zero", max_sweeps: int = 2000, C0=None,
+                    callback=None) -> BallVIResult:
+    """Sweeps until no value changes (Fig. 2.5 with Delta = 0 on the fixed-point values).
+
+    ``C0`` resumes from saved costs; ``callback(sweep_number, C, deltas, seconds)`` runs after
+    every sweep (checkpoints)."""
+    C = initial_costs(op, initial) if C0 is None else np.array(C0, dtype=np.uint16)
+    deltas, seconds = [], []
+    converged = False
+    for n in range(max_sweeps):
+        t0 = time.perf_counter()
+        d = sweep(op, C)
+        seconds.append(time.perf_counter() - t0)
+        deltas.append(d)
+        if callback is not None:
+            callback(n + 1, C, deltas, seconds)
+        if d == 0:
+            converged = True
+            break
+    return BallVIResult(C, np.array(deltas), np.array(seconds), converged)
+
+
+def q_costs(op: BallOperator, C: np.ndarray) -> np.ndarray:
+    """Q as expected cost [steps] of each (state, action), float32 (N, M); inf = not allowed,
+    0 in final states."""
+    out = np.empty((op.n_states, op.n_actions), dtype=np.float32)
+    _kernel(op)(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, out,
+                op.hint)
+    out *= COST_UNIT
+    return out
+
+
+def greedy(Q: np.ndarray, terminal: np.ndarray) -> np.ndarray:
+    """argmin of the expected cost, ties to the lowest action index; 0 in final states and
+    where no action is allowed."""
+    policy = np.argmin(Q, axis=1).astype(np.int64)
+    policy[terminal | ~np.isfinite(Q).any(axis=1)] = 0
+    return policy
