@@ -16,6 +16,7 @@ include: "workflow/rules/blocking.smk"
 include: "workflow/rules/layered.smk"
 include: "workflow/rules/baselines.smk"
 include: "workflow/rules/acrobot.smk"
+include: "workflow/rules/ball.smk"
 
 
 rule all:

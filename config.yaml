@@ -89,3 +89,20 @@ acrobot:                         # the height task, thesis ch. 5: made on demand
     map: normal
     n_codewords: [1, 2, 4, 8, 16, 32, 64, 128, 256]
     lloyd_max_iterations: 100
+ball:                              # going to ball, thesis Sec. 6.2: made on demand
+  in_all: false                    # snakemake --cores 2 ball (about 1 h; see results/README.md)
+  grid: thesis                     # Table 6.1 (765,450 states); 'coarse' for tests
+  final_rule: union                # Eq. 6.5 as printed; 'intersection' is the NOTES.md reading
+  tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0}
+  initial_values: zero             # Fig. 2.5 from V = 0; 'saturated' starts at 655.35 steps
+  max_sweeps: 3000
+  evaluation: {n_trials: 5000, max_steps: 100, seed: 0, start_distribution: cells}
+  vq:                              # Sec. 6.2.3: 3 partitions along theta, PNN per blocking
+    n_parts: 3
+    min_elements: 100
+    max_elements: 5000
+    ratios: [0.1, 0.02]            # Fig. 6.14, Tables 6.6 and 6.7
+  conditions:                      # Sec. 6.2.6 in simulation, noisy sensing (Sec. 6.1.3)
+    n_trials: 50
+    seed: 0
+    noise: {position_mm: 233.0, theta_deg: 6.5, ball_distance_rel: 0.3, ball_phi_deg: 0.0}

@@ -74,3 +74,16 @@ acrobot:                         # a coarse-velocity grid: the whole chain in se
     map: normal
     n_codewords: [1, 2, 4, 8, 16, 32, 64, 128]
     lloyd_max_iterations: 20
+ball:                              # the coarse grid (6,300 states): the whole chain in seconds
+  in_all: false
+  grid: coarse
+  final_rule: union
+  tables: {robot_samples: 4000, ball_samples: 2000, cutoff: 0.01, seed: 0}
+  initial_values: zero
+  max_sweeps: 3000
+  evaluation: {n_trials: 300, max_steps: 100, seed: 0, start_distribution: cells}
+  vq: {n_parts: 3, min_elements: 20, max_elements: 200, ratios: [0.1, 0.02]}
+  conditions:
+    n_trials: 10
+    seed: 0
+    noise: {position_mm: 233.0, theta_deg: 6.5, ball_distance_rel: 0.3, ball_phi_deg: 0.0}

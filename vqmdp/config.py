@@ -54,6 +54,8 @@ def validate_config(config: dict, schema_path=None) -> dict:
         _check_baselines(config["baselines"], config["puddle"]["n"], config.get("vq"))
     if "acrobot" in config:
         _check_acrobot(config["acrobot"])
+    if "ball" in config:
+        _check_ball(config["ball"])
     return config
 
 
@@ -197,3 +199,19 @@ def _check_acrobot(cfg: dict) -> None:
         if c > n_vectors:
             raise ConfigError(f"config key 'acrobot.vq.n_codewords': {c} exceeds the {n_vectors} "
                               f"(theta1, theta2) slices of map {vq['map']!r}")
+
+
+def _check_ball(cfg: dict) -> None:
+    from .experiments.ball import blockings, grid_from
+
+    grid = grid_from(cfg["grid"])
+    vq = cfg["vq"]
+    if grid.n_theta % vq["n_parts"]:
+        raise ConfigError(f"config key 'ball.vq.n_parts': {vq['n_parts']} does not divide the "
+                          f"{grid.n_theta} theta intervals of grid {cfg['grid']!r}")
+    if vq["min_elements"] > vq["max_elements"]:
+        raise ConfigError("config key 'ball.vq.min_elements': larger than ball.vq.max_elements")
+    if not blockings(grid, vq["n_parts"], vq["min_elements"], vq["max_elements"]):
+        raise ConfigError(f"config key 'ball.vq.min_elements': no blocking of grid "
+                          f"{cfg['grid']!r} has between {vq['min_elements']} and "
+                          f"{vq['max_elements']} elements")

@@ -111,6 +111,30 @@ if ACROBOT:
         ALL_TARGETS = ALL_TARGETS + ACROBOT_TARGETS
 
 
+BALL = config.get("ball")
+BALL_DIR = "results/ball"
+if BALL:
+    from vqmdp.experiments.ball import blocking_name as _ball_name, blockings as _ball_blockings
+    from vqmdp.experiments.ball import grid_from as _ball_grid
+
+    BALL_GRID = _ball_grid(BALL["grid"], BALL["final_rule"]).to_dict()
+    BALL_BLOCKINGS = [_ball_name(w) for w in _ball_blockings(
+        _ball_grid(BALL["grid"]), BALL["vq"]["n_parts"], BALL["vq"]["min_elements"],
+        BALL["vq"]["max_elements"])]
+    from vqmdp.experiments.ball import xy_blocking as _ball_xy
+
+    BALL_XY_BLOCKING = _ball_name(_ball_xy(_ball_grid(BALL["grid"]), BALL["vq"]["n_parts"]))
+    BALL_TARGETS = [f"{BALL_DIR}/{name}" for name in
+                    ["table6_3a.csv", "table6_3b.csv", "fig6_10.csv", "fig6_10.png",
+                     "table6_4.csv", "fig6_11.png", "fig6_12.png", "fig6_13.png",
+                     "evaluation.json", "table6_5.csv", "fig6_14.csv", "fig6_14.png",
+                     "table6_6.csv", "table6_7.csv", "table6_8.csv", "fig6_15.csv",
+                     "fig6_15.png", "fig6_16.png", "fig6_17.png", "chosen.json",
+                     "table6_9.csv"]]
+    if BALL["in_all"]:
+        ALL_TARGETS = ALL_TARGETS + BALL_TARGETS
+
+
 def finer_map(n):
     """The next finer puddle map after n (Tables 4.2 and 4.3 pair each map with it)."""
     return min(m for m in PUDDLE_N if m > int(n))

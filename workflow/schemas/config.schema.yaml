@@ -10,6 +10,8 @@ properties:
     $ref: "#/$defs/baselines"
   acrobot:
     $ref: "#/$defs/acrobot"
+  ball:
+    $ref: "#/$defs/ball"
   puddle:
     description: Puddle world, thesis ch. 2.
     type: object
@@ -410,3 +412,60 @@ $defs:
             properties:
               uncompressed: {type: array, minItems: 2, maxItems: 2, items: {type: integer}}
               cells_per_axis: {type: integer, minimum: 1, maximum: 1000}
+  ball:
+    description: RoboCup going to ball, thesis Sec. 6.2.
+    type: object
+    additionalProperties: false
+    required: [in_all, grid, final_rule, tables, initial_values, max_sweeps, evaluation, vq, conditions]
+    properties:
+      in_all: {type: boolean, description: "Whether the default target builds the ball tables and figures."}
+      grid: {enum: [thesis, coarse], description: "Table 6.1's grid or a coarse one for tests."}
+      final_rule: {enum: [union, intersection], description: "Reading of S_robot_f1 (Eq. 6.5)."}
+      tables:
+        type: object
+        additionalProperties: false
+        required: [robot_samples, ball_samples, cutoff, seed]
+        properties:
+          robot_samples: {type: integer, minimum: 100, description: "Monte Carlo samples per (action, theta interval); thesis 1e5."}
+          ball_samples: {type: integer, minimum: 100, description: "Samples per (action, r, phi interval); thesis 1e4."}
+          cutoff: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "Transitions below this probability are dropped (thesis 0.01)."}
+          seed: {type: integer, minimum: 0}
+      initial_values: {enum: [zero, saturated]}
+      max_sweeps: {type: integer, minimum: 1}
+      evaluation:
+        type: object
+        additionalProperties: false
+        required: [n_trials, max_steps, seed, start_distribution]
+        properties:
+          n_trials: {type: integer, minimum: 1, description: "Initial states (thesis 5,000)."}
+          max_steps: {type: integer, minimum: 1, description: "A trial longer than this fails (thesis 100)."}
+          seed: {type: integer, minimum: 0}
+          start_distribution: {enum: [cells, field], description: "Random non-final cell, or robot and ball uniform on the field."}
+      vq:
+        type: object
+        additionalProperties: false
+        required: [n_parts, min_elements, max_elements, ratios]
+        properties:
+          n_parts: {type: integer, minimum: 1, description: "Partitions along theta (Eq. 6.13: 3); must divide the theta intervals."}
+          min_elements: {type: integer, minimum: 1}
+          max_elements: {type: integer, minimum: 1}
+          ratios:
+            type: array
+            minItems: 1
+            items: {type: number, exclusiveMinimum: 0, maximum: 1}
+      conditions:
+        type: object
+        additionalProperties: false
+        required: [n_trials, seed, noise]
+        properties:
+          n_trials: {type: integer, minimum: 1}
+          seed: {type: integer, minimum: 0}
+          noise:
+            type: object
+            additionalProperties: false
+            required: [position_mm, theta_deg, ball_distance_rel, ball_phi_deg]
+            properties:
+              position_mm: {type: number, minimum: 0, description: "Mean Euclidean position error (thesis 233)."}
+              theta_deg: {type: number, minimum: 0, description: "Mean heading error (thesis 6.5)."}
+              ball_distance_rel: {type: number, minimum: 0, description: "Mean relative ball-distance error (thesis about 0.3)."}
+              ball_phi_deg: {type: number, minimum: 0}

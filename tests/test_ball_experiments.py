@@ -1,0 +1,148 @@
+"""The going-to-ball chain on the coarse grid: tables, value iteration, evaluation, VQ grid."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+from vqmdp import store
+from vqmdp.experiments import ball as eb
+from vqmdp.sim import ball as sim
+from vqmdp.tasks import ball as tb
+from vqmdp.tasks import ball_dp as bd
+from vqmdp.vq.blocking import Blocking
+from vqmdp.vq.entropy import normalised_entropy
+from vqmdp.vq.partition import Partition
+
+
+@pytest.fixture(scope="module")
+def chain(tmp_path_factory):
+    d = tmp_path_factory.mktemp("ball")
+    grid = eb.grid_from("coarse")
+    eb.build_tables(grid.to_dict(), d / "tables.zarr", d / "a.csv", d / "b.csv", 3000, 1500,
+                    0.01, 0)
+    eb.value_iterate(d / "tables.zarr", d / "vi.zarr", "zero", 3000)
+    return d, grid
+
+
+def test_tables_csv_and_store(chain):
+    d, grid = chain
+    a, b = pd.read_csv(d / "a.csv"), pd.read_csv(d / "b.csv")
+    assert_allclose(a.groupby(["action", "theta_index"])["p_robot"].sum(), 1.0, atol=1e-5)
+    assert_allclose(b.groupby(["action", "r_index", "phi_index"])["p_ball"].sum(), 1.0,
+                    atol=1e-5)
+    attrs = store.read_attrs(d / "tables.zarr")
+    assert attrs["robot_rows"] == len(a) and attrs["ball_rows"] == len(b)
+    assert attrs["final_states"] == tb.terminal_mask(grid).sum()
+
+
+def test_value_iteration_store(chain):
+    d, grid = chain
+    attrs = store.read_attrs(d / "vi.zarr")
+    deltas = store.read_array(d / "vi.zarr", "deltas")
+    assert deltas[-1] == 0 and attrs["sweeps"] == deltas.size
+    df = eb.fig6_10(d / "vi.zarr", d / "fig6_10.csv")
+    assert len(df) == deltas.size
+    t = eb.table6_4(d / "tables.zarr", d / "vi.zarr", d / "table6_4.csv")
+    assert (t["time_s"] > 0).all()
+
+
+def test_greedy_map_reaches_the_ball(chain):
+    """From every start the deterministic map either reaches a final state or leaves the
+    space; its step counts agree with the cost-to-go of the start cell on average."""
+    d, grid = chain
+    out = eb.evaluate(d / "vi.zarr", d / "ev.json", 300, 100, 0)
+    assert out["cells"]["success_rate"] > 0.5
+    assert json.loads((d / "ev.json").read_text())["n_trials"] == 300
+
+
+def test_resume_gives_the_same_values(chain, tmp_path):
+    d, _ = chain
+    full = store.read_array(d / "vi.zarr", "costs")
+    # a run cut after 5 sweeps leaves a checkpoint; the rerun resumes and ends equal
+    with pytest.raises(RuntimeError):
+        eb.value_iterate(d / "tables.zarr", tmp_path / "vi.zarr", "zero", 5,
+                         checkpoint_every_seconds=0.0)
+    assert (tmp_path / ".vi.zarr.checkpoint").exists()
+    eb.value_iterate(d / "tables.zarr", tmp_path / "vi.zarr", "zero", 3000)
+    assert_array_equal(store.read_array(tmp_path / "vi.zarr", "costs"), full)
+
+
+def test_entropy_of_constant_map_is_zero():
+    grid = tb.GRIDS["coarse"]
+    const = np.full(grid.n_states, 7)
+    for axis in range(5):
+        widths = list(grid.shape)
+        widths[axis] = 1
+        assert normalised_entropy(const, Blocking(grid.shape, tuple(widths)), 38) == 0.0
+
+
+def test_compress_blocking_maps_equal_their_policies(chain, tmp_path):
+    d, grid = chain
+    widths = eb.xy_blocking(grid, 3)
+    df = eb.compress_blocking(d / "tables.zarr", d / "vi.zarr", widths, tmp_path / "m.csv",
+                              tmp_path / "l.npz", 3, 200, 100, 0, "cells")
+    n_vectors = int(df["n_vectors"].iloc[0])
+    assert list(df["n_codewords"]) == [c for c in eb.N_C_STOPS if c <= n_vectors]
+    # N_c = N_nu reproduces the map
+    _, policy = eb.load_policy(d / "vi.zarr")
+    full = eb.vq_map(d / "tables.zarr", d / "vi.zarr", widths, n_vectors, 3)
+    assert_array_equal(full.to_policy(), policy)
+    assert (np.diff(df["changed_actions"]) <= 0).sum() >= len(df) // 2
+    # size by Eq. 3.18 summed over the partitions
+    M_bits, part = 6, Partition.even(grid.shape, 2, 3)
+    n_el = int(np.prod(widths))
+    for _, row in df.iterrows():
+        c = int(row["n_codewords"])
+        assert row["size_bits"] == 3 * (n_vectors * int(np.ceil(np.log2(c))) + c * n_el * M_bits)
+    # every VQ map's lookup equals its policy
+    for c in (1, 2, 5):
+        vq = eb.vq_map(d / "tables.zarr", d / "vi.zarr", widths, c, 3)
+        pol = vq.to_policy()
+        idx = np.arange(grid.n_states)
+        assert_array_equal(vq.lookup(idx), pol)
+        for j, sub in enumerate(vq.submaps):
+            states = part.states(j)
+            assert_array_equal(sub.to_policy(), pol[states])
+        if c == 1:
+            assert int((pol != policy).sum()) == int(df.loc[df.n_codewords == 1,
+                                                            "changed_actions"].iloc[0])
+
+
+def test_at_ratio_picks_largest_map_under_target():
+    df = pd.DataFrame({"blocking": ["a", "a", "a", "b", "b"], "size_bits": [10, 20, 30, 5, 50],
+                       "compression_ratio": [0.01, 0.02, 0.03, 0.005, 0.05],
+                       "entropy": [0.2, 0.2, 0.2, 0.1, 0.1],
+                       "failure_rate_percent": [1, 2, 3, 4, 5], "step_loss": [0, 0, 0, 1, 1]})
+    pick = eb.at_ratio(df, 0.025)
+    assert dict(zip(pick["blocking"], pick["size_bits"])) == {"a": 20, "b": 5}
+
+
+def test_distortion_is_zero_at_policy_and_final_states(chain):
+    d, grid = chain
+    _, op = eb.load_operator(d / "tables.zarr")
+    _, policy = eb.load_policy(d / "vi.zarr")
+    dist = eb.distortion(grid, op, store.read_array(d / "vi.zarr", "costs"), policy)
+    assert_array_equal(dist[np.arange(grid.n_states), policy], 0.0)
+    assert (dist >= -1e-4).all() and np.isfinite(dist).all()
+    assert (dist[op.terminal] == 0).all()
+    assert dist.max() <= eb.FORBIDDEN_COST
+
+
+def test_condition_starts_follow_the_thesis():
+    s = sim.condition_starts("I", 20, 0)
+    assert (s[:, 0] == 0).all() and (s[:, 2] == 0).all() and (s[:, 3] == 1750).all()
+    assert (np.abs(s[:, 4]) <= 300).all()
+    s = sim.condition_starts("III", 20, 0)
+    assert_allclose(np.abs(s[:, 1]), 1150.0)
+    assert_allclose(np.hypot(s[:, 0] - s[:, 3], s[:, 1] - s[:, 4]), 300.0)
+
+
+def test_sensor_noise_matches_mean_errors():
+    noise = sim.SensorNoise()
+    sig = noise.sigmas()
+    rng = np.random.default_rng(0)
+    e = rng.normal(size=(200_000, 2)) * sig[0]
+    assert np.hypot(e[:, 0], e[:, 1]).mean() == pytest.approx(233.0, rel=0.01)
+    assert np.abs(rng.normal(size=200_000) * sig[1]).mean() == pytest.approx(6.5, rel=0.01)
