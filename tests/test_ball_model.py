@@ -188,3 +188,17 @@ def test_value_iteration_fixed_point(coarse_tables):
                         np.minimum(best[live], 655.35), atol=0.005 + 1e-6)
         assert (res.costs[op.terminal] == 0).all()
         assert (res.costs[~np.isfinite(best) & ~op.terminal] == bd.SATURATED).all()
+
+
+def test_skipping_settled_blocks_is_exact(coarse_tables):
+    """Value iteration that skips robot blocks whose successors did not change equals full
+    sweeps, sweep for sweep."""
+    op = bd.BallOperator(coarse_tables, b.terminal_mask(COARSE))
+    res = bd.value_iteration(op, "saturated")
+    C = bd.initial_costs(op, "saturated")
+    deltas = []
+    while not deltas or deltas[-1] > 0:
+        deltas.append(bd.sweep(op, C, continuing=False))
+    assert_array_equal(C, res.costs)
+    assert_allclose(deltas, res.deltas)
+    assert op.eval_stamp.max() >= 0

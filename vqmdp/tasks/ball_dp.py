@@ -62,7 +62,20 @@ class BallOperator:
         order = np.lexsort((-t.robot_p, keys))
         self.robot_offset, self.robot_p = self.robot_offset[order], t.robot_p[order]
         self.hint = np.zeros(self.n_states, dtype=np.uint8)  # best action of the last sweep
+        # per theta interval k, every (Delta i, Delta j, k') some action may reach
+        nbr = [np.unique(np.column_stack([t.robot_di, t.robot_dj, t.robot_k])[keys % nt == kk],
+                         axis=0) for kk in range(nt)]
+        self.nbr_ptr = np.concatenate([[0], np.cumsum([len(n) for n in nbr])]).astype(np.int64)
+        self.nbr_off = np.ascontiguousarray(np.concatenate(nbr).astype(np.int64))
         self.ball_offset = np.where(t.ball_h < 0, 0, t.ball_h * nph + t.ball_l).astype(np.int64)
+        self.reset_stamps()
+
+    def reset_stamps(self):
+        """Forget which robot blocks are settled: the next sweep backs up every state."""
+        n_blocks = self.shape[0] * self.shape[1] * self.shape[2]
+        self.eval_stamp = np.full(n_blocks, -1, dtype=np.int64)
+        self.change_stamp = np.full(n_blocks, -1, dtype=np.int64)
+        self.sweeps_done = 0
 
 
 def _group(ufunc, values, keys, n, init):
@@ -73,7 +86,8 @@ def _group(ufunc, values, keys, n, init):
 
 @numba.njit(cache=True)
 def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min, di_max,
-          dj_min, dj_max, step_units, saturated, Q, hint):
+          dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
+          eval_stamp, change_stamp):
     """Back up every state of the x-slab i in index order. With an empty ``Q`` the new costs
     are written in place (Gauss-Seidel) and the largest change is returned; otherwise Q[s, a]
     gets the backed-up cost of each action [units] (inf: not allowed) and C is left alone."""
@@ -85,6 +99,22 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
     for j in range(ny):
         for k in range(nt):
             s_block = s  # index of (i, j, k, 0, 0); a successor is s_block + roff + boff
+            blk = (i * ny + j) * nt + k
+            stamp = stamp0 + j * nt + k
+            if not fill_q:
+                # skip a robot block none of whose successor blocks changed since its last
+                # backup: every value would come out as it is (exact, not an approximation)
+                stale = eval_stamp[blk] < 0
+                for e in range(nbr_ptr[k], nbr_ptr[k + 1]):
+                    i2, j2 = i + nbr_off[e, 0], j + nbr_off[e, 1]
+                    if 0 <= i2 < nx and 0 <= j2 < ny:
+                        if change_stamp[(i2 * ny + j2) * nt + nbr_off[e, 2]] >= eval_stamp[blk]:
+                            stale = True
+                            break
+                if not stale:
+                    s += nr * nph
+                    continue
+                eval_stamp[blk] = stamp
             for h in range(nr):
                 for l in range(nph):
                     if terminal[s]:
@@ -123,23 +153,30 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
                         if best < np.inf:
                             new = min(saturated, int(best + 0.5))
                         d = abs(new - int(C[s]))
-                        if d > delta:
-                            delta = d
+                        if d > 0:
+                            change_stamp[blk] = stamp
+                            if d > delta:
+                                delta = d
                         C[s] = new
                     s += 1
     return delta
 
 
 def _sweep_impl(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min,
-                di_max, dj_min, dj_max, step_units, saturated, Q, hint):
+                di_max, dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off,
+                sweep_no, eval_stamp, change_stamp):
     nx = shape[0]
+    per_slab = shape[1] * shape[2]
     deltas = np.zeros(nx, dtype=np.int64)
     for c in range(colours):
         n_slabs = (nx - c + colours - 1) // colours
+        # stamps order block backups as they happen: by sweep, colour class, place in slab
+        stamp0 = (sweep_no * colours + c) * per_slab
         for m in numba.prange(n_slabs):
             i = c + m * colours
             deltas[i] = _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok,
-                              di_min, di_max, dj_min, dj_max, step_units, saturated, Q, hint)
+                              di_min, di_max, dj_min, dj_max, step_units, saturated, Q, hint,
+                              nbr_ptr, nbr_off, stamp0, eval_stamp, change_stamp)
     return deltas.max()
 
 
@@ -178,10 +215,15 @@ class BallVIResult:
     converged: bool
 
 
-def sweep(op: BallOperator, C: np.ndarray) -> float:
-    """One in-place sweep; returns Delta, the largest change [steps]."""
+def sweep(op: BallOperator, C: np.ndarray, continuing: bool = False) -> float:
+    """One in-place sweep; returns Delta, the largest change [steps]. ``continuing`` says C is
+    the array of the operator's previous sweep, so settled robot blocks may be skipped."""
+    if not continuing:
+        op.reset_stamps()
     d = _kernel(op)(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, _NO_Q,
-                    op.hint)
+                    op.hint, op.nbr_ptr, op.nbr_off, op.sweeps_done, op.eval_stamp,
+                    op.change_stamp)
+    op.sweeps_done += 1
     return d * COST_UNIT
 
 
@@ -196,7 +238,7 @@ def value_iteration(op: BallOperator, initial: str = "zero", max_sweeps: int = 2
     converged = False
     for n in range(max_sweeps):
         t0 = time.perf_counter()
-        d = sweep(op, C)
+        d = sweep(op, C, continuing=n > 0)
         seconds.append(time.perf_counter() - t0)
         deltas.append(d)
         if callback is not None:
@@ -212,7 +254,8 @@ def q_costs(op: BallOperator, C: np.ndarray) -> np.ndarray:
     0 in final states."""
     out = np.empty((op.n_states, op.n_actions), dtype=np.float32)
     _kernel(op)(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, out,
-                op.hint)
+                op.hint.copy(), op.nbr_ptr, op.nbr_off, 0, op.eval_stamp.copy(),
+                op.change_stamp.copy())
     out *= COST_UNIT
     return out
 
