@@ -8,9 +8,9 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from vqmdp import store
 from vqmdp.experiments import ball as eb
+from vqmdp.experiments import ball_vq as ev
 from vqmdp.sim import ball as sim
 from vqmdp.tasks import ball as tb
-from vqmdp.tasks import ball_dp as bd
 from vqmdp.vq.blocking import Blocking
 from vqmdp.vq.entropy import normalised_entropy
 from vqmdp.vq.partition import Partition
@@ -80,14 +80,14 @@ def test_entropy_of_constant_map_is_zero():
 
 def test_compress_blocking_maps_equal_their_policies(chain, tmp_path):
     d, grid = chain
-    widths = eb.xy_blocking(grid, 3)
-    df = eb.compress_blocking(d / "tables.zarr", d / "vi.zarr", widths, tmp_path / "m.csv",
+    widths = ev.xy_blocking(grid, 3)
+    df = ev.compress_blocking(d / "tables.zarr", d / "vi.zarr", widths, tmp_path / "m.csv",
                               tmp_path / "l.npz", 3, 200, 100, 0, "cells")
     n_vectors = int(df["n_vectors"].iloc[0])
-    assert list(df["n_codewords"]) == [c for c in eb.N_C_STOPS if c <= n_vectors]
+    assert list(df["n_codewords"]) == [c for c in ev.N_C_STOPS if c <= n_vectors]
     # N_c = N_nu reproduces the map
     _, policy = eb.load_policy(d / "vi.zarr")
-    full = eb.vq_map(d / "tables.zarr", d / "vi.zarr", widths, n_vectors, 3)
+    full = ev.vq_map(d / "tables.zarr", d / "vi.zarr", widths, n_vectors, 3)
     assert_array_equal(full.to_policy(), policy)
     assert (np.diff(df["changed_actions"]) <= 0).sum() >= len(df) // 2
     # size by Eq. 3.18 summed over the partitions
@@ -98,7 +98,7 @@ def test_compress_blocking_maps_equal_their_policies(chain, tmp_path):
         assert row["size_bits"] == 3 * (n_vectors * int(np.ceil(np.log2(c))) + c * n_el * M_bits)
     # every VQ map's lookup equals its policy
     for c in (1, 2, 5):
-        vq = eb.vq_map(d / "tables.zarr", d / "vi.zarr", widths, c, 3)
+        vq = ev.vq_map(d / "tables.zarr", d / "vi.zarr", widths, c, 3)
         pol = vq.to_policy()
         idx = np.arange(grid.n_states)
         assert_array_equal(vq.lookup(idx), pol)
@@ -115,7 +115,7 @@ def test_at_ratio_picks_largest_map_under_target():
                        "compression_ratio": [0.01, 0.02, 0.03, 0.005, 0.05],
                        "entropy": [0.2, 0.2, 0.2, 0.1, 0.1],
                        "failure_rate_percent": [1, 2, 3, 4, 5], "step_loss": [0, 0, 0, 1, 1]})
-    pick = eb.at_ratio(df, 0.025)
+    pick = ev.at_ratio(df, 0.025)
     assert dict(zip(pick["blocking"], pick["size_bits"])) == {"a": 20, "b": 5}
 
 
@@ -123,11 +123,11 @@ def test_distortion_is_zero_at_policy_and_final_states(chain):
     d, grid = chain
     _, op = eb.load_operator(d / "tables.zarr")
     _, policy = eb.load_policy(d / "vi.zarr")
-    dist = eb.distortion(grid, op, store.read_array(d / "vi.zarr", "costs"), policy)
+    dist = ev.distortion(grid, op, store.read_array(d / "vi.zarr", "costs"), policy)
     assert_array_equal(dist[np.arange(grid.n_states), policy], 0.0)
     assert (dist >= -1e-4).all() and np.isfinite(dist).all()
     assert (dist[op.terminal] == 0).all()
-    assert dist.max() <= eb.FORBIDDEN_COST
+    assert dist.max() <= ev.FORBIDDEN_COST
 
 
 def test_condition_starts_follow_the_thesis():

@@ -30,7 +30,7 @@ def full():
 def test_shipped_configs_pass():
     for path in ("config.yaml", "config/test.yaml", "config/full.yaml"):
         cfg = load_config(ROOT / path)
-        assert set(cfg) == {"puddle", "vq", "baselines", "acrobot"}
+        assert set(cfg) == {"puddle", "vq", "baselines", "acrobot", "ball"}
         assert set(cfg["vq"]["maps"]) <= set(cfg["puddle"]["n"])
         assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]
     default = load_config(ROOT / "config.yaml")["puddle"]

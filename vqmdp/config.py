@@ -202,7 +202,8 @@ def _check_acrobot(cfg: dict) -> None:
 
 
 def _check_ball(cfg: dict) -> None:
-    from .experiments.ball import blockings, grid_from
+    from .experiments.ball import grid_from
+    from .experiments.ball_vq import blockings
 
     grid = grid_from(cfg["grid"])
     vq = cfg["vq"]

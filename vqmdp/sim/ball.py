@@ -24,9 +24,18 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..tasks.ball import (DISPLACEMENTS, FIELD_X, FIELD_Y, BALL_PHI_RANGE, BallGrid,
-                          ball_field_position, relative_ball, robot_motion, state_index,
-                          terminal_mask)
+from ..tasks.ball import (
+    BALL_PHI_RANGE,
+    DISPLACEMENTS,
+    FIELD_X,
+    FIELD_Y,
+    BallGrid,
+    ball_field_position,
+    relative_ball,
+    robot_motion,
+    state_index,
+    terminal_mask,
+)
 
 START_DISTRIBUTIONS = ("cells", "field")
 

@@ -126,7 +126,7 @@ class BallGrid:
                 "phi_range": list(self.phi_range), "final_rule": self.final_rule}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "BallGrid":
+    def from_dict(cls, d: dict) -> BallGrid:
         d = dict(d)
         for key in ("r_edges", "phi_range"):
             if key in d:

@@ -155,8 +155,7 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
                         d = abs(new - int(C[s]))
                         if d > 0:
                             change_stamp[blk] = stamp
-                            if d > delta:
-                                delta = d
+                            delta = max(delta, d)
                         C[s] = new
                     s += 1
     return delta

@@ -18,7 +18,7 @@ import numba
 import numpy as np
 import pandas as pd
 
-from .ball import DISPLACEMENTS, BallGrid, ball_motion, robot_motion, _interval
+from .ball import DISPLACEMENTS, BallGrid, _interval, ball_motion, robot_motion
 
 OUT = -1
 
@@ -117,7 +117,7 @@ def robot_table(grid: BallGrid, samples: int = 100_000, cutoff: float = 0.01, se
             kk.append(values % 1024)
             pp.append(p)
             ptr.append(ptr[-1] + values.size)
-    cat = lambda parts, t: np.concatenate(parts).astype(t)  # noqa: E731
+    cat = lambda parts, t: np.concatenate(parts).astype(t)
     return (np.array(ptr, dtype=np.int64), cat(di, np.int32), cat(dj, np.int32),
             cat(kk, np.int32), cat(pp, np.float64))
 
@@ -141,7 +141,7 @@ def ball_table(grid: BallGrid, samples: int = 10_000, cutoff: float = 0.01, seed
                 ll.append(np.where(out, OUT, values % 1024))
                 pp.append(p)
                 ptr.append(ptr[-1] + values.size)
-    cat = lambda parts, t: np.concatenate(parts).astype(t)  # noqa: E731
+    cat = lambda parts, t: np.concatenate(parts).astype(t)
     return (np.array(ptr, dtype=np.int64), cat(hh, np.int32), cat(ll, np.int32),
             cat(pp, np.float64))
 

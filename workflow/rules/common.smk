@@ -114,14 +114,15 @@ if ACROBOT:
 BALL = config.get("ball")
 BALL_DIR = "results/ball"
 if BALL:
-    from vqmdp.experiments.ball import blocking_name as _ball_name, blockings as _ball_blockings
     from vqmdp.experiments.ball import grid_from as _ball_grid
+    from vqmdp.experiments.ball_vq import blocking_name as _ball_name
+    from vqmdp.experiments.ball_vq import blockings as _ball_blockings
 
     BALL_GRID = _ball_grid(BALL["grid"], BALL["final_rule"]).to_dict()
     BALL_BLOCKINGS = [_ball_name(w) for w in _ball_blockings(
         _ball_grid(BALL["grid"]), BALL["vq"]["n_parts"], BALL["vq"]["min_elements"],
         BALL["vq"]["max_elements"])]
-    from vqmdp.experiments.ball import xy_blocking as _ball_xy
+    from vqmdp.experiments.ball_vq import xy_blocking as _ball_xy
 
     BALL_XY_BLOCKING = _ball_name(_ball_xy(_ball_grid(BALL["grid"]), BALL["vq"]["n_parts"]))
     BALL_TARGETS = [f"{BALL_DIR}/{name}" for name in

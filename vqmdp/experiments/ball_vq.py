@@ -1,0 +1,298 @@
+"""Going to ball (thesis Sec. 6.2.3-6.2.6): entropy per slicing axis, the VQ grid over the
+blockings of Eq. 6.14, the tables and figures drawn from it, and conditions I-III.
+
+Readings: VQ maps are PNN clusterings (the thesis builds every N_c of a blocking from one PNN
+run, Sec. 6.2.3) of the state-value distortion, no Lloyd refinement, in three partitions along
+theta (Eq. 6.13); a compression-ratio target 1 : rho picks, per blocking, the largest VQ map no
+larger than rho times the uncompressed map.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import store
+from ..sim import ball as sim
+from ..tasks import ball as tb
+from ..tasks import ball_dp as bd
+from ..vq.blocking import Blocking
+from ..vq.distortion import state_value_distortion_from_q
+from ..vq.entropy import normalised_entropy
+from ..vq.multilayer import layered_vqmap
+from ..vq.partition import Partition, PartitionedMap
+from ..vq.pnn import pnn
+from ..vq.vqmap import VQMap
+from .ball import AXES, load_operator, load_policy
+
+log = logging.getLogger(__name__)
+
+THESIS_TABLE6_5 = {"x": 0.75, "y": 0.93, "theta": 1.50, "r": 1.82, "phi": 1.82}
+WIDTH_CHOICES = ((1, 3, 21), (1, 3, 15), (1, 3, 6), (1, 3, 9), (1, 3, 15))  # Sec. 6.2.3
+N_C_STOPS = tuple(range(1, 10)) + tuple(range(10, 100, 10)) + tuple(range(100, 1000, 100))
+FORBIDDEN_COST = 2 * bd.SATURATED * bd.COST_UNIT  # [steps], in the distortion only
+
+
+def table6_5(vi_path, csv_path) -> pd.DataFrame:
+    """Eq. 4.4 for the five slicings, each vector one slice perpendicular to an axis."""
+    grid, policy = load_policy(vi_path)
+    rows = []
+    for axis, name in enumerate(AXES):
+        widths = list(grid.shape)
+        widths[axis] = 1
+        h = normalised_entropy(policy, Blocking(grid.shape, tuple(widths)), len(tb.ACTIONS))
+        rows.append({"slices_perpendicular_to": name,
+                     **{f"w_{a}": w for a, w in zip(AXES, widths)},
+                     "entropy": h, "thesis_entropy": THESIS_TABLE6_5[name]})
+    df = pd.DataFrame(rows)
+    df.to_csv(csv_path, index=False, float_format="%.6g")
+    return df
+
+
+# ----------------------------------------------------------------------------- VQ grid
+def blockings(grid: tb.BallGrid, n_parts: int = 3, min_elements: int = 100,
+              max_elements: int = 5000, choices=WIDTH_CHOICES):
+    """Eq. 6.14's blockings: widths from ``choices`` that divide the partition's axes and give
+    min_elements <= N_eps <= max_elements (135 on the thesis's grid). Each choice is clipped
+    to the axis length, so a coarse grid still gets its whole-axis width."""
+    shape = list(grid.shape)
+    shape[2] //= n_parts
+    opts = [sorted({min(w, n) for w in ws if n % min(w, n) == 0}) for ws, n in zip(choices,
+                                                                                  shape)]
+    out = [w for w in itertools.product(*opts) if min_elements <= int(np.prod(w)) <= max_elements]
+    return out
+
+
+def blocking_name(widths) -> str:
+    return "w" + "-".join(str(int(w)) for w in widths)
+
+
+def parse_blocking(name: str) -> tuple[int, ...]:
+    return tuple(int(w) for w in name.removeprefix("w").split("-"))
+
+
+def distortion(grid: tb.BallGrid, op: bd.BallOperator, costs, policy) -> np.ndarray:
+    """Eq. 3.22 with V = -cost: d(s, a) = Q-cost(s, a) - Q-cost(s, pi(s)) [steps]; an action
+    that is not allowed costs twice the saturation (more than any allowed action, whose cost
+    is at most one step plus the saturation), and states without an allowed action, like
+    final states, have no distortion."""
+    Q = bd.q_costs(op, costs).astype(np.float64)
+    dead = ~np.isfinite(Q).any(axis=1)
+    Q[~np.isfinite(Q)] = FORBIDDEN_COST
+    return state_value_distortion_from_q(-Q, policy, op.terminal, zero_where=dead)
+
+
+def compress_blocking(tables_path, vi_path, widths, csv_path, labels_path, n_parts: int,
+                      n_trials: int, max_steps: int, seed: int, start_distribution: str,
+                      stops=N_C_STOPS) -> pd.DataFrame:
+    """PNN per partition for one blocking; every VQ map at ``stops`` evaluated against the
+    uncompressed map from the same starts (Steps 1-3, Sec. 6.2.4)."""
+    grid, op = load_operator(tables_path)
+    _, policy = load_policy(vi_path)
+    costs = store.read_array(vi_path, "costs")
+    M = len(tb.ACTIONS)
+    d = distortion(grid, op, costs, policy)
+    part = Partition.even(grid.shape, 2, n_parts)
+    starts = sim.random_starts(grid, n_trials, start_distribution, seed, op.terminal)
+    base = sim.run(policy, grid, starts, max_steps, terminal=op.terminal)
+    labels, entropy, t0 = {}, [], time.perf_counter()
+    per_part = []
+    for j in range(n_parts):
+        states = part.states(j)
+        blocking = Blocking(part.part_shape(j), tuple(widths))
+        entropy.append(normalised_entropy(policy[states], blocking, M))
+        table = blocking.vectors(d[states])
+        cs = [c for c in stops if c <= blocking.n_vectors]
+        clusterings = pnn(table, cs)
+        per_part.append((blocking, clusterings))
+        for c, cl in clusterings.items():
+            labels[f"p{j}_n{c}"] = cl.assignment.astype(np.int32)
+    pnn_seconds = time.perf_counter() - t0
+    rows = []
+    n_vectors = per_part[0][0].n_vectors
+    for c in [c for c in stops if c <= n_vectors]:
+        sub = [VQMap.from_clustering(cl[c], blk, M) for blk, cl in per_part]
+        vq = PartitionedMap(part, sub)
+        vq_policy = vq.to_policy()
+        tr = sim.run(vq_policy, grid, starts, max_steps, terminal=op.terminal)
+        both = base.success & tr.success
+        rows.append({"blocking": blocking_name(widths),
+                     **{f"w_{a}": int(w) for a, w in zip(AXES, widths)},
+                     "n_elements": per_part[0][0].n_elements, "n_vectors": n_vectors,
+                     "n_codewords": c, "size_bits": vq.size_bits,
+                     "compression_ratio": vq.size_bits / (grid.n_states * 6),
+                     "entropy": float(np.mean(entropy)),
+                     "failure_rate_percent": 100.0 * (1.0 - tr.success_rate),
+                     "uncompressed_failure_rate_percent": 100.0 * (1.0 - base.success_rate),
+                     "step_loss": float((tr.steps[both] - base.steps[both]).mean())
+                     if both.any() else np.nan,
+                     "mean_steps": tr.mean_steps, "uncompressed_mean_steps": base.mean_steps,
+                     "changed_actions": int((vq_policy != policy).sum()),
+                     "distortion_total": float(sum(cl[c].total for _, cl in per_part))})
+    df = pd.DataFrame(rows)
+    df["pnn_seconds"] = pnn_seconds
+    df.to_csv(csv_path, index=False, float_format="%.6g")
+    np.savez_compressed(labels_path, **labels)
+    log.info("%s: PNN %.1f s, %d maps", blocking_name(widths), pnn_seconds, len(rows))
+    return df
+
+
+def vq_map(tables_path, vi_path, widths, n_codewords: int, n_parts: int):
+    """One partitioned VQ map, rebuilt by PNN (for figures and the chosen map)."""
+    grid, op = load_operator(tables_path)
+    _, policy = load_policy(vi_path)
+    d = distortion(grid, op, store.read_array(vi_path, "costs"), policy)
+    part = Partition.even(grid.shape, 2, n_parts)
+    sub = []
+    for j in range(n_parts):
+        blocking = Blocking(part.part_shape(j), tuple(widths))
+        c = min(n_codewords, blocking.n_vectors)
+        sub.append(VQMap.from_clustering(pnn(blocking.vectors(d[part.states(j)]), [c])[c],
+                                         blocking, len(tb.ACTIONS)))
+    return PartitionedMap(part, sub)
+
+
+def collect(csv_paths, path) -> pd.DataFrame:
+    df = pd.concat([pd.read_csv(p) for p in csv_paths], ignore_index=True)
+    df["entropy_rank"] = df.groupby("n_codewords")["entropy"].rank(method="min")
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def at_ratio(grid_df: pd.DataFrame, ratio: float) -> pd.DataFrame:
+    """Per blocking, the largest VQ map with size <= ratio x the uncompressed map."""
+    ok = grid_df[grid_df["compression_ratio"] <= ratio]
+    pick = ok.loc[ok.groupby("blocking")["size_bits"].idxmax()].copy()
+    pick["target_ratio"] = ratio
+    for col, name in (("entropy", "entropy_rank"), ("failure_rate_percent", "failure_rank"),
+                      ("step_loss", "step_loss_rank")):
+        pick[name] = pick[col].rank(method="min").astype(int)
+    return pick.sort_values("entropy").reset_index(drop=True)
+
+
+def rankings(grid_df, ratio: float, path, top: int = 5) -> pd.DataFrame:
+    """Table 6.6 / 6.7: the top VQ maps by entropy, failure rate and step loss."""
+    pick = at_ratio(grid_df, ratio)
+    parts = []
+    for crit, col in (("entropy", "entropy"), ("failure_rate", "failure_rate_percent"),
+                      ("step_loss", "step_loss")):
+        t = pick.sort_values([col, "entropy"]).head(top).copy()
+        t.insert(0, "order", np.arange(1, len(t) + 1))
+        t.insert(0, "ranked_by", crit)
+        parts.append(t)
+    cols = ["ranked_by", "order", "blocking", "n_codewords", "size_bits", "compression_ratio",
+            "failure_rate_percent", "failure_rank", "step_loss", "step_loss_rank", "entropy",
+            "entropy_rank"]
+    df = pd.concat(parts)[cols]
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def table6_8(grid_df, path, top: int = 3) -> pd.DataFrame:
+    per = grid_df.drop_duplicates("blocking").sort_values("entropy").head(top)
+    df = per[["blocking", *[f"w_{a}" for a in AXES], "entropy", "n_elements"]].copy()
+    df.insert(0, "set", list("ABC")[:len(df)])
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def chosen(grid_df, tables_path, vi_path, n_parts: int, path, min_success: float = 0.99):
+    """The smallest VQ map with more than 99 % success, and its DLVQ (two-layer) size.
+
+    Where no map succeeds that often (small grids whose uncompressed map does not either),
+    the smallest map within one point of the uncompressed map's failure rate, else the map
+    that fails least; ``rule`` in the output says which."""
+    fail = grid_df["failure_rate_percent"]
+    rules = (("success above min_success", fail < 100.0 * (1.0 - min_success)),
+             ("within 1 point of the uncompressed map",
+              fail <= grid_df["uncompressed_failure_rate_percent"] + 1.0),
+             ("fewest failures", fail == fail.min()))
+    rule, mask = next((r, m) for r, m in rules if m.any())
+    best = grid_df[mask].sort_values(["size_bits", "failure_rate_percent"]).iloc[0]
+    widths = parse_blocking(best["blocking"])
+    vq = vq_map(tables_path, vi_path, widths, int(best["n_codewords"]), n_parts)
+    dlvq_bits = sum(layered_vqmap(s).size_bits for s in vq.submaps)
+    out = {"rule": rule, "min_success": min_success,
+           "blocking": best["blocking"], "n_codewords": int(best["n_codewords"]),
+           "size_bits": int(vq.size_bits), "compression_ratio": float(best["compression_ratio"]),
+           "failure_rate_percent": float(best["failure_rate_percent"]),
+           "dlvq_size_bits": int(dlvq_bits), "dlvq_over_vq": dlvq_bits / vq.size_bits,
+           "thesis": {"blocking": "w1-1-3-9-15", "n_codewords": 8, "compression_ratio": 0.015,
+                      "dlvq_over_vq": 0.87}}
+    Path(path).write_text(json.dumps(out, indent=1))
+    return out, vq
+
+
+def table6_9(tables_path, vi_path, chosen_path, n_parts: int, path, n_trials: int,
+             max_steps: int, seed: int, noise: dict) -> pd.DataFrame:
+    """Conditions I-III in simulation, noisy sensing, uncompressed against the chosen map."""
+    grid, op = load_operator(tables_path)
+    _, policy = load_policy(vi_path)
+    ch = json.loads(Path(chosen_path).read_text())
+    vq = vq_map(tables_path, vi_path, parse_blocking(ch["blocking"]), ch["n_codewords"], n_parts)
+    maps = {"uncompressed": policy, "vq": vq.to_policy()}
+    sensor = sim.SensorNoise(**noise)
+    thesis = {"I": (1.00, 21.1, 1.00, 21.1), "II": (0.96, 30.0, 0.94, 29.2),
+              "III": (0.68, 28.5, 0.68, 27.2)}
+    rows = []
+    for k, cond in enumerate(("I", "II", "III")):
+        starts = sim.condition_starts(cond, n_trials, seed + k)
+        row = {"condition": cond, "n_trials": n_trials}
+        for name, pol in maps.items():
+            for mode, nz in (("noisy", sensor), ("exact", None)):
+                tr = sim.run(pol, grid, starts, max_steps, noise=nz, seed=seed + k,
+                             terminal=op.terminal)
+                row[f"{name}_{mode}_success_rate"] = tr.success_rate
+                row[f"{name}_{mode}_mean_steps"] = tr.mean_steps
+        t = thesis[cond]
+        row.update({"thesis_uncompressed_success_rate": t[0], "thesis_uncompressed_mean_steps":
+                    t[1], "thesis_vq_success_rate": t[2], "thesis_vq_mean_steps": t[3]})
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df
+
+
+def vq_tables(map_csvs, tables_path, vi_path, n_parts: int, ratios, out) -> None:
+    """The grid over blockings and N_c, and every table and figure drawn from it."""
+    from .. import plots_ball
+
+    grid_df = collect(map_csvs, out.grid)
+    pd.concat([at_ratio(grid_df, r) for r in ratios]).to_csv(out.fig6_14_csv, index=False,
+                                                             float_format="%.6g")
+    plots_ball.fig6_14(grid_df, list(ratios), out.fig6_14)
+    rankings(grid_df, ratios[0], out.table6_6)
+    rankings(grid_df, ratios[-1], out.table6_7)
+    sets = table6_8(grid_df, out.table6_8)
+    curves = grid_df.merge(sets[["set", "blocking"]], on="blocking")
+    curves.to_csv(out.fig6_15_csv, index=False, float_format="%.6g")
+    plots_ball.fig6_15(curves, out.fig6_15)
+    chosen(grid_df, tables_path, vi_path, n_parts, out.chosen)
+
+
+def xy_blocking(grid: tb.BallGrid, n_parts: int) -> tuple[int, ...]:
+    """The blocking in which each (x, y) cell of a partition is one vector (set B, Fig. 6.16)."""
+    nx, ny, nt, nr, nph = grid.shape
+    return (1, 1, nt // n_parts, nr, nph)
+
+
+def vq_figures(tables_path, vi_path, labels_dir, n_parts: int, fig6_16_png, fig6_17_png,
+               panels=(20, 10, 8, 7, 6, 5), n_codewords_map: int = 7) -> None:
+    """Fig. 6.16: the clustering of the first partition's (x, y) vectors as N_c falls;
+    Fig. 6.17: the VQ map with N_c = 7 on the slice of Fig. 6.12."""
+    from .. import plots_ball
+
+    grid, _ = load_policy(vi_path)
+    widths = xy_blocking(grid, n_parts)
+    labels = np.load(Path(labels_dir) / blocking_name(widths) / "labels.npz")
+    by_nc = {c: labels[f"p0_n{c}"] for c in panels if f"p0_n{c}" in labels}
+    plots_ball.fig6_16(by_nc, grid.shape[:2], fig6_16_png)
+    vq = vq_map(tables_path, vi_path, widths, n_codewords_map, n_parts)
+    plots_ball.fig6_12(grid, vq.to_policy(), fig6_17_png,
+                       title=f"VQ map {blocking_name(widths)}, N_c = {n_codewords_map}, "
+                             "ball at (0, -1200) mm, phi = 0")
