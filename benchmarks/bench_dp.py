@@ -8,8 +8,12 @@ MDPs: the puddle world at N = 100^2 and 200^2 (undiscounted, absorbing goal cell
 iteration converges without discounting). Each is exported from our SparseMDP to every
 tool's format (terminal cells become self-loops with reward 0) and solved by
 
-- ours: ``vqmdp.dp.value_iteration`` on the SparseMDP (Gauss-Seidel over CSR rows) and, for
-  the puddle, on the SeparableGridMDP (the structured kernel);
+- ours: ``vqmdp.dp.value_iteration`` on the SparseMDP: the serial Fig. 2.5 sweep (Gauss-Seidel,
+  over the compact lossless layout ``SparseMDP.sweep_rows()``; bit for bit the plain CSR loop),
+  the block Gauss-Seidel sweep (``blocks=2``: two contiguous state blocks swept in parallel on
+  two threads, each reading the other's values from the start of the sweep), the previous
+  plain CSR kernel (kept here as the before of the before/after) and, for the puddle, the
+  SeparableGridMDP (the structured kernel);
 - scipy.sparse: one CSR matrix per action, ``max_a (R_a + P_a @ V)`` (Jacobi sweeps);
 - QuantEcon ``DiscreteDP`` in state-action-pair form with a sparse Q: ``bellman_operator``
   swept at beta = 1 (its solvers refuse beta = 1), and ``solve('value_iteration')`` at
@@ -20,16 +24,24 @@ tool's format (terminal cells become self-loops with reward 0) and solved by
 
 Every method stops when the largest change of a sweep falls below --theta (the same test for
 all of them). Timings are medians over repeats; numba compilation is excluded (warm-up).
-The hardware bound is the bytes a CSR sweep must read over the streaming read bandwidth
-measured in the same run on a 1 GiB array.
+The hardware bound is the bytes a sweep must read over the streaming read bandwidth measured
+in the same run on a 1 GiB array, counted twice: for the plain float64/int32 CSR (the issue's
+definition) and for the compact layout our sweep actually reads (fewer bytes, a lower bound).
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
 import io
+import os
 import time
 import warnings
+
+# numba picks its threading layer once, when it first starts its threads, and importing
+# QuantEcon already does that: choose it before anything imports numba. GNU OpenMP, numba's
+# default where it is installed, lets idle threads spin, which on this shared machine cost
+# tens of ms per parallel sweep; workqueue does not. NUMBA_THREADING_LAYER set outside wins.
+os.environ.setdefault("NUMBA_THREADING_LAYER", "workqueue")
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -100,10 +112,22 @@ def measure_bandwidth(nbytes, repeats):
 
 def csr_sweep_bytes(mdp: SparseMDP) -> int:
     """Bytes one sweep over CSR rows must move: successor indices and probabilities per
-    nonzero, row pointers and rewards per (s, a) row, V read and written once."""
+    nonzero, row pointers and rewards per (s, a) row, final-state flags, V read and written
+    once."""
     rows = mdp.n_states * mdp.n_actions
     return (mdp.nnz * (mdp.succ.itemsize + mdp.prob.itemsize) + (rows + 1) * mdp.indptr.itemsize
-            + rows * mdp.reward.itemsize + 2 * mdp.n_states * 8)
+            + rows * mdp.reward.itemsize + mdp.n_states + 2 * mdp.n_states * 8)
+
+
+def layout_sweep_bytes(mdp: SparseMDP) -> int:
+    """The same for the compact layout our sweep reads (SweepRows.sweep_bytes)."""
+    return mdp.sweep_rows().sweep_bytes(mdp.n_states, mdp.n_actions)
+
+
+def layout_build_seconds(mdp: SparseMDP) -> float:
+    """Seconds to build the compact layout from the CSR (a fresh build, not the cached one)."""
+    from vqmdp.mdp import SweepRows
+    return SweepRows.build(mdp).seconds
 
 
 # ----------------------------------------------------------------------------- MDPs
@@ -212,14 +236,55 @@ class Run:
     work_sweeps: int | None = None  # sweeps of work done when it differs from ``sweeps``
 
 
-def run_ours(mdp, theta, max_sweeps):
+def run_ours(mdp, theta, max_sweeps, blocks=1):
     stamps = []
     t0 = time.perf_counter()
-    res = dp.value_iteration(mdp, theta=theta, max_sweeps=max_sweeps,
+    res = dp.value_iteration(mdp, theta=theta, max_sweeps=max_sweeps, blocks=blocks,
                              callback=lambda k, V, r: stamps.append(time.perf_counter()))
     seconds = time.perf_counter() - t0
     # sweep k runs between callbacks k-1 and k; the first also sets up, so it is left out
     return Run(res.V, res.sweeps, list(np.diff(stamps)), seconds)
+
+
+@numba.njit(cache=True)
+def _previous_csr_sweep(indptr, succ, prob, reward, terminal, V):
+    """The sweep vqmdp.dp ran before the compact layout: one (s, a) row after the other over
+    the plain CSR (int64 row pointers, int32 successors, float64 probabilities, unsigned
+    views). The new serial sweep gives bit for bit the same V."""
+    N, M = reward.shape
+    delta = 0.0
+    for s in range(N):
+        if terminal[s]:
+            continue
+        best = -np.inf
+        for a in range(M):
+            r = s * M + a
+            q = reward[s, a]
+            for j in range(indptr[r], indptr[r + 1]):
+                q += prob[j] * V[succ[j]]
+            if q > best:
+                best = q
+        d = abs(best - V[s])
+        if d > delta:
+            delta = d
+        V[s] = best
+    return delta
+
+
+def run_previous_csr(mdp: SparseMDP, theta, max_sweeps):
+    """value_iteration's loop around the previous kernel (same start, test and policy)."""
+    indptr, succ = mdp.indptr.view(np.uint64), mdp.succ.view(np.uint32)
+    times = []
+    t0 = time.perf_counter()
+    V = np.where(mdp.terminal, mdp.terminal_value, 0.0)
+    for _ in range(max_sweeps):
+        t = time.perf_counter()
+        delta = _previous_csr_sweep(indptr, succ, mdp.prob, mdp.reward, mdp.terminal, V)
+        times.append(time.perf_counter() - t)
+        if delta < theta:
+            break
+    dp.greedy(mdp, V)
+    return Run(V, len(times), times[1:], time.perf_counter() - t0)
 
 
 def run_scipy_jacobi(ex: Exported, theta, max_sweeps):
@@ -378,6 +443,8 @@ def warm_up():
     run_quantecon_bellman(ex, 1e-3, 5)
     run_quantecon_solve(ex, 1e-3, 5, 0.99)
     run_ours(discounted_as_terminal(tiny, 0.99), 1e-3, 5)
+    run_ours(tiny, 1e-3, 5, blocks=2)
+    run_previous_csr(tiny, 1e-3, 5)
 
 
 def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
@@ -389,9 +456,26 @@ def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
             "terminal_states": int(sparse.terminal.sum())}
     sweep_bytes = csr_sweep_bytes(sparse)
     bound_s = sweep_bytes / (bound_GBps * 1e9)
+    layout_s = layout_build_seconds(sparse)
+    layout_bytes = layout_sweep_bytes(sparse)
+    layout_bound_s = layout_bytes / (bound_GBps * 1e9)
+    ours_bytes = sparse_mdp_bytes(sparse) + sparse.sweep_rows().nbytes
+
+    def with_setup(run, seconds):
+        run.setup_seconds = seconds
+        return run
+
     methods = []  # (name, sweep kind, gamma, fn(max_sweeps) -> Run, model bytes, repeats)
     methods.append(("vqmdp_csr", "gauss-seidel", 1.0,
-                    lambda k: run_ours(sparse, theta, k), sparse_mdp_bytes(sparse), repeats))
+                    lambda k: with_setup(run_ours(sparse, theta, k), layout_s), ours_bytes,
+                    repeats))
+    methods.append((f"vqmdp_csr_blocks{args.blocks}",
+                    f"block gauss-seidel ({args.blocks} blocks, {args.threads} threads)", 1.0,
+                    lambda k: with_setup(run_ours(sparse, theta, k, blocks=args.blocks),
+                                         layout_s), ours_bytes, repeats))
+    methods.append(("vqmdp_csr_previous", "gauss-seidel (previous kernel)", 1.0,
+                    lambda k: run_previous_csr(sparse, theta, k), sparse_mdp_bytes(sparse),
+                    repeats))
     if separable is not None:
         sep_bytes = sum(getattr(separable, a).nbytes for a in (
             "kx_offsets", "kx_weights", "ky_offsets", "ky_weights", "boundary_indptr",
@@ -416,8 +500,15 @@ def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
                     per_action_bytes, 1))
 
     rows, runs = [], {}
+    # the repeats go round the methods (ours, peers, ours, ...), so that a change of the
+    # machine's load falls on all of them alike; the Python Gauss-Seidel runs once
+    all_solves = {name: [] for name, *_ in methods}
+    for rep in range(max(m[-1] for m in methods)):
+        for name, kind, gamma, fn, model_bytes, reps in methods:
+            if rep < reps:
+                all_solves[name].append(fn(big))
     for name, kind, gamma, fn, model_bytes, reps in methods:
-        solves = [fn(big) for _ in range(reps)]
+        solves = all_solves[name]
         runs[name] = solves[-1]
         # peak memory of setup + a short solve (every allocation of a sweep is made in the
         # first ones; the tool's end-of-solve work still runs); not for the Python
@@ -474,7 +565,10 @@ def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
                "export_s": 0.0 if name.startswith("vqmdp") else ex.seconds,
                "max_abs_dV_vs_ours": dV, "dV_compared_with": compared,
                "bytes_per_sweep": sweep_bytes, "bound_s_per_sweep": bound_s,
-               "bound_fraction": bound_s / s["median"]}
+               "bound_fraction": bound_s / s["median"],
+               "layout_bytes_per_sweep": layout_bytes, "layout_bound_s_per_sweep": layout_bound_s,
+               "layout_bound_fraction": layout_bound_s / s["median"],
+               "layout_build_s": layout_s}
         if r["gamma"] != 1.0:
             row["expected_gap_vs_undiscounted"] = expected_gap
             row["max_abs_dV_vs_ours_same_beta"] = float(np.abs(run.V - V_disc).max())
@@ -488,10 +582,10 @@ def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
     return out, check
 
 
-def verdicts(df, label, l3_bytes):
-    """Facts dp.md states for one MDP, computed from its rows."""
+def verdicts(df, label, l3_bytes, ours_name="vqmdp_csr"):
+    """Facts dp.md states for one MDP and one of our sweeps, computed from its rows."""
     d = df[df["mdp"] == label].set_index("method")
-    ours = d.loc["vqmdp_csr"]
+    ours = d.loc[ours_name]
     peers = d[~d.index.str.startswith("vqmdp")]
     fastest = peers["s_per_sweep"].idxmin()
     undiscounted_peers = peers[peers["gamma"] == 1.0]
@@ -506,6 +600,13 @@ def verdicts(df, label, l3_bytes):
            "total_ratio": undiscounted_peers.loc[fastest_total, "total_s"] / ours["total_s"],
            "bound_s": ours["bound_s_per_sweep"],
            "over_bound": ours["s_per_sweep"] / ours["bound_s_per_sweep"],
+           "layout_bound_s": ours["layout_bound_s_per_sweep"],
+           # the same comparisons on each method's fastest sweep, and the bandwidth of the
+           # bound test's fastest repeat: what the load of a shared machine disturbs least
+           "best_sweep_ratio": peers["s_per_sweep_min"].min() / ours["s_per_sweep_min"],
+           "best_over_best_bound": ours["s_per_sweep_min"] / (
+               ours["bytes_per_sweep"] / (ours["bandwidth_bound_best_GBps"] * 1e9)),
+           "over_layout_bound": ours["s_per_sweep"] / ours["layout_bound_s_per_sweep"],
            "fits_l3": bool(l3_bytes) and ours["bytes_per_sweep"] < l3_bytes,
            "best_bound_fraction": peers["bound_fraction"].max(),
            "best_bound_method": peers["bound_fraction"].idxmax()}
@@ -519,29 +620,100 @@ def verdicts(df, label, l3_bytes):
     return out
 
 
+TARGET_SPEEDUP, TARGET_OVER_BOUND = 1.5, 2.0   # issue 8: >= 1.5x the fastest peer, <= 2x bound
+
+
+def acceptance(df, args, l3_bytes):
+    """One row per MDP and each of our CSR sweeps: the issue's two targets, PASS or FAIL."""
+    out = []
+    verdict = lambda ok: "PASS" if ok else "FAIL"  # noqa: E731
+    for label in df["mdp"].unique():
+        for name in ("vqmdp_csr", f"vqmdp_csr_blocks{args.blocks}"):
+            v = verdicts(df, label, l3_bytes, name)
+            out.append({
+                "MDP": label, "our sweep": name, "sweeps": v["ours_sweeps"],
+                "ms/sweep": v["ours_s"] * 1e3, "fastest peer": v["fastest_peer"],
+                "peer ms/sweep": v["fastest_s"] * 1e3,
+                "x faster per sweep": v["per_sweep_ratio"],
+                "≥ 1.5x": verdict(v["per_sweep_ratio"] >= TARGET_SPEEDUP),
+                "CSR bound ms": v["bound_s"] * 1e3, "time / CSR bound": v["over_bound"],
+                "≤ 2x CSR bound": verdict(v["over_bound"] <= TARGET_OVER_BOUND),
+                "layout bound ms": v["layout_bound_s"] * 1e3,
+                "time / layout bound": v["over_layout_bound"],
+                "≤ 2x layout bound": verdict(v["over_layout_bound"] <= TARGET_OVER_BOUND),
+                "total s": v["ours_total"], "x faster in total": v["total_ratio"],
+                "x faster, fastest sweeps": v["best_sweep_ratio"],
+                "fastest sweep / CSR bound at best GB/s": v["best_over_best_bound"]})
+    return pd.DataFrame(out)
+
+
 def _faster(ratio):
     """'1.52x faster' or '1.67x slower' for ours, given peer time / our time."""
     return f"{ratio:.2f}x faster" if ratio >= 1 else f"{1 / ratio:.2f}x slower"
 
 
+def acceptance_markdown(df, args, l3):
+    """The acceptance table of issue 8 and one verdict line per MDP."""
+    acc = acceptance(df, args, l3)
+    L = ["## Acceptance (issue 8)", "",
+         f"Targets, per MDP: our general CSR sweep at least {TARGET_SPEEDUP}x faster per sweep "
+         f"than the fastest peer, and its time per sweep within {TARGET_OVER_BOUND:g}x of the "
+         "memory-bandwidth bound (bytes a sweep must read / measured streaming bandwidth). The "
+         "bound is given twice: for the bytes of the plain float64/int32 CSR (*CSR bound*, the "
+         "issue's definition) and for the bytes of the compact layout our sweep actually reads "
+         "(*layout bound*, lower, so harder to come within 2x of). Two of our sweeps: "
+         "`vqmdp_csr`, the serial Fig. 2.5 sweep (the default, one thread), and "
+         f"`vqmdp_csr_blocks{args.blocks}`, block Gauss-Seidel on {args.threads} threads (not "
+         "Fig. 2.5: it needs more sweeps, so compare the totals too). The peers are "
+         "single-threaded. PASS/FAIL is judged on medians, as the issue asks; the last two "
+         "columns repeat the comparisons on each method's fastest sweep (and the fastest "
+         "repeat of the bandwidth test), which the other jobs on this machine disturb least.",
+         "",
+         markdown_table(acc, "{:.3g}"), ""]
+    for label in acc["MDP"].unique():
+        a = acc[acc["MDP"] == label]
+        both = a[(a["≥ 1.5x"] == "PASS") & (a["≤ 2x CSR bound"] == "PASS")]
+        strict = both[both["≤ 2x layout bound"] == "PASS"]
+        line = (f"- **{label}**: " + ("**PASS**" if len(both) else "**FAIL**")
+                + " on both targets with the CSR bound"
+                + (f" ({', '.join(both['our sweep'])})" if len(both) else "")
+                + "; with the layout bound: " + ("**PASS**" if len(strict) else "**FAIL**")
+                + (f" ({', '.join(strict['our sweep'])})" if len(strict) else "") + ".")
+        L.append(line)
+    return L + [""]
+
+
 def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, args):
+    l3 = cache_bytes().get("L3", 0)
     L = ["# Value iteration: vqmdp against its peers and the memory bandwidth", "",
          "Written by `python benchmarks/bench_dp.py`; every number below comes from that one "
          "run (the CSV beside this file holds them all). The machine is shared with other "
          "jobs: read the ratios, measured minutes apart in one run, more than the absolute "
-         "times.", "", "## Machine", "", machine_markdown(info), "",
+         f"times (1-minute load average at the start: "
+         f"{info.get('load_average_1min_at_start', 'n/a')}, at the end: "
+         f"{info.get('load_average_1min_at_end', 'n/a')}, on "
+         f"{info.get('usable_cpus', 'n/a')} CPUs).", "",
+         *acceptance_markdown(df, args, l3), "## Machine", "", machine_markdown(info), "",
          "## Streaming bandwidth (1 GiB arrays)", "",
          markdown_table(pd.DataFrame([{"test": k, "median GB/s": v["median_GBps"],
                                        "best GB/s": v["best_GBps"]}
                                       for k, v in bandwidth.items()]), "{:.2f}"), "",
-         f"The bound uses the best median read: {bound_name}, {bound_GBps:.2f} GB/s. Bytes a "
-         "CSR sweep must move = nnz x (4 B index + 8 B probability) + (N M + 1) x 8 B row "
-         "pointers + N M x 8 B rewards + N x 16 B (V read and written).", "",
+         f"The bound uses the best median read: {bound_name}, {bound_GBps:.2f} GB/s (two "
+         "threads: a serial sweep cannot use all of it). Bytes a CSR sweep must move = nnz x "
+         "(4 B index + 8 B probability) + (N M + 1) x 8 B row pointers + N M x 8 B rewards + "
+         "N x 1 B final-state flags + N x 16 B (V read and written). Bytes our layout "
+         "(`SparseMDP.sweep_rows()`, lossless) must move = nnz x (2 B offset to the state, or "
+         "4 B index where a successor is 2^15 or more states away, + 2 B code into the table of "
+         "distinct probabilities, or 8 B where there are too many of them) + the table once "
+         "+ (N + 1) x 8 B state pointers + N M x 2 B row lengths + N M x 8 B rewards + N x 1 B "
+         "flags + N x 16 B.", "",
          f"## Results (common stopping test: largest change of a sweep < {args.theta:g})", ""]
     cols = {"method": "method", "sweep": "sweep", "gamma": "γ", "sweeps": "sweeps",
             "s_per_sweep": "s/sweep (median)", "s_per_sweep_min": "min",
             "s_per_sweep_max": "max", "updates_per_s": "successor updates/s",
-            "total_s": "total s", "setup_s": "setup s", "bound_fraction": "bound / s-per-sweep",
+            "total_s": "total s", "setup_s": "setup s",
+            "bound_fraction": "CSR bound / s-per-sweep",
+            "layout_bound_fraction": "layout bound / s-per-sweep",
             "peak_tracemalloc_MB": "peak MB (tracemalloc)", "peak_rss_MB": "peak MB (RSS rise)",
             "max_abs_dV_vs_ours": "max abs(V - V_ours)"}
     for label in df["mdp"].unique():
@@ -552,7 +724,10 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
         L += [f"### {label}: N = {first['N']:,}, M = {first['M']}, nnz = {first['nnz']:,}, "
               f"{first['terminal_states']:,} terminal states; "
               f"{first['bytes_per_sweep'] / 1e6:.0f} MB per CSR sweep, bound "
-              f"{first['bound_s_per_sweep'] * 1e3:.1f} ms", "",
+              f"{first['bound_s_per_sweep'] * 1e3:.1f} ms; "
+              f"{first['layout_bytes_per_sweep'] / 1e6:.0f} MB per sweep of our layout, bound "
+              f"{first['layout_bound_s_per_sweep'] * 1e3:.1f} ms (built in "
+              f"{first['layout_build_s']:.2f} s)", "",
               markdown_table(d[list(cols)].rename(columns=cols)), ""]
         notes = []
         ext = d[d["sweeps_extrapolated"]]
@@ -571,21 +746,38 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
         L += [f"- {n}" for n in notes] + ([""] if notes else [])
 
     L += ["## Verdicts", ""]
-    l3 = cache_bytes().get("L3", 0)
     for label in df["mdp"].unique():
         v = verdicts(df, label, l3)
         met = lambda ok: "**met**" if ok else "**not met**"  # noqa: E731
-        L.append(f"- **{label}**: per sweep, our CSR sweep takes {v['ours_s'] * 1e3:.1f} ms, "
-                 f"the fastest peer ({v['fastest_peer']}) {v['fastest_s'] * 1e3:.1f} ms: ours is "
-                 f"{_faster(v['per_sweep_ratio'])} (target: at least 1.5x faster, "
+        vb = verdicts(df, label, l3, f"vqmdp_csr_blocks{args.blocks}")
+        d = df[df["mdp"] == label].set_index("method")
+        prev = d.loc["vqmdp_csr_previous"]
+        L.append(f"- **{label}**: per sweep, our serial CSR sweep takes {v['ours_s'] * 1e3:.1f} "
+                 f"ms, the fastest peer ({v['fastest_peer']}) {v['fastest_s'] * 1e3:.1f} ms: "
+                 f"ours is {_faster(v['per_sweep_ratio'])} (target: at least 1.5x faster, "
                  f"{met(v['per_sweep_ratio'] >= 1.5)}). To the tolerance, with "
                  f"{v['ours_sweeps']} Gauss-Seidel sweeps against "
                  f"{v['fastest_total_sweeps']} Jacobi sweeps, ours takes {v['ours_total']:.3g} s "
                  f"and the fastest undiscounted peer ({v['fastest_total_peer']}) "
                  f"{v['fastest_total']:.3g} s: ours is {_faster(v['total_ratio'])}. "
                  f"Bandwidth: our sweep takes {v['over_bound']:.2f}x the "
-                 f"{v['bound_s'] * 1e3:.1f} ms bound (target: within 2x, "
-                 f"{met(v['over_bound'] <= 2)}).")
+                 f"{v['bound_s'] * 1e3:.1f} ms CSR bound (target: within 2x, "
+                 f"{met(v['over_bound'] <= 2)}) and {v['over_layout_bound']:.2f}x the "
+                 f"{v['layout_bound_s'] * 1e3:.1f} ms bound of the bytes our layout reads "
+                 f"({met(v['over_layout_bound'] <= 2)}).")
+        L.append(f"  Block Gauss-Seidel ({args.blocks} blocks, {args.threads} threads): "
+                 f"{vb['ours_s'] * 1e3:.1f} ms per sweep, {_faster(vb['per_sweep_ratio'])} than "
+                 f"the fastest peer, {vb['over_bound']:.2f}x the CSR bound and "
+                 f"{vb['over_layout_bound']:.2f}x the layout bound; {vb['ours_sweeps']} sweeps "
+                 f"(serial: {v['ours_sweeps']}), {vb['ours_total']:.3g} s in total, "
+                 f"{_faster(vb['total_ratio'])} than the fastest peer's total and "
+                 f"{_faster(v['ours_total'] / vb['ours_total'])} than the serial sweep's.")
+        L.append(f"  Before/after in this run: the previous kernel (plain int64/int32/float64 CSR) "
+                 f"takes {prev['s_per_sweep'] * 1e3:.1f} ms per sweep "
+                 f"({prev['s_per_sweep'] / prev['bound_s_per_sweep']:.2f}x the CSR bound), "
+                 f"the serial sweep on the compact layout is "
+                 f"{_faster(prev['s_per_sweep'] / v['ours_s'])}, with the same V "
+                 f"(max abs difference {prev['max_abs_dV_vs_ours']:.2g}).")
         if v["fits_l3"]:
             L.append(f"  The {df.loc[df['mdp'] == label, 'bytes_per_sweep'].iloc[0] / 1e6:.0f} MB "
                      f"a sweep reads fit in the {l3 >> 20} MiB L3 cache this machine reports, so "
@@ -603,6 +795,26 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
           "- Sweeps: ours and ValueIterationGS are Gauss-Seidel (in place, ascending states); "
           "scipy, QuantEcon and ValueIteration are Jacobi (a new V from the old), which needs "
           "more sweeps to the same test. Both sweep counts are in the tables as measured.",
+          "- vqmdp_csr: `value_iteration(SparseMDP)`, the default serial sweep of Fig. 2.5. It "
+          "reads the rows from `SparseMDP.sweep_rows()`, a lossless re-encoding built once "
+          "per MDP and cached (its build time is our setup s; its arrays are in model_bytes): "
+          "16-bit successor offsets where they fit, 16-bit codes into a table of the distinct "
+          "float64 probabilities where there are few, a per-state pointer plus 16-bit row "
+          "lengths instead of per-(s, a) row pointers, unsigned indices throughout (no "
+          "negative-index wrap in the inner loop). Every row is still summed in entry order, "
+          "so V is bit for bit the one of the plain CSR loop (vqmdp_csr_previous, the kernel "
+          "this replaced, timed in the same run; its max abs(V - V_ours) is 0).",
+          f"- vqmdp_csr_blocks{args.blocks}: `value_iteration(SparseMDP, blocks="
+          f"{args.blocks})`, block Gauss-Seidel: the states are cut into {args.blocks} "
+          "contiguous blocks of about equal work, swept in parallel (numba prange over the "
+          "blocks); each block is swept in place in its own copy of V and reads the other "
+          "blocks' values as they stood at the start of the sweep, then the copies are merged. "
+          "Same fixed point; the result does not depend on the number of threads or their "
+          "timing (tested bit for bit with 1 and 2 threads), but it is not the serial sweep's "
+          "V, and it needs more sweeps wherever successors cross the cut. numba's threading "
+          f"layer: {info.get('numba_threading_layer', 'n/a')} (NUMBA_THREADING_LAYER; GNU "
+          "OpenMP, numba's default here, lets idle threads spin, and on this shared machine "
+          "that cost tens of ms per sweep).",
           "- s/sweep: median (min, max) over the sweeps of the timed solves: ours between "
           "successive callbacks (the first sweep, which also sets up, left out); scipy and "
           "QuantEcon's bellman_operator each call timed with its convergence test; "
@@ -625,9 +837,10 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
           "not counted, so it is a lower bound, 0 where everything fit in reused memory. The "
           "model itself (model_bytes in the CSV) was allocated before and is not included. "
           "The Python Gauss-Seidel has no memory run where it is extrapolated.",
-          "- bound / s-per-sweep: the bandwidth bound of a CSR sweep over the method's "
-          "measured s/sweep (1 = at the bound). The structured kernel reads no CSR rows, so "
-          "for it this only says how far below the CSR sweep's cost it gets.",
+          "- CSR bound / s-per-sweep: the bandwidth bound of a CSR sweep over the method's "
+          "measured s/sweep (1 = at the bound); layout bound / s-per-sweep: the same with the "
+          "bytes of our compact layout. The structured kernel reads no CSR rows, so for it "
+          "this only says how far below the CSR sweep's cost it gets.",
           "- QuantEcon refuses β = 1 in its solvers, so its bellman_operator is swept by hand "
           f"at β = 1, and solve(method='value_iteration') runs at β = {args.beta} with "
           "epsilon chosen so that its stopping test, max abs(Tv - v) < ε(1-β)/(2β), is the "
@@ -675,6 +888,7 @@ def main():
     ap.add_argument("--bandwidth-gib", type=float, default=1.0)
     ap.add_argument("--bandwidth-repeats", type=int, default=7)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--blocks", type=int, default=2, help="blocks of our block Gauss-Seidel")
     ap.add_argument("--out-dir", default="results/bench")
     args = ap.parse_args()
     t_start = time.perf_counter()
@@ -685,6 +899,7 @@ def main():
     except (OSError, ValueError, IndexError):
         pass
     warm_up()
+    info["numba_threading_layer"] = numba.threading_layer()
     bandwidth = measure_bandwidth(int(args.bandwidth_gib * GIB), args.bandwidth_repeats)
     reads = {k: v for k, v in bandwidth.items() if k.endswith("_read")}
     bound_name = max(reads, key=lambda k: reads[k]["median_GBps"])
@@ -719,6 +934,7 @@ def main():
         df[f"machine_{k}"] = v
     df["bandwidth_bound_test"] = bound_name
     df["bandwidth_bound_GBps"] = bound_GBps
+    df["bandwidth_bound_best_GBps"] = bandwidth[bound_name]["best_GBps"]
     for k, v in bandwidth.items():
         df[f"bandwidth_{k}_GBps"] = v["median_GBps"]
     out_dir = Path(args.out_dir)
@@ -728,6 +944,8 @@ def main():
         pd.DataFrame(checks).to_csv(out_dir / "dp_mdptoolbox_check.csv", index=False,
                                     float_format="%.6g")
     info["bench_seconds"] = round(time.perf_counter() - t_start, 1)
+    with contextlib.suppress(OSError):
+        info["load_average_1min_at_end"] = round(os.getloadavg()[0], 2)
     write_markdown(out_dir / "dp.md", df, checks, bandwidth, bound_name, bound_GBps, info, args)
     print(df[["mdp", "method", "sweeps", "s_per_sweep", "total_s", "bound_fraction",
               "max_abs_dV_vs_ours"]].to_string(index=False))

@@ -5,6 +5,16 @@ falls below ``theta``, then the greedy policy of Eq. 2.12); ``policy_evaluation`
 Fig. 2.4, or an exact sparse linear solve. Both take a ``SparseMDP`` or a
 ``SeparableGridMDP``.
 
+For ``SparseMDP`` a sweep reads the rows from ``SparseMDP.sweep_rows()``, a compact lossless
+copy of the CSR (16-bit successor offsets and 16-bit codes into the table of distinct
+probabilities where they fit, per-state pointers and 16-bit row lengths, unsigned indices); each
+row is still summed in entry order, so V is bit for bit that of the plain CSR loop, with fewer
+bytes and instructions per entry (benchmarks/bench_dp.py).
+``blocks > 1`` swaps Fig. 2.5 for block Gauss-Seidel on numba's threads (see
+``value_iteration``). Under GNU OpenMP (numba's default layer where it is installed) idle
+threads spin, which costs many ms per sweep on a machine that is busy with other work; set
+NUMBA_THREADING_LAYER=workqueue there.
+
 For ``SeparableGridMDP`` a sweep is Gauss-Seidel over grid rows and Jacobi within a row:
 every cell of a row is backed up from the values as they stand when the row starts, then the
 row is written. It reaches the same fixed point as the cell-by-cell sweep of Fig. 2.5 and
@@ -18,6 +28,8 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 from .mdp import SeparableGridMDP, SparseMDP
 
@@ -37,28 +49,110 @@ class Result:
 
 
 # ----------------------------------------------------------------------------- kernels
+def _prob(prob, table, j):
+    """Probability of entry j of a SweepRows layout (float64 values, or codes into table)."""
+
+
+@overload(_prob, inline="always")
+def _prob_impl(prob, table, j):
+    if isinstance(prob.dtype, types.Float):
+        return lambda prob, table, j: prob[j]
+    return lambda prob, table, j: table[prob[j]]
+
+
 @numba.njit(cache=True)
-def _sparse_sweep(indptr, succ, prob, reward, terminal, V, fixed, descending):
-    N, M = reward.shape
+def _row(succ, prob, table, base, b, e, V, q):
+    """q + sum_j p_j V(t_j) over entries b..e-1, in entry order; t_j = base + succ[j]."""
+    for j in range(b, e):
+        q += _prob(prob, table, j) * V[base + succ[j]]
+    return q
+
+
+@numba.njit(cache=True)
+def _sweep_states(lo, hi, state_ptr, count, succ, relative, prob, table, reward, terminal, V,
+                  fixed, descending):
+    """Back up states lo..hi-1 in place (Eq. 2.11), ascending or descending; the largest change.
+
+    Each row adds its products in entry order, starting from the reward, and the best is taken
+    in action order: bit for bit the plain loop over the CSR rows. (Summing a state's rows side
+    by side as independent add chains was tried and measured slower on every benchmark MDP.)
+    """
+    M = reward.shape[1]
     delta = 0.0
-    for k in range(N):
-        s = N - 1 - k if descending else k
+    for k in range(hi - lo):
+        s = hi - 1 - k if descending else lo + k
         if terminal[s]:
             continue
-        best = -np.inf
-        a0, a1 = (0, M) if fixed[s] < 0 else (fixed[s], fixed[s] + 1)
-        for a in range(a0, a1):
-            r = s * M + a
-            q = reward[s, a]
-            for j in range(indptr[r], indptr[r + 1]):
-                q += prob[j] * V[succ[j]]
-            if q > best:
-                best = q
+        # successor of entry j: base + succ[j], in uint64 arithmetic (modulo 2^64)
+        base = np.uint64(s) - np.uint64(1 << 15) if relative else np.uint64(0)
+        b = state_ptr[s]
+        if fixed[s] >= 0:
+            a = fixed[s]
+            for c in range(a):
+                b += count[s, c]
+            best = _row(succ, prob, table, base, b, b + count[s, a], V, reward[s, a])
+        else:
+            best = -np.inf
+            for a in range(M):
+                e = b + count[s, a]
+                q = _row(succ, prob, table, base, b, e, V, reward[s, a])
+                b = e
+                if q > best:
+                    best = q
         d = abs(best - V[s])
         if d > delta:
             delta = d
         V[s] = best
     return delta
+
+
+@numba.njit(cache=True)
+def _sparse_sweep(state_ptr, count, succ, relative, prob, table, reward, terminal, V, fixed,
+                  descending):
+    """One sweep of Fig. 2.5 over every state, in place (Gauss-Seidel)."""
+    return _sweep_states(0, reward.shape[0], state_ptr, count, succ, relative, prob, table,
+                         reward, terminal, V, fixed, descending)
+
+
+@numba.njit(cache=True, parallel=True)
+def _block_sweep(bounds, state_ptr, count, succ, relative, prob, table, reward, terminal, V, W,
+                 fixed, descending):
+    """One block Gauss-Seidel sweep: block b (states bounds[b]..bounds[b+1]-1) is swept in
+    place in its own copy W[b] of V, so it reads the other blocks as they stood when the sweep
+    began; then every block's new values go to V and to every copy. The blocks run in
+    parallel, and nothing a block reads depends on when the others run: the result is the
+    same for any number of threads (1 included)."""
+    B = bounds.size - 1
+    deltas = np.zeros(B)
+    for b in numba.prange(B):
+        deltas[b] = _sweep_states(bounds[b], bounds[b + 1], state_ptr, count, succ, relative,
+                                  prob, table, reward, terminal, W[b], fixed, descending)
+    for b in numba.prange(B):
+        for s in range(bounds[b], bounds[b + 1]):
+            V[s] = W[b, s]
+    for b in numba.prange(B):
+        for s in range(V.size):
+            W[b, s] = V[s]
+    return deltas.max()
+
+
+def block_bounds(mdp: SparseMDP, blocks: int) -> np.ndarray:
+    """State boundaries of ``blocks`` contiguous blocks with about equal numbers of entries
+    (each block at least one state); depends on the MDP only."""
+    N = mdp.n_states
+    if not (isinstance(blocks, (int, np.integer)) and 1 <= blocks <= N):
+        raise ValueError(f"blocks must be an integer in 1..{N}, got {blocks!r}")
+    state_ptr = mdp.indptr[::mdp.n_actions]
+    # work of a state: its entries, plus one for the state itself
+    work = state_ptr + np.arange(N + 1)
+    cuts = np.searchsorted(work, work[-1] * np.arange(1, blocks) / blocks)
+    bounds = np.concatenate([[0], cuts, [N]]).astype(np.int64)
+    # at least one state per block, still increasing
+    for b in range(1, blocks):
+        bounds[b] = max(bounds[b], bounds[b - 1] + 1)
+    for b in range(blocks - 1, 0, -1):
+        bounds[b] = min(bounds[b], bounds[b + 1] - 1)
+    return bounds
 
 
 @numba.njit(cache=True)
@@ -186,7 +280,8 @@ def _check_policy(mdp, policy):
     return np.where(mdp.terminal, 0, policy)
 
 
-def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback, residuals0=None):
+def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback, residuals0=None,
+                blocks=1):
     if order not in _ORDERS:
         raise ValueError(f"order must be one of {_ORDERS}, got {order!r}")
     if not theta > 0:
@@ -196,16 +291,24 @@ def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback, residuals0=No
     if residuals and residuals[-1] < theta:  # resumed after the last sweep
         return np.asarray(residuals), True
     if isinstance(mdp, SeparableGridMDP):
+        if blocks != 1:
+            raise ValueError("blocks applies to a SparseMDP only; the separable sweep is "
+                             "serial")
         H = _separable_H(mdp, V)
         row_buf = np.empty(mdp.shape[1])
         no_q = np.empty((0, 0))
         sweep = lambda: _separable_sweep(mdp, V, H, fixed, descending, row_buf, no_q)  # noqa: E731
     elif isinstance(mdp, SparseMDP):
-        # unsigned views of the same buffers: numba then skips the negative-index wrap in the
-        # inner loop (1.3-1.8x per sweep in benchmarks/bench_dp.py, bitwise the same V)
-        indptr, succ = mdp.indptr.view(np.uint64), mdp.succ.view(np.uint32)
-        sweep = lambda: _sparse_sweep(indptr, succ, mdp.prob, mdp.reward,  # noqa: E731
-                                      mdp.terminal, V, fixed, descending)
+        rows = mdp.sweep_rows()
+        args = (rows.state_ptr, rows.count, rows.succ, rows.relative, rows.prob, rows.table,
+                mdp.reward, mdp.terminal)
+        if blocks == 1:
+            sweep = lambda: _sparse_sweep(*args, V, fixed, descending)  # noqa: E731
+        else:
+            bounds = block_bounds(mdp, blocks)
+            W = np.empty((blocks, V.size))
+            W[:] = V
+            sweep = lambda: _block_sweep(bounds, *args, V, W, fixed, descending)  # noqa: E731
     else:
         raise TypeError(f"not an MDP: {type(mdp).__name__}")
     converged = False
@@ -223,32 +326,40 @@ def _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback, residuals0=No
 
 
 def value_iteration(mdp, theta: float = 1e-6, max_sweeps: int = 100_000, V0=None,
-                    order: str = "ascending", callback=None, residuals0=None) -> Result:
+                    order: str = "ascending", callback=None, residuals0=None,
+                    blocks: int = 1) -> Result:
     """Fig. 2.5: in-place sweeps of Eq. 2.11 until the largest change is below ``theta``.
 
     ``V0`` starts from given values; with ``residuals0``, the residuals of the sweeps that
     produced V0, a run resumes where it stopped and ends exactly as an uninterrupted run.
     ``callback(sweep, V, residuals)`` is called after every sweep (progress, checkpoints).
     The policy is Eq. 2.12 on the final V, ties going to the lowest action index.
+
+    ``blocks > 1`` (SparseMDP only) sweeps by block Gauss-Seidel instead: the states are cut
+    into that many contiguous blocks of about equal work, swept in parallel on numba's
+    threads; inside a block in place (in ``order``), while the other blocks' values are read
+    as they stood at the start of the sweep. Same fixed point, usually a few more sweeps
+    than Fig. 2.5; the result depends on ``blocks``, not on the number of threads.
     """
     t0 = time.perf_counter()
     V = _initial_values(mdp, V0)
     fixed = np.full(mdp.n_states, -1, dtype=np.int64)
     residuals, converged = _sweep_loop(mdp, V, fixed, theta, max_sweeps, order, callback,
-                                       residuals0)
+                                       residuals0, blocks)
     policy = greedy(mdp, V)
     return Result(V, policy, len(residuals), residuals, converged, time.perf_counter() - t0)
 
 
 def policy_evaluation(mdp, policy, theta: float = 1e-6, max_sweeps: int = 100_000, V0=None,
                       method: str = "iterative", order: str = "ascending",
-                      traps: str = "raise") -> Result:
+                      traps: str = "raise", blocks: int = 1) -> Result:
     """V^pi of a fixed policy: Fig. 2.4 (``iterative``) or a sparse linear solve (``direct``).
 
     The direct solve needs the policy to reach a final state with probability 1; a state from
     which it may never does (it can reach a state that cannot reach the goal) has value -inf.
     ``traps='raise'`` makes such a state a ValueError, ``traps='inf'`` returns the -inf values
     (the solve then runs on the other states, whose successors are all finite).
+    ``blocks``: as in ``value_iteration`` (iterative only).
     """
     t0 = time.perf_counter()
     policy = _check_policy(mdp, policy)
@@ -260,7 +371,8 @@ def policy_evaluation(mdp, policy, theta: float = 1e-6, max_sweeps: int = 100_00
     if method != "iterative":
         raise ValueError(f"method must be 'iterative' or 'direct', got {method!r}")
     V = _initial_values(mdp, V0)
-    residuals, converged = _sweep_loop(mdp, V, policy, theta, max_sweeps, order, None)
+    residuals, converged = _sweep_loop(mdp, V, policy, theta, max_sweeps, order, None,
+                                       blocks=blocks)
     return Result(V, policy, len(residuals), residuals, converged, time.perf_counter() - t0)
 
 

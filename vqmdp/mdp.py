@@ -10,6 +10,7 @@ Both are undiscounted with absorbing final states whose values are fixed (Eq. 2.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numba
@@ -42,6 +43,9 @@ class SparseMDP:
     ``reward[s, a]`` is the expected reward of a step (Eq. 2.18 averages it over the cell);
     ``dropped[s, a]`` is the probability mass that the cut-off removed before renormalising.
     Rows of final states may be empty: they are never backed up.
+
+    The arrays are taken as fixed once the MDP is built: ``sweep_rows()`` caches a compact
+    copy of the rows (``SweepRows``) for value iteration on first use.
     """
 
     n_states: int
@@ -53,6 +57,7 @@ class SparseMDP:
     terminal: np.ndarray
     terminal_value: np.ndarray = 0.0
     dropped: np.ndarray | None = None
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         N, M = int(self.n_states), int(self.n_actions)
@@ -108,6 +113,136 @@ class SparseMDP:
         if bad.size:
             s, a = map(int, bad[0])
             raise ValueError(f"row (s={s}, a={a}) sums to {float(sums[s, a])!r}, not 1")
+
+    def sweep_rows(self) -> "SweepRows":
+        """The rows in the compact, lossless layout the value-iteration sweep reads (built on
+        first use, then cached)."""
+        if "sweep_rows" not in self._cache:
+            self._cache["sweep_rows"] = SweepRows.build(self)
+        return self._cache["sweep_rows"]
+
+
+_PROB_TABLE_MAX = 1 << 16   # distinct probabilities a uint16 code can name
+
+
+@dataclass(frozen=True)
+class SweepRows:
+    """The (s, a) rows of a SparseMDP re-encoded, losslessly, for fewer bytes per sweep.
+
+    The entries of state s are ``state_ptr[s]:state_ptr[s + 1]``, its actions' rows one after
+    the other in action order, ``count[s, a]`` entries each (uint16, uint32 where a row is
+    longer): the per-(s, a) int64 row pointers are not needed. Entry j is successor
+    ``s + succ[j] - 2^15`` when ``relative`` (uint16 offsets, biased by 2^15, used when every
+    -2^15 <= t - s < 2^15), else ``succ[j]`` (the int32 state indices, as uint32); its
+    probability is ``table[prob[j]]`` when ``table`` is not empty (uint16 codes into the
+    distinct probabilities, bit for bit, used when there are at most 2^16 of them and at
+    most a quarter as many as entries), else ``prob[j]`` (float64). Entries keep their order,
+    so a sweep over this layout adds exactly the same float64 products in the same order as
+    one over the CSR. Every index is unsigned, so numba's kernels need no negative-index wrap
+    in the inner loop. ``seconds``: the time the build took.
+    """
+
+    state_ptr: np.ndarray
+    count: np.ndarray
+    succ: np.ndarray
+    relative: bool
+    prob: np.ndarray
+    table: np.ndarray
+    seconds: float
+
+    @classmethod
+    def build(cls, mdp: SparseMDP) -> "SweepRows":
+        t0 = time.perf_counter()
+        N, M = mdp.n_states, mdp.n_actions
+        state_ptr = np.ascontiguousarray(mdp.indptr[::M]).view(np.uint64)
+        lengths = np.diff(mdp.indptr).reshape(N, M)
+        count = lengths.astype(np.uint16 if lengths.max(initial=0) < (1 << 16) else np.uint32)
+        lo, hi = _offset_range(mdp.indptr, mdp.succ, M)
+        relative = lo >= -(1 << 15) and hi < (1 << 15)
+        if relative:
+            succ = np.empty(mdp.nnz, dtype=np.uint16)
+            _fill_offsets(mdp.indptr, mdp.succ, M, 1 << 15, succ)
+        else:
+            succ = mdp.succ.view(np.uint32)
+        # codes only where table and codes take at most half the bytes of the float64 values
+        limit = min(_PROB_TABLE_MAX, mdp.nnz // 4)
+        bits, code, ok = _probability_codes(mdp.prob.view(np.uint64), limit)
+        if ok:
+            prob, table = code, bits.view(np.float64)
+        else:
+            prob, table = mdp.prob, np.zeros(0)
+        return cls(state_ptr, count, succ, bool(relative), prob, table, time.perf_counter() - t0)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the arrays of this layout that are not the MDP's own."""
+        return sum(a.nbytes for a in (self.state_ptr, self.count, self.succ, self.prob,
+                                      self.table))
+
+    def sweep_bytes(self, n_states: int, n_actions: int) -> int:
+        """Bytes one sweep over this layout reads at least once: per entry its successor and
+        probability code, the probability table once, the state pointers and row counts,
+        rewards and final-state flags, V read and written once."""
+        nnz = self.succ.size
+        return (nnz * (self.succ.itemsize + self.prob.itemsize) + self.table.nbytes
+                + self.state_ptr.nbytes + self.count.nbytes + n_states * n_actions * 8
+                + n_states + 2 * n_states * 8)
+
+
+@numba.njit(cache=True)
+def _offset_range(indptr, succ, M):
+    """(min, max) of succ[j] - s over all entries j of state s."""
+    lo, hi = 0, 0
+    N = (indptr.size - 1) // M
+    for s in range(N):
+        for j in range(indptr[s * M], indptr[(s + 1) * M]):
+            d = np.int64(succ[j]) - s
+            lo = min(lo, d)
+            hi = max(hi, d)
+    return lo, hi
+
+
+@numba.njit(cache=True)
+def _fill_offsets(indptr, succ, M, bias, out):
+    N = (indptr.size - 1) // M
+    for s in range(N):
+        for j in range(indptr[s * M], indptr[(s + 1) * M]):
+            out[j] = np.int64(succ[j]) - s + bias
+
+
+@numba.njit(cache=True)
+def _probability_codes(bits, limit):
+    """(distinct bit patterns in first-seen order, uint16 code of every entry, True), or
+    (empty, empty, False) once there are more than ``limit`` of them; an open-addressing hash
+    on the float64 bit patterns, so equal means bit for bit equal."""
+    if limit < 1 or bits.size == 0:
+        return np.zeros(0, dtype=np.uint64), np.zeros(0, dtype=np.uint16), False
+    size, log_size = 16, 4          # a power of two, at least twice the table
+    while size < 2 * limit:
+        size, log_size = 2 * size, log_size + 1
+    shift = np.uint64(64 - log_size)
+    mask = size - 1
+    keys = np.zeros(size, dtype=np.uint64)
+    used = np.zeros(size, dtype=np.bool_)
+    slot_code = np.zeros(size, dtype=np.int64)
+    table = np.empty(limit, dtype=np.uint64)
+    code = np.empty(bits.size, dtype=np.uint16)
+    n = 0
+    for j in range(bits.size):
+        k = bits[j]
+        h = np.int64((k * np.uint64(0x9E3779B97F4A7C15)) >> shift)
+        while used[h] and keys[h] != k:
+            h = (h + 1) & mask
+        if not used[h]:
+            if n == limit:
+                return table[:0], code[:0], False
+            used[h] = True
+            keys[h] = k
+            slot_code[h] = n
+            table[n] = k
+            n += 1
+        code[j] = slot_code[h]
+    return table[:n].copy(), code, True
 
 
 @dataclass
