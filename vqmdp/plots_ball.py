@@ -177,7 +177,7 @@ def fig6_13(trajectories, starts, path, arrows: int = 4):
 def fig6_14(grid_df, ratios, path):
     """Fig. 6.14: per target ratio (a column), step loss (top) and failure rate (bottom) against
     the blocking's entropy, one point per blocking (its largest map within the ratio)."""
-    from .experiments.ball import at_ratio
+    from .experiments.ball_vq import at_ratio
 
     ratios = list(ratios)
     fig, axes = plt.subplots(2, len(ratios), figsize=(4.6 * len(ratios), 6.8), squeeze=False,
