@@ -674,8 +674,12 @@ def acceptance_markdown(df, args, l3):
         a = acc[acc["MDP"] == label]
         both = a[(a["≥ 1.5x"] == "PASS") & (a["≤ 2x CSR bound"] == "PASS")]
         strict = both[both["≤ 2x layout bound"] == "PASS"]
-        line = (f"- **{label}**: " + ("**PASS**" if len(both) else "**FAIL**")
-                + " on both targets with the CSR bound"
+        met = [name for name, col in (("speed", "≥ 1.5x"), ("CSR bound", "≤ 2x CSR bound"))
+               if (a[col] == "PASS").any()]
+        line = (f"- **{label}**: both targets together with the CSR bound "
+                + ("**PASS**" if len(both) else "**FAIL**")
+                + (f" (met alone by some sweep: {', '.join(met) or 'neither'})" if not len(both)
+                   else "")
                 + (f" ({', '.join(both['our sweep'])})" if len(both) else "")
                 + "; with the layout bound: " + ("**PASS**" if len(strict) else "**FAIL**")
                 + (f" ({', '.join(strict['our sweep'])})" if len(strict) else "") + ".")
