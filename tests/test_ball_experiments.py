@@ -146,3 +146,20 @@ def test_sensor_noise_matches_mean_errors():
     e = rng.normal(size=(200_000, 2)) * sig[0]
     assert np.hypot(e[:, 0], e[:, 1]).mean() == pytest.approx(233.0, rel=0.01)
     assert np.abs(rng.normal(size=200_000) * sig[1]).mean() == pytest.approx(6.5, rel=0.01)
+
+
+def test_push_succeeds_only_towards_the_goal():
+    """Sensing mode with exact sensing: a robot in a final state marches forward; the ball
+    goes towards the goal only when the robot heads towards +x."""
+    grid = tb.GRIDS["thesis"]
+    policy = np.zeros(grid.n_states, dtype=np.int64)
+    exact = sim.SensorNoise(0.0, 0.0, 0.0, 0.0)
+    # facing +x with the ball 200 mm ahead: final (theta in [-40, 40)), pushed towards +x
+    # at [x]_0 facing theta = 100 deg: final by S_robot_f2, but the push sends the ball to -y/-x
+    starts = np.array([[0.0, 0.0, 0.0, 200.0, 0.0],
+                       [-2050.0, 0.0, 100.0, -2050.0 + 200 * np.cos(np.radians(100)),
+                        200 * np.sin(np.radians(100))]])
+    tr = sim.run(policy, grid, starts, 100, noise=exact)
+    assert_array_equal(tr.success, [True, False])
+    assert_array_equal(tr.steps, [1, 1])
+    assert_array_equal(sim.run(policy, grid, starts, 100).success, [True, True])

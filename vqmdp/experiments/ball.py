@@ -1,5 +1,5 @@
-"""Going to ball (thesis Sec. 6.2), store to store: factor tables, value iteration, evaluation
-and the figures of the map. The VQ maps are in ``ball_vq``.
+"""Going to ball (thesis Sec. 6.2), store to store: factor tables, value iteration and
+evaluation. The figures and the VQ maps are in ``ball_vq``.
 
 Values are 0.01-step fixed point (``tasks.ball_dp``); the model's readings are in
 ``tasks.ball``.
@@ -169,19 +169,3 @@ def evaluate(vi_path, json_path, n_trials: int, max_steps: int, seed: int) -> di
                  tr.mean_steps)
     Path(json_path).write_text(json.dumps(out, indent=1))
     return out
-
-
-# ----------------------------------------------------------------------------- figures
-def dp_figures(vi_path, fig6_10_png, fig6_11_png, fig6_12_png, fig6_13_png, max_steps: int,
-               seed: int, n_trajectories: int = 6) -> None:
-    from .. import plots_ball
-
-    grid, policy = load_policy(vi_path)
-    costs = store.read_array(vi_path, "costs")
-    plots_ball.fig6_10(store.read_array(vi_path, "deltas"), fig6_10_png)
-    plots_ball.fig6_11(grid, costs * bd.COST_UNIT, fig6_11_png)
-    plots_ball.fig6_12(grid, policy, fig6_12_png,
-                       title="State-action map, ball at (0, -1200) mm, phi = 0")
-    starts = sim.random_starts(grid, n_trajectories, "cells", seed + 7)
-    _, traj = sim.run(policy, grid, starts, max_steps, record=True)
-    plots_ball.fig6_13(traj, starts, fig6_13_png)

@@ -1,5 +1,7 @@
-"""Going to ball (thesis Sec. 6.2.3-6.2.6): entropy per slicing axis, the VQ grid over the
-blockings of Eq. 6.14, the tables and figures drawn from it, and conditions I-III.
+"""Going to ball (thesis Sec. 6.2.2-6.2.6): the figures of the map, entropy per slicing axis,
+the VQ grid over the blockings of Eq. 6.14, the tables and figures drawn from it, and
+conditions I-III. (Kept apart from ``ball`` so that value iteration's code hash leaves out
+the clustering and plotting code.)
 
 Readings: VQ maps are PNN clusterings (the thesis builds every N_c of a blocking from one PNN
 run, Sec. 6.2.3) of the state-value distortion, no Lloyd refinement, in three partitions along
@@ -258,6 +260,21 @@ def table6_9(tables_path, vi_path, chosen_path, n_parts: int, path, n_trials: in
     return df
 
 
+def dp_figures(vi_path, fig6_10_png, fig6_11_png, fig6_12_png, fig6_13_png, max_steps: int,
+               seed: int, n_trajectories: int = 6) -> None:
+    from .. import plots_ball
+
+    grid, policy = load_policy(vi_path)
+    costs = store.read_array(vi_path, "costs")
+    plots_ball.fig6_10(store.read_array(vi_path, "deltas"), fig6_10_png)
+    plots_ball.fig6_11(grid, costs * bd.COST_UNIT, fig6_11_png)
+    plots_ball.fig6_12(grid, policy, fig6_12_png,
+                       title="State-action map, ball at (0, -1200) mm")
+    starts = sim.random_starts(grid, n_trajectories, "cells", seed + 7)
+    _, traj = sim.run(policy, grid, starts, max_steps, record=True)
+    plots_ball.fig6_13(traj, starts, fig6_13_png)
+
+
 def vq_tables(map_csvs, tables_path, vi_path, n_parts: int, ratios, out) -> None:
     """The grid over blockings and N_c, and every table and figure drawn from it."""
     from .. import plots_ball
@@ -277,7 +294,7 @@ def vq_tables(map_csvs, tables_path, vi_path, n_parts: int, ratios, out) -> None
 
 def xy_blocking(grid: tb.BallGrid, n_parts: int) -> tuple[int, ...]:
     """The blocking in which each (x, y) cell of a partition is one vector (set B, Fig. 6.16)."""
-    nx, ny, nt, nr, nph = grid.shape
+    _, _, nt, nr, nph = grid.shape
     return (1, 1, nt // n_parts, nr, nph)
 
 
@@ -295,4 +312,4 @@ def vq_figures(tables_path, vi_path, labels_dir, n_parts: int, fig6_16_png, fig6
     vq = vq_map(tables_path, vi_path, widths, n_codewords_map, n_parts)
     plots_ball.fig6_12(grid, vq.to_policy(), fig6_17_png,
                        title=f"VQ map {blocking_name(widths)}, N_c = {n_codewords_map}, "
-                             "ball at (0, -1200) mm, phi = 0")
+                             "ball at (0, -1200) mm")

@@ -13,9 +13,9 @@ mean / sqrt(2 / pi)), a relative ball-distance error of mean |.| ``ball_distance
 ball-direction error of mean |.| ``ball_phi_deg``. An estimate outside the state space is
 clipped into its nearest cell: the robot had actions assigned there that bring it back
 (Sec. 6.2.6). In that mode the trial also follows the experiment: the robot pushes
-(Forward) once it senses a final state, and succeeds when the true ball is then in front of
-it (the true state in S_ball_f) and the push sends it towards the sky-blue goal (the true
-heading has a positive x component); otherwise it fails.
+forward once it senses a final state, and succeeds when the true ball lies ahead of it within
+its half width plus the ball's radius and the push sends it towards the sky-blue goal (the
+true heading has a positive x component, so the ball's x grows); otherwise it fails.
 """
 from __future__ import annotations
 
@@ -25,7 +25,6 @@ import numba
 import numpy as np
 
 from ..tasks.ball import (
-    BALL_PHI_RANGE,
     DISPLACEMENTS,
     FIELD_X,
     FIELD_Y,
@@ -38,6 +37,8 @@ from ..tasks.ball import (
 )
 
 START_DISTRIBUTIONS = ("cells", "field")
+# half the ERS-210's width (150 mm, Sec. 6.1.1) plus the ball's radius (about 40 mm)
+PUSH_HALF_WIDTH_MM = 115.0
 
 
 @dataclass(frozen=True)
@@ -94,7 +95,6 @@ def _run(policy, terminal, ex, ey, et, er, ep, starts, max_steps, sigmas, sensin
     n = starts.shape[0]
     success = np.zeros(n, dtype=np.bool_)
     steps = np.zeros(n, dtype=np.int64)
-    phi_lo, phi_hi = BALL_PHI_RANGE
     for t in range(n):
         x, y, th, bx, by = starts[t, 0], starts[t, 1], starts[t, 2], starts[t, 3], starts[t, 4]
         for step in range(max_steps + 1):
@@ -116,10 +116,13 @@ def _run(policy, terminal, ex, ey, et, er, ep, starts, max_steps, sigmas, sensin
             if terminal[sensed]:
                 if not sensing:
                     success[t] = True
-                else:  # push: the true ball in front, rolled towards the goal
+                else:  # march forward: the ball is hit when it lies ahead within the
+                    # robot's half width plus its radius, and rolls towards the goal when
+                    # the robot heads towards +x
                     steps[t] += 1
-                    success[t] = (r < er[1] and phi_lo <= ph < phi_hi
-                                  and np.cos(np.radians(th)) > 0.0)
+                    p = np.radians(ph)
+                    ahead = r * np.cos(p) > 0.0 and abs(r * np.sin(p)) < PUSH_HALF_WIDTH_MM
+                    success[t] = ahead and np.cos(np.radians(th)) > 0.0
                 break
             if step == max_steps:
                 break

@@ -7,5 +7,5 @@ ball.fig6_10(snakemake.input.vi, out.fig6_10_csv)
 ball.table6_4(snakemake.input.tables, snakemake.input.vi, out.table6_4)
 ball.evaluate(snakemake.input.vi, out.evaluation, ev["n_trials"], ev["max_steps"], ev["seed"])
 ball_vq.table6_5(snakemake.input.vi, out.table6_5)
-ball.dp_figures(snakemake.input.vi, out.fig6_10, out.fig6_11, out.fig6_12, out.fig6_13,
+ball_vq.dp_figures(snakemake.input.vi, out.fig6_10, out.fig6_11, out.fig6_12, out.fig6_13,
                 ev["max_steps"], ev["seed"])
