@@ -25,7 +25,9 @@ def _tsv(name):
 def main():
     tables = store.read_attrs(ROOT / "results/ball/tables.zarr")
     vi = store.read_attrs(ROOT / "results/ball/vi.zarr")
-    compress = sorted(BENCH.glob("compress_*.tsv"))
+    grid = set(pd.read_csv(ROOT / "results/ball/vq_grid.csv")["blocking"])
+    compress = [p for p in sorted(BENCH.glob("compress_*.tsv"))
+                if p.stem.removeprefix("compress_") in grid]
     per = pd.DataFrame([pd.read_csv(p, sep="\t").iloc[0] for p in compress])
     rows = [
         ("tables (both, Monte Carlo)", tables["robot_seconds"] + tables["ball_seconds"], 30.0,
