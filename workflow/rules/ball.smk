@@ -63,6 +63,10 @@ if BALL:
         input:
             tables=f"{BALL_DIR}/tables.zarr",
             vi=f"{BALL_DIR}/vi.zarr",
+            # kernels compiled before the parallel jobs: PNN by compile_kernels, the
+            # simulator by the evaluation
+            kernels="results/.kernels.txt",
+            evaluation=f"{BALL_DIR}/evaluation.json",
         output:
             maps=f"{BALL_DIR}/vq/{{blocking}}/maps.csv",
             labels=f"{BALL_DIR}/vq/{{blocking}}/labels.npz",
