@@ -67,6 +67,10 @@ class FactorTables:
         return ~out.reshape(self.n_actions, self.shape[3], self.shape[4])
 
 
+def _concat(parts, dtype):
+    return np.concatenate(parts).astype(dtype)
+
+
 def _cut(keys, n_samples, cutoff):
     """Unique outcome keys with their frequencies; those under ``cutoff`` dropped, the rest
     renormalised."""
@@ -117,9 +121,8 @@ def robot_table(grid: BallGrid, samples: int = 100_000, cutoff: float = 0.01, se
             kk.append(values % 1024)
             pp.append(p)
             ptr.append(ptr[-1] + values.size)
-    cat = lambda parts, t: np.concatenate(parts).astype(t)
-    return (np.array(ptr, dtype=np.int64), cat(di, np.int32), cat(dj, np.int32),
-            cat(kk, np.int32), cat(pp, np.float64))
+    return (np.array(ptr, dtype=np.int64), _concat(di, np.int32), _concat(dj, np.int32),
+            _concat(kk, np.int32), _concat(pp, np.float64))
 
 
 def ball_table(grid: BallGrid, samples: int = 10_000, cutoff: float = 0.01, seed: int = 1):
@@ -141,9 +144,8 @@ def ball_table(grid: BallGrid, samples: int = 10_000, cutoff: float = 0.01, seed
                 ll.append(np.where(out, OUT, values % 1024))
                 pp.append(p)
                 ptr.append(ptr[-1] + values.size)
-    cat = lambda parts, t: np.concatenate(parts).astype(t)
-    return (np.array(ptr, dtype=np.int64), cat(hh, np.int32), cat(ll, np.int32),
-            cat(pp, np.float64))
+    return (np.array(ptr, dtype=np.int64), _concat(hh, np.int32), _concat(ll, np.int32),
+            _concat(pp, np.float64))
 
 
 def factor_tables(grid: BallGrid, robot_samples: int = 100_000, ball_samples: int = 10_000,
