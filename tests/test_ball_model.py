@@ -202,3 +202,24 @@ def test_skipping_settled_blocks_is_exact(coarse_tables):
     assert_array_equal(C, res.costs)
     assert_allclose(deltas, res.deltas)
     assert op.eval_stamp.max() >= 0
+
+
+def test_ascending_sweeps_equal_plain_sweeps(coarse_tables):
+    """From V = 0 the ascending sweeps (action-cost bounds, values only raised) give the costs
+    of plain Gauss-Seidel sweeps sweep for sweep; from any start below the least fixed point
+    they end on it."""
+    op = bd.BallOperator(coarse_tables, b.terminal_mask(COARSE))
+    res = bd.value_iteration(op, "zero")
+    assert op.q_bound is not None and np.isfinite(op.q_bound).any()
+    C = bd.initial_costs(op, "zero")
+    plain = []
+    while not plain or plain[-1] > 0:
+        plain.append(bd.sweep(op, C, continuing=len(plain) > 0))
+    assert_array_equal(C, res.costs)
+    assert_allclose(plain, res.deltas)
+    assert len(plain) > 50  # long enough that stale bounds would have shown
+    rng = np.random.default_rng(1)
+    below = (res.costs * rng.uniform(0.0, 1.0, op.n_states)).astype(np.uint16)
+    warm = bd.value_iteration(bd.BallOperator(coarse_tables, op.terminal), "zero", C0=below)
+    assert warm.converged and len(warm.deltas) < len(res.deltas)
+    assert_array_equal(warm.costs, res.costs)

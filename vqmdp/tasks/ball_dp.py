@@ -15,6 +15,17 @@ Sweep order: Gauss-Seidel within each x-slab (fixed i_x), slabs taken in colour 
 i_x mod (D + 1), where D = max |Delta i|: slabs of one class read no slab of the same class,
 so the class is swept in parallel and the result equals the serial in-place sweep in the order
 (class 0 slabs, class 1 slabs, ...), whatever the thread count.
+
+Ascending sweeps (from V = 0, the thesis's start). The rounded backup is monotone, so from
+zero every value only grows and the sweeps end at the least fixed point of the rounded
+operator. Each sweep then keeps, per (state, action), the last backed-up cost or the partial
+sum at which the action was dropped: a lower bound of that action's cost in every later sweep,
+so an action whose bound exceeds the best cost so far is not evaluated at all. A stored value
+is only ever raised (new = max(old, backup)): with that rule the sweeps stay monotone from any
+start below the least fixed point and still end on it (a state no backup raises is a
+super-solution, and the least fixed point is the least super-solution, Knaster-Tarski). Neither
+device changes a value: the sweeps give the costs of plain Gauss-Seidel sweeps, sweep for sweep
+(tested).
 """
 from __future__ import annotations
 
@@ -71,11 +82,13 @@ class BallOperator:
         self.reset_stamps()
 
     def reset_stamps(self):
-        """Forget which robot blocks are settled: the next sweep backs up every state."""
+        """Forget which robot blocks are settled and every action-cost bound: the next sweep
+        backs up every state and evaluates every action."""
         n_blocks = self.shape[0] * self.shape[1] * self.shape[2]
         self.eval_stamp = np.full(n_blocks, -1, dtype=np.int64)
         self.change_stamp = np.full(n_blocks, -1, dtype=np.int64)
         self.sweeps_done = 0
+        self.q_bound = None  # (N, M) float32, allocated by the first ascending sweep
 
 
 def _group(ufunc, values, keys, n, init):
@@ -87,13 +100,15 @@ def _group(ufunc, values, keys, n, init):
 @numba.njit(cache=True)
 def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min, di_max,
           dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
-          eval_stamp, change_stamp):
+          eval_stamp, change_stamp, q_bound):
     """Back up every state of the x-slab i in index order. With an empty ``Q`` the new costs
     are written in place (Gauss-Seidel) and the largest change is returned; otherwise Q[s, a]
-    gets the backed-up cost of each action [units] (inf: not allowed) and C is left alone."""
+    gets the backed-up cost of each action [units] (inf: not allowed) and C is left alone.
+    A non-empty ``q_bound`` (N, M) selects the ascending sweep (module docstring)."""
     nx, ny, nt, nr, nph = shape[0], shape[1], shape[2], shape[3], shape[4]
     M = (rptr.size - 1) // nt
     fill_q = Q.shape[0] > 0
+    ascending = q_bound.shape[0] > 0 and not fill_q
     delta = 0
     s = i * ny * nt * nr * nph
     for j in range(ny):
@@ -128,6 +143,8 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
                     # sum above the best so far can stop early, and the minimum is unchanged
                     for t in range(M):
                         a = arg if t == 0 else (t - 1 if t - 1 < arg else t)
+                        if ascending and q_bound[s, a] > best:
+                            continue
                         bkey = (a * nr + h) * nph + l
                         rkey = a * nt + k
                         q = np.inf
@@ -145,13 +162,19 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
                                     break
                         if fill_q:
                             Q[s, a] = q
-                        elif q < best:
+                            continue
+                        if ascending:
+                            # float32 rounds to nearest: shrink so the bound stays below q
+                            q_bound[s, a] = np.float32(q * (1.0 - 1e-6))
+                        if q < best:
                             best = q
                             hint[s] = a
                     if not fill_q:
                         new = saturated
                         if best < np.inf:
                             new = min(saturated, int(best + 0.5))
+                        if ascending:
+                            new = max(new, int(C[s]))
                         d = abs(new - int(C[s]))
                         if d > 0:
                             change_stamp[blk] = stamp
@@ -161,9 +184,12 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
     return delta
 
 
-def _sweep_impl(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min,
-                di_max, dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off,
-                sweep_no, eval_stamp, change_stamp):
+# one parallel kernel only: numba names a cache entry by function and line, so a serial and a
+# parallel compilation of the same function share the entry and one silently replaces the other
+@numba.njit(cache=True, parallel=True)
+def _sweep_kernel(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min,
+                  di_max, dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off,
+                  sweep_no, eval_stamp, change_stamp, q_bound):
     nx = shape[0]
     per_slab = shape[1] * shape[2]
     deltas = np.zeros(nx, dtype=np.int64)
@@ -175,19 +201,11 @@ def _sweep_impl(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, bal
             i = c + m * colours
             deltas[i] = _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok,
                               di_min, di_max, dj_min, dj_max, step_units, saturated, Q, hint,
-                              nbr_ptr, nbr_off, stamp0, eval_stamp, change_stamp)
+                              nbr_ptr, nbr_off, stamp0, eval_stamp, change_stamp, q_bound)
     return deltas.max()
 
 
-# small grids sweep serially: a parallel region per colour class costs more than the work
-_sweep_parallel = numba.njit(cache=True, parallel=True)(_sweep_impl)
-_sweep_serial = numba.njit(cache=True)(_sweep_impl)
-PARALLEL_MIN_STATES = 100_000
 _NO_Q = np.empty((0, 1), dtype=np.float32)
-
-
-def _kernel(op):
-    return _sweep_parallel if op.n_states >= PARALLEL_MIN_STATES else _sweep_serial
 
 
 def _args(op: BallOperator):
@@ -214,14 +232,22 @@ class BallVIResult:
     converged: bool
 
 
-def sweep(op: BallOperator, C: np.ndarray, continuing: bool = False) -> float:
+def sweep(op: BallOperator, C: np.ndarray, continuing: bool = False,
+          ascending: bool = False) -> float:
     """One in-place sweep; returns Delta, the largest change [steps]. ``continuing`` says C is
-    the array of the operator's previous sweep, so settled robot blocks may be skipped."""
+    the array of the operator's previous sweep, so settled robot blocks may be skipped and
+    action-cost bounds reused. ``ascending`` promises C is at most the least fixed point (as
+    from V = 0) and selects the ascending sweep of the module docstring."""
     if not continuing:
         op.reset_stamps()
-    d = _kernel(op)(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, _NO_Q,
-                    op.hint, op.nbr_ptr, op.nbr_off, op.sweeps_done, op.eval_stamp,
-                    op.change_stamp)
+    q_bound = _NO_Q
+    if ascending:
+        if op.q_bound is None:
+            op.q_bound = np.zeros((op.n_states, op.n_actions), dtype=np.float32)
+        q_bound = op.q_bound
+    d = _sweep_kernel(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, _NO_Q,
+                      op.hint, op.nbr_ptr, op.nbr_off, op.sweeps_done, op.eval_stamp,
+                      op.change_stamp, q_bound)
     op.sweeps_done += 1
     return d * COST_UNIT
 
@@ -230,14 +256,14 @@ def value_iteration(op: BallOperator, initial: str = "zero", max_sweeps: int = 2
                     callback=None) -> BallVIResult:
     """Sweeps until no value changes (Fig. 2.5 with Delta = 0 on the fixed-point values).
 
-    ``C0`` resumes from saved costs; ``callback(sweep_number, C, deltas, seconds)`` runs after
-    every sweep (checkpoints)."""
+    ``C0`` resumes from saved costs of a run from the same ``initial``;
+    ``callback(sweep_number, C, deltas, seconds)`` runs after every sweep (checkpoints)."""
     C = initial_costs(op, initial) if C0 is None else np.array(C0, dtype=np.uint16)
     deltas, seconds = [], []
     converged = False
     for n in range(max_sweeps):
         t0 = time.perf_counter()
-        d = sweep(op, C, continuing=n > 0)
+        d = sweep(op, C, continuing=n > 0, ascending=initial == "zero")
         seconds.append(time.perf_counter() - t0)
         deltas.append(d)
         if callback is not None:
@@ -252,9 +278,9 @@ def q_costs(op: BallOperator, C: np.ndarray) -> np.ndarray:
     """Q as expected cost [steps] of each (state, action), float32 (N, M); inf = not allowed,
     0 in final states."""
     out = np.empty((op.n_states, op.n_actions), dtype=np.float32)
-    _kernel(op)(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, out,
-                op.hint.copy(), op.nbr_ptr, op.nbr_off, 0, op.eval_stamp.copy(),
-                op.change_stamp.copy())
+    _sweep_kernel(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, out,
+                  op.hint.copy(), op.nbr_ptr, op.nbr_off, 0, op.eval_stamp.copy(),
+                  op.change_stamp.copy(), _NO_Q)
     out *= COST_UNIT
     return out
 
