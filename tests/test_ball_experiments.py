@@ -163,3 +163,11 @@ def test_push_succeeds_only_towards_the_goal():
     assert_array_equal(tr.success, [True, False])
     assert_array_equal(tr.steps, [1, 1])
     assert_array_equal(sim.run(policy, grid, starts, 100).success, [True, True])
+
+
+def test_ball_warmup_runs_a_compress_job_on_the_coarse_grid(tmp_path):
+    from vqmdp.experiments.warmup_ball import compile_ball_kernels
+
+    seconds = compile_ball_kernels(tmp_path / "stamp.txt")
+    assert seconds > 0
+    assert (tmp_path / "stamp.txt").read_text().startswith("ball kernels compiled")

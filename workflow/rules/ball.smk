@@ -59,14 +59,24 @@ if BALL:
         script:
             "../scripts/ball_dp_figures.py"
 
+    rule compile_ball_kernels:
+        output:
+            "results/.ball_kernels.txt",
+        params:
+            code=code_hash("vqmdp.experiments.warmup_ball"),
+        log:
+            f"{LOGS}/compile_ball_kernels.log",
+        benchmark:
+            f"{BENCH}/compile_ball_kernels.tsv"
+        script:
+            "../scripts/compile_ball_kernels.py"
+
     rule ball_compress:
         input:
             tables=f"{BALL_DIR}/tables.zarr",
             vi=f"{BALL_DIR}/vi.zarr",
-            # kernels compiled before the parallel jobs: PNN by compile_kernels, the
-            # simulator by the evaluation
-            kernels="results/.kernels.txt",
-            evaluation=f"{BALL_DIR}/evaluation.json",
+            # every kernel of the job compiled once, before the parallel jobs start
+            kernels="results/.ball_kernels.txt",
         output:
             maps=f"{BALL_DIR}/vq/{{blocking}}/maps.csv",
             labels=f"{BALL_DIR}/vq/{{blocking}}/labels.npz",
