@@ -27,6 +27,8 @@ all of them). Timings are medians over repeats; numba compilation is excluded (w
 The hardware bound is the bytes a sweep must read over the streaming read bandwidth measured
 in the same run on a 1 GiB array, counted twice: for the plain float64/int32 CSR (the issue's
 definition) and for the compact layout our sweep actually reads (fewer bytes, a lower bound).
+Two floor kernels, timed in the same run on the CSR arrays, show what a pass over the entries
+can reach on this machine: reading them alone, and forming every entry's product p V(t).
 """
 from __future__ import annotations
 
@@ -38,10 +40,11 @@ import time
 import warnings
 
 # numba picks its threading layer once, when it first starts its threads, and importing
-# QuantEcon already does that: choose it before anything imports numba. GNU OpenMP, numba's
-# default where it is installed, lets idle threads spin, which on this shared machine cost
-# tens of ms per parallel sweep; workqueue does not. NUMBA_THREADING_LAYER set outside wins.
-os.environ.setdefault("NUMBA_THREADING_LAYER", "workqueue")
+# QuantEcon already does that: set it up before anything imports numba. GNU OpenMP, numba's
+# default where it is installed, starts a parallel region fastest (about 75 us against
+# workqueue's 160 us here), but by default its idle threads spin, which on this shared machine
+# cost tens of ms per parallel sweep: they are told to sleep. Values set outside win.
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -85,6 +88,42 @@ def _serial_read(a):
     for i in range(a.size):
         acc += a[i]
     return acc
+
+
+# ----------------------------------------------------------------------------- floors
+@numba.njit(parallel=True, fastmath=True, cache=True)
+def _entries_read(succ, prob):
+    """Every entry's successor index and probability read once (SIMD, all threads): the
+    streaming part of a CSR sweep alone."""
+    acc = 0.0
+    for j in numba.prange(succ.size):
+        acc += prob[j] + succ[j]
+    return acc
+
+
+@numba.njit(parallel=True, fastmath=True, cache=True)
+def _entry_products(succ, prob, V):
+    """sum_j p_j V(t_j) over every entry (SIMD gathers, reassociated, all threads): the
+    products every sweep must form, without rows, rewards, the max or any write."""
+    acc = 0.0
+    for j in numba.prange(succ.size):
+        acc += prob[j] * V[succ[j]]
+    return acc
+
+
+def measure_floors(mdp: SparseMDP, V, repeats, threads):
+    """Medians (s) of the two floor kernels on the MDP's CSR arrays, at 1 and ``threads``
+    threads: ``entries_read_<k>t_s`` and ``entry_products_<k>t_s``."""
+    out = {}
+    _entries_read(mdp.succ[:16], mdp.prob[:16]), _entry_products(mdp.succ[:16], mdp.prob[:16], V)
+    for k in sorted({1, threads}):
+        numba.set_num_threads(k)
+        for name, fn in (("entries_read", lambda: _entries_read(mdp.succ, mdp.prob)),
+                         ("entry_products", lambda: _entry_products(mdp.succ, mdp.prob, V))):
+            times, _ = repeat_times(fn, repeats)
+            out[f"{name}_{k}t_s"] = float(np.median(times))
+    numba.set_num_threads(threads)
+    return out
 
 
 def measure_bandwidth(nbytes, repeats):
@@ -522,6 +561,7 @@ def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
         print(f"{label} {name}: {solves[-1].sweeps} sweeps, "
               f"{np.median([r.seconds for r in solves]):.3f} s", flush=True)
     V_ours = runs["vqmdp_csr"].V
+    floors = measure_floors(sparse, V_ours, args.floor_repeats, args.threads)
 
     # ours on the same discounted problem as QuantEcon's solve (reference, one run)
     disc = discounted_as_terminal(sparse, args.beta)
@@ -568,7 +608,7 @@ def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
                "bound_fraction": bound_s / s["median"],
                "layout_bytes_per_sweep": layout_bytes, "layout_bound_s_per_sweep": layout_bound_s,
                "layout_bound_fraction": layout_bound_s / s["median"],
-               "layout_build_s": layout_s}
+               "layout_build_s": layout_s, **floors}
         if r["gamma"] != 1.0:
             row["expected_gap_vs_undiscounted"] = expected_gap
             row["max_abs_dV_vs_ours_same_beta"] = float(np.abs(run.V - V_disc).max())
@@ -582,8 +622,9 @@ def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
     return out, check
 
 
-def verdicts(df, label, l3_bytes, ours_name="vqmdp_csr"):
-    """Facts dp.md states for one MDP and one of our sweeps, computed from its rows."""
+def verdicts(df, label, l3_bytes, ours_name="vqmdp_csr", threads=1):
+    """Facts dp.md states for one MDP and one of our sweeps (on ``threads`` threads),
+    computed from its rows."""
     d = df[df["mdp"] == label].set_index("method")
     ours = d.loc[ours_name]
     peers = d[~d.index.str.startswith("vqmdp")]
@@ -609,7 +650,13 @@ def verdicts(df, label, l3_bytes, ours_name="vqmdp_csr"):
            "over_layout_bound": ours["s_per_sweep"] / ours["layout_bound_s_per_sweep"],
            "fits_l3": bool(l3_bytes) and ours["bytes_per_sweep"] < l3_bytes,
            "best_bound_fraction": peers["bound_fraction"].max(),
-           "best_bound_method": peers["bound_fraction"].idxmax()}
+           "best_bound_method": peers["bound_fraction"].idxmax(),
+           # the floor kernels at the sweep's thread count
+           "read_floor_s": ours[f"entries_read_{threads}t_s"],
+           "products_floor_s": ours[f"entry_products_{threads}t_s"]}
+    out["read_floor_over_bound"] = out["read_floor_s"] / out["bound_s"]
+    out["floor_over_bound"] = out["products_floor_s"] / out["bound_s"]
+    out["over_floor"] = out["ours_s"] / out["products_floor_s"]
     if "vqmdp_separable" in d.index:
         sep = d.loc["vqmdp_separable"]
         out["separable_speedup"] = ours["s_per_sweep"] / sep["s_per_sweep"]
@@ -628,8 +675,8 @@ def acceptance(df, args, l3_bytes):
     out = []
     verdict = lambda ok: "PASS" if ok else "FAIL"  # noqa: E731
     for label in df["mdp"].unique():
-        for name in ("vqmdp_csr", f"vqmdp_csr_blocks{args.blocks}"):
-            v = verdicts(df, label, l3_bytes, name)
+        for name, threads in (("vqmdp_csr", 1), (f"vqmdp_csr_blocks{args.blocks}", args.threads)):
+            v = verdicts(df, label, l3_bytes, name, threads)
             out.append({
                 "MDP": label, "our sweep": name, "sweeps": v["ours_sweeps"],
                 "ms/sweep": v["ours_s"] * 1e3, "fastest peer": v["fastest_peer"],
@@ -641,6 +688,8 @@ def acceptance(df, args, l3_bytes):
                 "layout bound ms": v["layout_bound_s"] * 1e3,
                 "time / layout bound": v["over_layout_bound"],
                 "≤ 2x layout bound": verdict(v["over_layout_bound"] <= TARGET_OVER_BOUND),
+                "products floor ms": v["products_floor_s"] * 1e3,
+                "floor / CSR bound": v["floor_over_bound"], "time / floor": v["over_floor"],
                 "total s": v["ours_total"], "x faster in total": v["total_ratio"],
                 "x faster, fastest sweeps": v["best_sweep_ratio"],
                 "fastest sweep / CSR bound at best GB/s": v["best_over_best_bound"]})
@@ -667,7 +716,12 @@ def acceptance_markdown(df, args, l3):
          "Fig. 2.5: it needs more sweeps, so compare the totals too). The peers are "
          "single-threaded. PASS/FAIL is judged on medians, as the issue asks; the last two "
          "columns repeat the comparisons on each method's fastest sweep (and the fastest "
-         "repeat of the bandwidth test), which the other jobs on this machine disturb least.",
+         "repeat of the bandwidth test), which the other jobs on this machine disturb least. "
+         "*products floor*: the time, measured in the same run at the sweep's thread count, of "
+         "the least work any sweep must do on the CSR arrays, forming every entry's p V(t) "
+         "and summing them all (SIMD gathers, reassociated; no rows, rewards, max or writes): "
+         "where it is itself above 2x the bound, no sweep that gathers V(t) entry by entry "
+         "meets the bound target on this machine.",
          "",
          markdown_table(acc, "{:.3g}"), ""]
     for label in acc["MDP"].unique():
@@ -682,7 +736,11 @@ def acceptance_markdown(df, args, l3):
                    else "")
                 + (f" ({', '.join(both['our sweep'])})" if len(both) else "")
                 + "; with the layout bound: " + ("**PASS**" if len(strict) else "**FAIL**")
-                + (f" ({', '.join(strict['our sweep'])})" if len(strict) else "") + ".")
+                + (f" ({', '.join(strict['our sweep'])})" if len(strict) else "") + "."
+                + ("" if len(both) else
+                   " The products floor alone is " + " and ".join(
+                       f"{r['floor / CSR bound']:.2f}x the CSR bound at {r['our sweep']}'s "
+                       "thread count" for _, r in a.iterrows()) + "."))
         L.append(line)
     return L + [""]
 
@@ -753,7 +811,7 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
     for label in df["mdp"].unique():
         v = verdicts(df, label, l3)
         met = lambda ok: "**met**" if ok else "**not met**"  # noqa: E731
-        vb = verdicts(df, label, l3, f"vqmdp_csr_blocks{args.blocks}")
+        vb = verdicts(df, label, l3, f"vqmdp_csr_blocks{args.blocks}", args.threads)
         d = df[df["mdp"] == label].set_index("method")
         prev = d.loc["vqmdp_csr_previous"]
         L.append(f"- **{label}**: per sweep, our serial CSR sweep takes {v['ours_s'] * 1e3:.1f} "
@@ -776,6 +834,14 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
                  f"(serial: {v['ours_sweeps']}), {vb['ours_total']:.3g} s in total, "
                  f"{_faster(vb['total_ratio'])} than the fastest peer's total and "
                  f"{_faster(v['ours_total'] / vb['ours_total'])} than the serial sweep's.")
+        L.append(f"  Floors on the CSR arrays (same run): reading every entry's index and "
+                 f"probability takes {v['read_floor_s'] * 1e3:.3g} ms on 1 thread and "
+                 f"{vb['read_floor_s'] * 1e3:.3g} ms on {args.threads} "
+                 f"({vb['read_floor_over_bound']:.2f}x the CSR bound); forming every entry's "
+                 f"product p V(t) as well takes {v['products_floor_s'] * 1e3:.3g} ms and "
+                 f"{vb['products_floor_s'] * 1e3:.3g} ms ({vb['floor_over_bound']:.2f}x the "
+                 f"bound). The serial sweep takes {v['over_floor']:.2f}x the 1-thread floor, the "
+                 f"block sweep {vb['over_floor']:.2f}x the {args.threads}-thread floor.")
         L.append(f"  Before/after in this run: the previous kernel (plain int64/int32/float64 CSR) "
                  f"takes {prev['s_per_sweep'] * 1e3:.1f} ms per sweep "
                  f"({prev['s_per_sweep'] / prev['bound_s_per_sweep']:.2f}x the CSR bound), "
@@ -816,9 +882,9 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
           "Same fixed point; the result does not depend on the number of threads or their "
           "timing (tested bit for bit with 1 and 2 threads), but it is not the serial sweep's "
           "V, and it needs more sweeps wherever successors cross the cut. numba's threading "
-          f"layer: {info.get('numba_threading_layer', 'n/a')} (NUMBA_THREADING_LAYER; GNU "
-          "OpenMP, numba's default here, lets idle threads spin, and on this shared machine "
-          "that cost tens of ms per sweep).",
+          f"layer: {info.get('numba_threading_layer', 'n/a')}, with OMP_WAIT_POLICY="
+          f"{os.environ.get('OMP_WAIT_POLICY', 'unset')} (by default GNU OpenMP's idle "
+          "threads spin, and on this shared machine that cost tens of ms per sweep).",
           "- s/sweep: median (min, max) over the sweeps of the timed solves: ours between "
           "successive callbacks (the first sweep, which also sets up, left out); scipy and "
           "QuantEcon's bellman_operator each call timed with its convergence test; "
@@ -841,6 +907,14 @@ def write_markdown(path, df, checks, bandwidth, bound_name, bound_GBps, info, ar
           "not counted, so it is a lower bound, 0 where everything fit in reused memory. The "
           "model itself (model_bytes in the CSV) was allocated before and is not included. "
           "The Python Gauss-Seidel has no memory run where it is extrapolated.",
+          "- Floors (`_entries_read`, `_entry_products`, numba prange with fastmath so that "
+          "they vectorise; median of --floor-repeats calls at 1 and at the sweep's thread "
+          "count, on the plain int32/float64 CSR arrays and the converged V): the first only "
+          "reads each entry's index and probability, so it shows how much of the streaming "
+          "bandwidth a pass over the entries can reach; the second also gathers V at every "
+          "successor and sums the products, the part of a sweep that no layout or order "
+          "removes. Where successors are scattered over a V larger than the L1 cache, these "
+          "gathers, not the stream, set the pace.",
           "- CSR bound / s-per-sweep: the bandwidth bound of a CSR sweep over the method's "
           "measured s/sweep (1 = at the bound); layout bound / s-per-sweep: the same with the "
           "bytes of our compact layout. The structured kernel reads no CSR rows, so for it "
@@ -891,6 +965,7 @@ def main():
     ap.add_argument("--original-check-max-states", type=int, default=10_000)
     ap.add_argument("--bandwidth-gib", type=float, default=1.0)
     ap.add_argument("--bandwidth-repeats", type=int, default=7)
+    ap.add_argument("--floor-repeats", type=int, default=15)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--blocks", type=int, default=2, help="blocks of our block Gauss-Seidel")
     ap.add_argument("--out-dir", default="results/bench")
@@ -904,6 +979,7 @@ def main():
         pass
     warm_up()
     info["numba_threading_layer"] = numba.threading_layer()
+    info["omp_wait_policy"] = os.environ.get("OMP_WAIT_POLICY", "unset")
     bandwidth = measure_bandwidth(int(args.bandwidth_gib * GIB), args.bandwidth_repeats)
     reads = {k: v for k, v in bandwidth.items() if k.endswith("_read")}
     bound_name = max(reads, key=lambda k: reads[k]["median_GBps"])

@@ -186,11 +186,13 @@ def test_block_sweep_reaches_the_fixed_point(blocks, seed):
     assert_array_equal(block.V[mdp.terminal], mdp.terminal_value[mdp.terminal])
 
 
-def test_block_sweep_is_block_gauss_seidel():
-    """Inside a block in place, across blocks the values at the start of the sweep."""
+@pytest.mark.parametrize("order", ["ascending", "descending"])
+def test_block_sweep_is_block_gauss_seidel(order):
+    """Inside a block in place (in the given order), across blocks the values at the start of
+    the sweep."""
     mdp = random_mdp(5, N=40, M=2)
     bounds = dp.block_bounds(mdp, 3)
-    res = dp.value_iteration(mdp, theta=1e-12, max_sweeps=3, blocks=3)
+    res = dp.value_iteration(mdp, theta=1e-12, max_sweeps=3, blocks=3, order=order)
     V = np.where(mdp.terminal, mdp.terminal_value, 0.0)
     fixed = np.full(mdp.n_states, -1, np.int64)
     for _ in range(3):
@@ -201,7 +203,7 @@ def test_block_sweep_is_block_gauss_seidel():
             outside = np.ones(mdp.n_states, bool)
             outside[lo:hi] = False
             reference_sweep(mdp.indptr, mdp.succ, mdp.prob, mdp.reward,
-                            mdp.terminal | outside, W, fixed, False)
+                            mdp.terminal | outside, W, fixed, order == "descending")
             new[lo:hi] = W[lo:hi]
         V = new
     assert_array_equal(res.V, V)
