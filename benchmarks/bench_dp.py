@@ -5,7 +5,10 @@ Writes results/bench/dp.csv, results/bench/dp.md and results/bench/dp_mdptoolbox
 
 MDPs: the puddle world at N = 100^2 and 200^2 (undiscounted, absorbing goal cells, reward
 -1 - penalty) and a synthetic CSR MDP of fixed seed (absorbing terminal states, so value
-iteration converges without discounting). Each is exported from our SparseMDP to every
+iteration converges without discounting), twice: successors drawn over all states, and drawn
+within a window of --synthetic-window states around each state (as the moves of a grid MDP of
+that size reach cells a few rows away); the two differ in nothing else, so the pair shows what
+scattered successors cost. Each is exported from our SparseMDP to every
 tool's format (terminal cells become self-loops with reward 0) and solved by
 
 - ours: ``vqmdp.dp.value_iteration`` on the SparseMDP: the serial Fig. 2.5 sweep (Gauss-Seidel,
@@ -170,18 +173,27 @@ def layout_build_seconds(mdp: SparseMDP) -> float:
 
 
 # ----------------------------------------------------------------------------- MDPs
-def synthetic_mdp(n_states, n_actions, n_successors, terminal_fraction, seed) -> SparseMDP:
+def synthetic_mdp(n_states, n_actions, n_successors, terminal_fraction, seed,
+                  window=None) -> SparseMDP:
     """A random CSR MDP: a ``terminal_fraction`` of absorbing states (value 0); every other
     (s, a) row has ``n_successors`` distinct successors, one drawn uniformly from each of
     ``n_successors`` equal strata of the state range (so sorted and distinct), with
-    Dirichlet(1) probabilities; rewards -1 - U(0, 1)."""
+    Dirichlet(1) probabilities; rewards -1 - U(0, 1). With ``window``, the strata cut the
+    ``window`` states around s instead (clipped to the state range), as in a grid MDP whose
+    moves reach nearby cells; everything else is drawn the same way."""
     rng = np.random.default_rng(seed)
     terminal = np.zeros(n_states, dtype=bool)
     terminal[rng.choice(n_states, int(round(terminal_fraction * n_states)), replace=False)] = True
     live = np.flatnonzero(~terminal)
     n_rows = live.size * n_actions
-    stratum = n_states // n_successors
-    succ = (np.arange(n_successors) * stratum)[None, :] + rng.integers(
+    span = n_states if window is None else window
+    if not n_successors <= span <= n_states:
+        raise ValueError(f"window must be in {n_successors}..{n_states}, got {window}")
+    stratum = span // n_successors
+    first = np.zeros(n_rows, dtype=np.int64)
+    if window is not None:  # the window's first state, per row
+        first = np.repeat(np.clip(live - span // 2, 0, n_states - span), n_actions)
+    succ = first[:, None] + (np.arange(n_successors) * stratum)[None, :] + rng.integers(
         0, stratum, size=(n_rows, n_successors))
     prob = rng.exponential(size=(n_rows, n_successors))
     prob /= prob.sum(axis=1, keepdims=True)
@@ -951,6 +963,10 @@ def main():
     ap.add_argument("--synthetic-actions", type=int, default=4)
     ap.add_argument("--synthetic-successors", type=int, default=20)
     ap.add_argument("--synthetic-terminal-fraction", type=float, default=0.1)
+    ap.add_argument("--synthetic-window", type=int, default=4000,
+                    help="also the synthetic MDP with successors within this many states "
+                         "around each state (0: not); 4000 is about 9 rows of a 447 x 447 "
+                         "grid, the size of the synthetic MDP")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--theta", type=float, default=1e-8, help="common stopping test")
     ap.add_argument("--beta", type=float, default=0.9999, help="QuantEcon solve's discount")
@@ -993,6 +1009,12 @@ def main():
     cases.append((f"synthetic_{args.synthetic_states}", lambda: (synthetic_mdp(
         args.synthetic_states, args.synthetic_actions, args.synthetic_successors,
         args.synthetic_terminal_fraction, args.seed), None)))
+    if args.synthetic_window:
+        cases.append((f"synthetic_{args.synthetic_states}_window{args.synthetic_window}",
+                      lambda: (synthetic_mdp(
+                          args.synthetic_states, args.synthetic_actions,
+                          args.synthetic_successors, args.synthetic_terminal_fraction,
+                          args.seed, args.synthetic_window), None)))
     rows, checks = [], []
     for label, build in cases:
         sparse, separable = build()
