@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from vqmdp import dp, fanout
+from vqmdp import dp
+from vqmdp.mdp import fanout
 from vqmdp.sim import acrobot as sim
 from vqmdp.tasks import acrobot
 from vqmdp.tasks import acrobot_grid as ag

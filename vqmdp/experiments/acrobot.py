@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .. import fanout, store
+from .. import store
+from ..mdp import fanout
 from ..checkpoint import Checkpoint, ChunkedBuild, fingerprint
 from ..samap import StateActionMap
 from ..sim import acrobot as sim

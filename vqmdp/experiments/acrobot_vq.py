@@ -9,7 +9,8 @@ import time
 import numpy as np
 import pandas as pd
 
-from .. import fanout, store
+from .. import store
+from ..mdp import fanout
 from ..sim import acrobot as sim
 from ..tasks import acrobot_grid as ag
 from ..tasks.acrobot import TORQUES

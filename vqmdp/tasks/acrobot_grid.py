@@ -35,7 +35,7 @@ from math import pi
 import numba
 import numpy as np
 
-from ..fanout import FAILURE, FanoutMDP
+from ..mdp.fanout import FAILURE, FanoutMDP
 from .acrobot import (DECISION_INTERVAL, HEIGHT, TORQUES, VELOCITY_LIMITS, AcrobotParams, _rk4,
                       height)
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import dp
 from ..mdp import SeparableGridMDP, SparseMDP
+from ..mdp.separable import x_convolved
 from .vqmap import VQMap
 
 METHODS = ("free", "monotone")
@@ -244,7 +245,7 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
     converged = False
     for sweep in range(1, max_sweeps + 1):
         # H afresh each sweep, so the incremental updates do not accumulate rounding
-        H = dp._separable_H(mdp, V) if separable else np.zeros((1, 1, 1))
+        H = x_convolved(mdp, V) if separable else np.zeros((1, 1, 1))
         delta = _sweep(V, H, codebook, group_ptr, group_states, method == "monotone", separable,
                        sp, sep, mdp.reward)
         residuals.append(delta)

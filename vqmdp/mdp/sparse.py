@@ -1,12 +1,16 @@
-"""Finite MDPs as plain data.
+"""MDPs as CSR rows, one per (s, a) (row r = s * M + a), and their sweeps.
 
-``SparseMDP`` holds every (s, a) row in CSR form (row r = s * M + a). ``SeparableGridMDP``
-holds a task on a uniform 2-D grid whose noise is separable and the same in every cell
-(the puddle world, Eq. 2.13): one 1-D kernel per axis and action, plus explicit rows for
-the probability mass that the task's wall rule moves (App. A.2). It never materialises
-the interior rows, which at N = 400^2 would hold hundreds of successors each.
+A sweep reads the rows from ``SparseMDP.sweep_rows()``, a compact lossless copy of the CSR
+(16-bit successor offsets and 16-bit codes into the table of distinct probabilities where they
+fit, per-state pointers and 16-bit row lengths, unsigned indices); each row is still summed in
+entry order, so V is bit for bit that of the plain CSR loop, with fewer bytes and instructions
+per entry (benchmarks/bench_dp.py). ``blocks > 1`` swaps Fig. 2.5 for block Gauss-Seidel on
+numba's threads (``vqmdp.dp.value_iteration``). Under GNU OpenMP (numba's default layer where
+it is installed) idle threads spin, which costs many ms per sweep on a machine that is busy
+with other work; set OMP_WAIT_POLICY=passive there (or NUMBA_THREADING_LAYER=workqueue, slower
+to start a parallel region: about 160 us against 75 us, measured on the 2-core machine).
 
-Both are undiscounted with absorbing final states whose values are fixed (Eq. 2.9).
+Undiscounted, with absorbing final states whose values are fixed (Eq. 2.9).
 """
 from __future__ import annotations
 
@@ -15,25 +19,10 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 
-
-def _check_rewards_and_finals(mdp, N, M):
-    """Shared by both MDP kinds: reward (N, M), terminal mask, terminal values, dropped mass."""
-    mdp.reward = np.ascontiguousarray(mdp.reward, dtype=np.float64)
-    if mdp.reward.shape != (N, M):
-        raise ValueError(f"reward must have shape ({N}, {M}), got {mdp.reward.shape}")
-    if not np.all(np.isfinite(mdp.reward)):
-        s, a = map(int, np.argwhere(~np.isfinite(mdp.reward))[0])
-        raise ValueError(f"reward[{s}, {a}] = {mdp.reward[s, a]} is not finite")
-    mdp.terminal = np.ascontiguousarray(mdp.terminal, dtype=np.bool_)
-    if mdp.terminal.shape != (N,):
-        raise ValueError(f"terminal must have shape ({N},), got {mdp.terminal.shape}")
-    mdp.terminal_value = np.ascontiguousarray(
-        np.broadcast_to(np.asarray(mdp.terminal_value, dtype=np.float64), (N,)))
-    if not np.all(np.isfinite(mdp.terminal_value[mdp.terminal])):
-        raise ValueError("terminal_value must be finite at final states")
-    if mdp.dropped is not None:
-        mdp.dropped = np.ascontiguousarray(mdp.dropped, dtype=np.float64).reshape(N, M)
+from .base import check_rewards_and_finals
 
 
 @dataclass
@@ -80,7 +69,7 @@ class SparseMDP:
         if np.any(~np.isfinite(self.prob)) or np.any(self.prob < 0):
             bad = int(np.flatnonzero(~(self.prob >= 0) | ~np.isfinite(self.prob))[0])
             raise ValueError(f"prob[{bad}] = {self.prob[bad]} is not a probability")
-        _check_rewards_and_finals(self, N, M)
+        check_rewards_and_finals(self, N, M)
         self._check_row_sums()
 
     def _check_row_sums(self, atol: float = 1e-9) -> None:
@@ -245,127 +234,157 @@ def _probability_codes(bits, limit):
     return table[:n].copy(), code, True
 
 
-@dataclass
-class SeparableGridMDP:
-    """A 2-D uniform-grid MDP with translation-invariant, separable noise.
+def _prob(prob, table, j):
+    """Probability of entry j of a SweepRows layout (float64 values, or codes into table)."""
 
-    For action a, the in-grid successors of cell (iy, ix) are (iy + dy, ix + dx) with
-    probability ky[a][dy] * kx[a][dx], for the offsets of the kernels that land inside the
-    grid. The mass of offsets that land outside has been moved by the task's wall rule into
-    ``boundary_*``, a CSR over rows r = s * M + a (empty for most rows).
 
-    ``kx_offsets[a]`` is the offset of ``kx_weights[a, 0]``; kernels are zero-padded to a
-    common length ``kx_len[a]``.
-    """
-
-    shape: tuple[int, int]
-    kx_offsets: np.ndarray
-    kx_weights: np.ndarray
-    ky_offsets: np.ndarray
-    ky_weights: np.ndarray
-    boundary_indptr: np.ndarray
-    boundary_succ: np.ndarray
-    boundary_prob: np.ndarray
-    reward: np.ndarray
-    terminal: np.ndarray
-    terminal_value: np.ndarray = 0.0
-    dropped: np.ndarray | None = None
-    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
-
-    def __post_init__(self):
-        ny, nx = map(int, self.shape)
-        self.shape = (ny, nx)
-        N = ny * nx
-        self.kx_offsets = np.ascontiguousarray(self.kx_offsets, dtype=np.int64)
-        self.ky_offsets = np.ascontiguousarray(self.ky_offsets, dtype=np.int64)
-        self.kx_weights = np.ascontiguousarray(self.kx_weights, dtype=np.float64)
-        self.ky_weights = np.ascontiguousarray(self.ky_weights, dtype=np.float64)
-        M = self.kx_offsets.size
-        for nm in ("ky_offsets", "kx_weights", "ky_weights"):
-            if getattr(self, nm).shape[0] != M:
-                raise ValueError(f"{nm} must have one entry per action ({M})")
-        self.boundary_indptr = np.ascontiguousarray(self.boundary_indptr, dtype=np.int64)
-        self.boundary_succ = np.ascontiguousarray(self.boundary_succ, dtype=np.int32)
-        self.boundary_prob = np.ascontiguousarray(self.boundary_prob, dtype=np.float64)
-        if self.boundary_indptr.shape != (N * M + 1,):
-            raise ValueError(f"boundary_indptr must have length N*M+1 = {N * M + 1}")
-        _check_rewards_and_finals(self, N, M)
-
-    @property
-    def n_states(self) -> int:
-        return self.shape[0] * self.shape[1]
-
-    @property
-    def n_actions(self) -> int:
-        return int(self.kx_offsets.size)
-
-    def to_sparse(self) -> SparseMDP:
-        """Materialise every row (in-grid kernel products merged with boundary mass)."""
-        if "sparse" not in self._cache:
-            indptr, succ, prob = _materialise(
-                self.shape[0], self.shape[1], self.kx_offsets, self.kx_weights,
-                self.ky_offsets, self.ky_weights, self.boundary_indptr, self.boundary_succ,
-                self.boundary_prob, self.terminal)
-            self._cache["sparse"] = SparseMDP(
-                self.n_states, self.n_actions, indptr, succ, prob, self.reward,
-                self.terminal, self.terminal_value, self.dropped)
-        return self._cache["sparse"]
+@overload(_prob, inline="always")
+def _prob_impl(prob, table, j):
+    if isinstance(prob.dtype, types.Float):
+        return lambda prob, table, j: prob[j]
+    return lambda prob, table, j: table[prob[j]]
 
 
 @numba.njit(cache=True)
-def _materialise_pass(ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal, fill,
-                      counts, indptr, succ, prob):
-    """Count (fill=False) or write (fill=True) every row's distinct successors."""
-    N, M = ny * nx, kxo.size
-    scratch = np.zeros(N, dtype=np.float64)
-    mark = np.full(N, -1, dtype=np.int64)
-    for s in range(N):
+def _row(succ, prob, table, base, b, e, V, q):
+    """q + sum_j p_j V(t_j) over entries b..e-1, in entry order; t_j = base + succ[j]."""
+    for j in range(b, e):
+        q += _prob(prob, table, j) * V[base + succ[j]]
+    return q
+
+
+@numba.njit(cache=True)
+def _sweep_states(lo, hi, state_ptr, count, succ, relative, prob, table, reward, terminal, V,
+                  fixed, descending):
+    """Back up states lo..hi-1 in place (Eq. 2.11), ascending or descending; the largest change.
+
+    Each row adds its products in entry order, starting from the reward, and the best is taken
+    in action order: bit for bit the plain loop over the CSR rows. (Summing a state's rows side
+    by side as independent add chains was tried and measured slower on every benchmark MDP.)
+    """
+    M = reward.shape[1]
+    delta = 0.0
+    for k in range(hi - lo):
+        s = hi - 1 - k if descending else lo + k
         if terminal[s]:
             continue
-        iy, ix = s // nx, s % nx
+        # successor of entry j: base + succ[j], in uint64 arithmetic (modulo 2^64)
+        base = np.uint64(s) - np.uint64(1 << 15) if relative else np.uint64(0)
+        b = state_ptr[s]
+        if fixed[s] >= 0:
+            a = fixed[s]
+            for c in range(a):
+                b += count[s, c]
+            best = _row(succ, prob, table, base, b, b + count[s, a], V, reward[s, a])
+        else:
+            best = -np.inf
+            for a in range(M):
+                e = b + count[s, a]
+                q = _row(succ, prob, table, base, b, e, V, reward[s, a])
+                b = e
+                if q > best:
+                    best = q
+        d = abs(best - V[s])
+        if d > delta:
+            delta = d
+        V[s] = best
+    return delta
+
+
+@numba.njit(cache=True)
+def _sparse_sweep(state_ptr, count, succ, relative, prob, table, reward, terminal, V, fixed,
+                  descending):
+    """One sweep of Fig. 2.5 over every state, in place (Gauss-Seidel)."""
+    return _sweep_states(0, reward.shape[0], state_ptr, count, succ, relative, prob, table,
+                         reward, terminal, V, fixed, descending)
+
+
+@numba.njit(cache=True, parallel=True)
+def _block_sweep(bounds, state_ptr, count, succ, relative, prob, table, reward, terminal, V, W,
+                 fixed, descending):
+    """One block Gauss-Seidel sweep: block b (states bounds[b]..bounds[b+1]-1) is swept in
+    place in its own copy W[b] of V, so it reads the other blocks as they stood when the sweep
+    began; then every block's new values go to V and to every copy. The blocks run in
+    parallel, and nothing a block reads depends on when the others run: the result is the
+    same for any number of threads (1 included)."""
+    B = bounds.size - 1
+    deltas = np.zeros(B)
+    # the order as a literal, so that each parallel loop gets its own compiled sweep: with the
+    # flag passed through, the block sweep of the synthetic MDP in benchmarks/bench_dp.py took
+    # 18.4 ms against 14.7 ms (medians of 6 alternating runs; the serial sweep is not helped)
+    if descending:
+        for b in numba.prange(B):
+            deltas[b] = _sweep_states(bounds[b], bounds[b + 1], state_ptr, count, succ,
+                                      relative, prob, table, reward, terminal, W[b], fixed, True)
+    else:
+        for b in numba.prange(B):
+            deltas[b] = _sweep_states(bounds[b], bounds[b + 1], state_ptr, count, succ,
+                                      relative, prob, table, reward, terminal, W[b], fixed, False)
+    # block b's new values go to V and to the other copies: every thread writes only its own
+    # block's range, which no other thread reads now (two parallel regions, not three)
+    for b in numba.prange(B):
+        for s in range(bounds[b], bounds[b + 1]):
+            V[s] = W[b, s]
+            for c in range(B):
+                W[c, s] = W[b, s]
+    return deltas.max()
+
+
+def block_bounds(mdp: SparseMDP, blocks: int) -> np.ndarray:
+    """State boundaries of ``blocks`` contiguous blocks with about equal numbers of entries
+    (each block at least one state); depends on the MDP only."""
+    N = mdp.n_states
+    if not (isinstance(blocks, (int, np.integer)) and 1 <= blocks <= N):
+        raise ValueError(f"blocks must be an integer in 1..{N}, got {blocks!r}")
+    state_ptr = mdp.indptr[::mdp.n_actions]
+    # work of a state: its entries, plus one for the state itself
+    work = state_ptr + np.arange(N + 1)
+    cuts = np.searchsorted(work, work[-1] * np.arange(1, blocks) / blocks)
+    bounds = np.concatenate([[0], cuts, [N]]).astype(np.int64)
+    # at least one state per block, still increasing
+    for b in range(1, blocks):
+        bounds[b] = max(bounds[b], bounds[b - 1] + 1)
+    for b in range(blocks - 1, 0, -1):
+        bounds[b] = min(bounds[b], bounds[b + 1] - 1)
+    return bounds
+
+
+@numba.njit(cache=True)
+def _sparse_q(indptr, succ, prob, reward, terminal, terminal_value, V, states):
+    M = reward.shape[1]
+    Q = np.empty((states.size, M))
+    for k in range(states.size):
+        s = states[k]
         for a in range(M):
+            if terminal[s]:
+                Q[k, a] = terminal_value[s]
+                continue
             r = s * M + a
-            c = 0
-            for jy in range(kyw.shape[1]):
-                ty = iy + kyo[a] + jy
-                if ty < 0 or ty >= ny or kyw[a, jy] == 0.0:
-                    continue
-                for jx in range(kxw.shape[1]):
-                    tx = ix + kxo[a] + jx
-                    if tx < 0 or tx >= nx or kxw[a, jx] == 0.0:
-                        continue
-                    t = ty * nx + tx
-                    if mark[t] != r:
-                        mark[t] = r
-                        if fill:
-                            succ[indptr[r] + c] = t
-                            scratch[t] = 0.0
-                        c += 1
-                    if fill:
-                        scratch[t] += kyw[a, jy] * kxw[a, jx]
-            for k in range(bptr[r], bptr[r + 1]):
-                t = bsucc[k]
-                if mark[t] != r:
-                    mark[t] = r
-                    if fill:
-                        succ[indptr[r] + c] = t
-                        scratch[t] = 0.0
-                    c += 1
-                if fill:
-                    scratch[t] += bprob[k]
-            if fill:
-                for k in range(indptr[r], indptr[r] + c):
-                    prob[k] = scratch[succ[k]]
-            else:
-                counts[r] = c
+            q = reward[s, a]
+            for j in range(indptr[r], indptr[r + 1]):
+                q += prob[j] * V[succ[j]]
+            Q[k, a] = q
+    return Q
 
 
-def _materialise(ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal):
-    counts = np.zeros(ny * nx * kxo.size, dtype=np.int64)
-    args = (ny, nx, kxo, kxw, kyo, kyw, bptr, bsucc, bprob, terminal)
-    _materialise_pass(*args, False, counts, np.zeros(1, np.int64), np.zeros(1, np.int32), np.zeros(1))
-    indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    succ = np.empty(indptr[-1], dtype=np.int32)
-    prob = np.empty(indptr[-1])
-    _materialise_pass(*args, True, counts, indptr, succ, prob)
-    return indptr, succ, prob
+def sweeper(mdp: SparseMDP, V: np.ndarray, fixed: np.ndarray, descending: bool,
+            blocks: int = 1):
+    """A function doing one in-place sweep of V (Eq. 2.11; ``fixed[s] >= 0`` evaluates that
+    action only) and returning the largest change: Fig. 2.5's order, or block Gauss-Seidel
+    over ``blocks`` contiguous blocks swept in parallel."""
+    rows = mdp.sweep_rows()
+    args = (rows.state_ptr, rows.count, rows.succ, rows.relative, rows.prob, rows.table,
+            mdp.reward, mdp.terminal)
+    if blocks == 1:
+        return lambda: _sparse_sweep(*args, V, fixed, descending)
+    bounds = block_bounds(mdp, blocks)
+    W = np.empty((blocks, V.size))
+    W[:] = V
+    return lambda: _block_sweep(bounds, *args, V, W, fixed, descending)
+
+
+def q_values(mdp: SparseMDP, V: np.ndarray, states: np.ndarray) -> np.ndarray:
+    """Q of the given states (len(states), M); final states carry their value. Unchecked:
+    ``vqmdp.dp.q_values`` checks V and the states."""
+    return _sparse_q(mdp.indptr, mdp.succ, mdp.prob, mdp.reward, mdp.terminal,
+                     mdp.terminal_value, V, states)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .dp import Result
+from .base import Result, initial_values, sweep_until
 
 FAILURE = -1
 
@@ -119,33 +119,16 @@ def _order(mdp, tie_order):
     return order
 
 
-def initial_values(mdp: FanoutMDP, V0=None) -> np.ndarray:
-    V = np.zeros(mdp.n_states) if V0 is None else np.array(V0, dtype=np.float64)
-    if V.shape != (mdp.n_states,):
-        raise ValueError(f"V0 must have shape ({mdp.n_states},), got {V.shape}")
-    V[mdp.terminal] = mdp.terminal_value[mdp.terminal]
-    return V
-
-
 def value_iteration(mdp: FanoutMDP, theta: float = 1e-5, max_sweeps: int = 100_000, V0=None,
                     residuals0=None, tie_order=None, callback=None) -> Result:
     """Fig. 2.5 until the largest change of a sweep is below ``theta``; resumable."""
-    if not theta > 0:
-        raise ValueError(f"theta must be positive, got {theta}")
     t0 = time.perf_counter()
     order = _order(mdp, tie_order)
-    V = initial_values(mdp, V0)
-    residuals = [] if residuals0 is None else [float(r) for r in residuals0]
-    converged = bool(residuals) and residuals[-1] < theta
-    while not converged and len(residuals) < max_sweeps:
-        delta = _sweep(mdp.succ, mdp.reward, mdp.terminal, V, mdp.failure_value, order)
-        if not np.isfinite(delta):
-            raise FloatingPointError(f"value iteration diverged at sweep {len(residuals) + 1}")
-        residuals.append(delta)
-        converged = delta < theta
-        if callback is not None:
-            callback(len(residuals), V, residuals)
-    return Result(V, greedy(mdp, V, tie_order), len(residuals), np.asarray(residuals), converged,
+    V = initial_values(mdp, V0, check_finite=False)
+    residuals, converged = sweep_until(
+        lambda: _sweep(mdp.succ, mdp.reward, mdp.terminal, V, mdp.failure_value, order),
+        V, theta, max_sweeps, callback, residuals0)
+    return Result(V, greedy(mdp, V, tie_order), len(residuals), residuals, converged,
                   time.perf_counter() - t0)
 
 
@@ -168,7 +151,7 @@ def q_values(mdp: FanoutMDP, V) -> np.ndarray:
 def to_sparse(mdp: FanoutMDP):
     """The same MDP as a ``SparseMDP`` with one extra absorbing failure state (index N), for
     checks against the general solvers on small instances."""
-    from .mdp import SparseMDP
+    from .sparse import SparseMDP
 
     N, M, K = mdp.succ.shape
     succ = np.where(mdp.succ < 0, N, mdp.succ).reshape(N * M, K)

@@ -1,0 +1,18 @@
+"""Finite MDPs, one module per kind, each with its sweep, greedy policy and Q.
+
+- ``sparse.SparseMDP``: every (s, a) row in CSR form (any task, small to medium).
+- ``separable.SeparableGridMDP``: a 2-D grid with separable, translation-invariant noise (the
+  puddle world).
+- ``fanout.FanoutMDP``: K equally likely successors per (s, a) in one int32 array (the
+  Acrobot's 30 M states).
+- ``factored.FactoredMDP``: successors formed on the fly as products of factor tables (the
+  RoboCup tasks).
+
+``vqmdp.dp`` solves the first two; the others carry their own ``value_iteration``.
+"""
+from .base import Result
+from .fanout import FanoutMDP
+from .separable import SeparableGridMDP
+from .sparse import SparseMDP, SweepRows
+
+__all__ = ["FanoutMDP", "Result", "SeparableGridMDP", "SparseMDP", "SweepRows"]
