@@ -4,15 +4,15 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from vqmdp.tasks import ball as b
-from vqmdp.tasks import ball_dp as bd
-from vqmdp.tasks import ball_tables as bt
+from vqmdp.tasks import robocup
+from vqmdp.mdp import factored as bd
 
 COARSE = b.GRIDS["coarse"]
 
 
 @pytest.fixture(scope="module")
 def coarse_tables():
-    return bt.factor_tables(COARSE, robot_samples=4000, ball_samples=2000, seed=3)
+    return b.factor_tables(COARSE, robot_samples=4000, ball_samples=2000, seed=3)
 
 
 def test_thesis_grid_sizes_and_index():
@@ -61,8 +61,8 @@ def test_motion_is_rigid(a):
                              rng.uniform(-75, 75, n)])
     after = b.step(state, a)
     # the ball's field position does not move
-    before_ball = np.array([b.ball_field_position(*s) for s in state])
-    after_ball = np.array([b.ball_field_position(*s) for s in after])
+    before_ball = np.array([robocup.ball_field_position(*s) for s in state])
+    after_ball = np.array([robocup.ball_field_position(*s) for s in after])
     assert_allclose(after_ball, before_ball, atol=1e-8)
     # distance moved equals the displacement's length; composing with the inverse move
     dx, dy, dth = b.DISPLACEMENTS[a]
@@ -97,7 +97,7 @@ def test_forward_and_turn_directions():
 
 def test_tables_probabilities_and_thesis_rows():
     g = b.GRIDS["thesis"]
-    robot = bt.robot_table(g, samples=20_000)
+    robot = b.robot_table(g, samples=20_000)
     ptr, di, dj, kk, p = robot
     assert ptr.size == 38 * 18 + 1
     sums = np.add.reduceat(p, ptr[:-1])
@@ -146,7 +146,7 @@ def _explicit_q(op, C, s):
 
 def test_factored_operator_equals_materialised():
     tiny = b.BallGrid(n_x=5, n_y=4, n_theta=6, r_edges=(150.0, 450.0, 1350.0, 3150.0), n_phi=5)
-    op = bd.BallOperator(bt.factor_tables(tiny, 3000, 2000, seed=5), b.terminal_mask(tiny))
+    op = bd.FactoredMDP(b.factor_tables(tiny, 3000, 2000, seed=5), b.terminal_mask(tiny))
     assert op.terminal.any()
     rng = np.random.default_rng(0)
     C = rng.integers(0, 5000, op.n_states).astype(np.uint16)
@@ -175,7 +175,7 @@ def test_factored_operator_equals_materialised():
 
 
 def test_value_iteration_fixed_point(coarse_tables):
-    op = bd.BallOperator(coarse_tables, b.terminal_mask(COARSE))
+    op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
     for initial in bd.INITIAL_VALUES:
         res = bd.value_iteration(op, initial)
         assert res.converged and res.deltas[-1] == 0
@@ -193,7 +193,7 @@ def test_value_iteration_fixed_point(coarse_tables):
 def test_skipping_settled_blocks_is_exact(coarse_tables):
     """Value iteration that skips robot blocks whose successors did not change equals full
     sweeps, sweep for sweep."""
-    op = bd.BallOperator(coarse_tables, b.terminal_mask(COARSE))
+    op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
     res = bd.value_iteration(op, "saturated")
     C = bd.initial_costs(op, "saturated")
     deltas = []
@@ -208,7 +208,7 @@ def test_ascending_sweeps_equal_plain_sweeps(coarse_tables):
     """From V = 0 the ascending sweeps (action-cost bounds, values only raised) give the costs
     of plain Gauss-Seidel sweeps sweep for sweep; from any start below the least fixed point
     they end on it."""
-    op = bd.BallOperator(coarse_tables, b.terminal_mask(COARSE))
+    op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
     res = bd.value_iteration(op, "zero")
     assert op.q_bound is not None and np.isfinite(op.q_bound).any()
     C = bd.initial_costs(op, "zero")
@@ -220,6 +220,6 @@ def test_ascending_sweeps_equal_plain_sweeps(coarse_tables):
     assert len(plain) > 50  # long enough that stale bounds would have shown
     rng = np.random.default_rng(1)
     below = (res.costs * rng.uniform(0.0, 1.0, op.n_states)).astype(np.uint16)
-    warm = bd.value_iteration(bd.BallOperator(coarse_tables, op.terminal), "zero", C0=below)
+    warm = bd.value_iteration(bd.FactoredMDP(coarse_tables, op.terminal), "zero", C0=below)
     assert warm.converged and len(warm.deltas) < len(res.deltas)
     assert_array_equal(warm.costs, res.costs)

@@ -1,7 +1,7 @@
 """Going to ball (thesis Sec. 6.2), store to store: factor tables, value iteration and
 evaluation. The figures and the VQ maps are in ``ball_vq``.
 
-Values are 0.01-step fixed point (``tasks.ball_dp``); the model's readings are in
+Values are 0.01-step fixed point (``mdp.factored``); the model's readings are in
 ``tasks.ball``.
 """
 from __future__ import annotations
@@ -17,11 +17,10 @@ import pandas as pd
 
 from .. import store
 from ..checkpoint import Checkpoint, fingerprint
+from ..mdp import factored as fm
 from ..samap import StateActionMap
 from ..sim import ball as sim
 from ..tasks import ball as tb
-from ..tasks import ball_dp as bd
-from ..tasks import ball_tables as bt
 
 log = logging.getLogger(__name__)
 
@@ -44,14 +43,14 @@ def grid_from(spec, final_rule: str | None = None) -> tb.BallGrid:
 
 # ----------------------------------------------------------------------------- tables
 def build_tables(grid_spec, path, csv_robot, csv_ball, robot_samples: int, ball_samples: int,
-                 cutoff: float, seed: int) -> bt.FactorTables:
+                 cutoff: float, seed: int) -> fm.FactorTables:
     grid = grid_from(grid_spec)
     t0 = time.perf_counter()
-    robot = bt.robot_table(grid, robot_samples, cutoff, seed)
+    robot = tb.robot_table(grid, robot_samples, cutoff, seed)
     t_robot = time.perf_counter() - t0
-    ball = bt.ball_table(grid, ball_samples, cutoff, seed + 1)
+    ball = tb.ball_table(grid, ball_samples, cutoff, seed + 1)
     t_ball = time.perf_counter() - t0 - t_robot
-    tables = bt.FactorTables(grid.shape, *robot, *ball)
+    tables = fm.FactorTables(grid.shape, *robot, *ball)
     tables.robot_frame().to_csv(csv_robot, index=False, float_format="%.6g")
     tables.ball_frame().to_csv(csv_ball, index=False, float_format="%.6g")
     names = ("robot_ptr", "robot_di", "robot_dj", "robot_k", "robot_p", "ball_ptr", "ball_h",
@@ -70,13 +69,13 @@ def build_tables(grid_spec, path, csv_robot, csv_ball, robot_samples: int, ball_
     return tables
 
 
-def load_operator(tables_path) -> tuple[tb.BallGrid, bd.BallOperator]:
+def load_operator(tables_path) -> tuple[tb.BallGrid, fm.FactoredMDP]:
     arrays, attrs = store.read_store(tables_path)
     grid = tb.BallGrid.from_dict(attrs["grid"])
     names = ("robot_ptr", "robot_di", "robot_dj", "robot_k", "robot_p", "ball_ptr", "ball_h",
              "ball_l", "ball_p")
-    tables = bt.FactorTables(grid.shape, *(arrays[n] for n in names))
-    return grid, bd.BallOperator(tables, arrays["terminal"].astype(bool))
+    tables = fm.FactorTables(grid.shape, *(arrays[n] for n in names))
+    return grid, fm.FactoredMDP(tables, arrays["terminal"].astype(bool))
 
 
 # ----------------------------------------------------------------------------- DP
@@ -102,12 +101,12 @@ def value_iterate(tables_path, path, initial: str, max_sweeps: int,
                                         "deltas": np.array(deltas0 + list(deltas)),
                                         "seconds": np.array(seconds0 + list(seconds))})
 
-    res = bd.value_iteration(op, initial, max_sweeps - len(deltas0), C0=C0, callback=progress)
+    res = fm.value_iteration(op, initial, max_sweeps - len(deltas0), C0=C0, callback=progress)
     if not res.converged:
         raise RuntimeError(f"values still change after {max_sweeps} sweeps")
     t0 = time.perf_counter()
-    Q = bd.q_costs(op, res.costs)
-    policy = bd.greedy(Q, op.terminal)
+    Q = fm.q_costs(op, res.costs)
+    policy = fm.greedy(Q, op.terminal)
     deltas = np.concatenate([deltas0, res.deltas])
     seconds = np.concatenate([seconds0, res.seconds])
     store.write_store(path, {"costs": res.costs, "policy": policy.astype(np.int8),
@@ -116,7 +115,7 @@ def value_iterate(tables_path, path, initial: str, max_sweeps: int,
                                        grid=grid.to_dict(), initial=initial,
                                        sweeps=int(deltas.size), total_seconds=float(seconds.sum()),
                                        greedy_seconds=round(time.perf_counter() - t0, 3),
-                                       saturated=int((res.costs == bd.SATURATED).sum()),
+                                       saturated=int((res.costs == fm.SATURATED).sum()),
                                        size_bits=StateActionMap(policy, op.n_actions).size_bits))
     ckpt.clear()
     return res

@@ -20,9 +20,9 @@ import numpy as np
 import pandas as pd
 
 from .. import store
+from ..mdp import factored as fm
 from ..sim import ball as sim
 from ..tasks import ball as tb
-from ..tasks import ball_dp as bd
 from ..vq.blocking import Blocking
 from ..vq.distortion import state_value_distortion_from_q
 from ..vq.entropy import normalised_entropy
@@ -37,7 +37,7 @@ log = logging.getLogger(__name__)
 THESIS_TABLE6_5 = {"x": 0.75, "y": 0.93, "theta": 1.50, "r": 1.82, "phi": 1.82}
 WIDTH_CHOICES = ((1, 3, 21), (1, 3, 15), (1, 3, 6), (1, 3, 9), (1, 3, 15))  # Sec. 6.2.3
 N_C_STOPS = tuple(range(1, 10)) + tuple(range(10, 100, 10)) + tuple(range(100, 1000, 100))
-FORBIDDEN_COST = 2 * bd.SATURATED * bd.COST_UNIT  # [steps], in the distortion only
+FORBIDDEN_COST = 2 * fm.SATURATED * fm.COST_UNIT  # [steps], in the distortion only
 
 
 def table6_5(vi_path, csv_path) -> pd.DataFrame:
@@ -78,12 +78,12 @@ def parse_blocking(name: str) -> tuple[int, ...]:
     return tuple(int(w) for w in name.removeprefix("w").split("-"))
 
 
-def distortion(grid: tb.BallGrid, op: bd.BallOperator, costs, policy) -> np.ndarray:
+def distortion(grid: tb.BallGrid, op: fm.FactoredMDP, costs, policy) -> np.ndarray:
     """Eq. 3.22 with V = -cost: d(s, a) = Q-cost(s, a) - Q-cost(s, pi(s)) [steps]; an action
     that is not allowed costs twice the saturation (more than any allowed action, whose cost
     is at most one step plus the saturation), and states without an allowed action, like
     final states, have no distortion."""
-    Q = bd.q_costs(op, costs).astype(np.float64)
+    Q = fm.q_costs(op, costs).astype(np.float64)
     dead = ~np.isfinite(Q).any(axis=1)
     Q[~np.isfinite(Q)] = FORBIDDEN_COST
     return state_value_distortion_from_q(-Q, policy, op.terminal, zero_where=dead)
@@ -267,7 +267,7 @@ def dp_figures(vi_path, fig6_10_png, fig6_11_png, fig6_12_png, fig6_13_png, max_
     grid, policy = load_policy(vi_path)
     costs = store.read_array(vi_path, "costs")
     plots_ball.fig6_10(store.read_array(vi_path, "deltas"), fig6_10_png)
-    plots_ball.fig6_11(grid, costs * bd.COST_UNIT, fig6_11_png)
+    plots_ball.fig6_11(grid, costs * fm.COST_UNIT, fig6_11_png)
     plots_ball.fig6_12(grid, policy, fig6_12_png,
                        title="State-action map, ball at (0, -1200) mm")
     starts = sim.random_starts(grid, n_trajectories, "cells", seed + 7)

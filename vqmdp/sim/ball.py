@@ -6,11 +6,7 @@ it is on the field. A trial succeeds when the robot's state is final, and fails 
 leaves the state space or after ``max_steps`` actions (100 in Sec. 6.2.4).
 
 Sensing (Sec. 6.2.6, conditions I-III): with a ``SensorNoise`` the map is read at an estimate
-of the state. The thesis gives mean errors, not a model; we draw independent Gaussian errors
-whose mean magnitudes match: position error of mean Euclidean length ``position_mm`` (2-D
-isotropic, sigma = mean / sqrt(pi / 2)), heading error of mean |.| ``theta_deg`` (sigma =
-mean / sqrt(2 / pi)), a relative ball-distance error of mean |.| ``ball_distance_rel`` and a
-ball-direction error of mean |.| ``ball_phi_deg``. An estimate outside the state space is
+of the state, drawn as ``vqmdp.sim.sensing`` says. An estimate outside the state space is
 clipped into its nearest cell: the robot had actions assigned there that bring it back
 (Sec. 6.2.6). In that mode the trial also follows the experiment: the robot pushes
 forward once it senses a final state, and succeeds when the true ball lies ahead of it within
@@ -24,37 +20,13 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..tasks.ball import (
-    DISPLACEMENTS,
-    FIELD_X,
-    FIELD_Y,
-    BallGrid,
-    ball_field_position,
-    relative_ball,
-    robot_motion,
-    state_index,
-    terminal_mask,
-)
+from ..tasks.ball import DISPLACEMENTS, BallGrid, state_index, terminal_mask
+from ..tasks.robocup import FIELD_X, FIELD_Y, ball_field_position, relative_ball, robot_motion
+from .sensing import SensorNoise, sensed_pose_and_ball
 
 START_DISTRIBUTIONS = ("cells", "field")
 # half the ERS-210's width (150 mm, Sec. 6.1.1) plus the ball's radius (about 40 mm)
 PUSH_HALF_WIDTH_MM = 115.0
-
-
-@dataclass(frozen=True)
-class SensorNoise:
-    """Mean error magnitudes of the robot's estimates (Sec. 6.1.3)."""
-
-    position_mm: float = 233.0
-    theta_deg: float = 6.5
-    ball_distance_rel: float = 0.3
-    ball_phi_deg: float = 0.0
-
-    def sigmas(self) -> np.ndarray:
-        half_normal = np.sqrt(2.0 / np.pi)  # E|N(0, 1)|
-        rayleigh = np.sqrt(np.pi / 2.0)     # E|N(0, I_2)|
-        return np.array([self.position_mm / rayleigh, self.theta_deg / half_normal,
-                         self.ball_distance_rel / half_normal, self.ball_phi_deg / half_normal])
 
 
 @dataclass
@@ -105,11 +77,7 @@ def _run(policy, terminal, ex, ey, et, er, ep, starts, max_steps, sigmas, sensin
             if s < 0:
                 break  # left the state space
             if sensing:
-                ex_ = x + sigmas[0] * np.random.normal()
-                ey_ = y + sigmas[0] * np.random.normal()
-                eth = th + sigmas[1] * np.random.normal()
-                er_ = r * (1.0 + sigmas[2] * np.random.normal())
-                eph = ph + sigmas[3] * np.random.normal()
+                ex_, ey_, eth, er_, eph = sensed_pose_and_ball(x, y, th, r, ph, sigmas)
                 sensed = _clipped_index(ex, ey, et, er, ep, ex_, ey_, eth, er_, eph)
             else:
                 sensed = s

@@ -4,16 +4,8 @@ State (x, y, theta, r, phi) of Table 6.1: the robot's position [mm] and heading 
 field, and the ball's distance [mm] and direction [deg] seen from the robot. Index Eq. 6.1:
 i = 36450 i_x + 2430 i_y + 135 i_theta + 15 i_r + i_phi (axes slowest first).
 
-Frames (Sec. 6.1.2, NOTES.md). theta is the direction of the robot's forward axis (its
-y-axis), counter-clockwise from the field's x-axis; delta_y of Table 6.2 is forward, delta_x
-to the robot's right, delta_theta counter-clockwise (TurnLeft has +28 deg). Eq. 6.8 as printed
-mixes the axes; we read it as the rigid motion it describes:
-  (x', y') = (x, y) + delta_x (sin theta, -cos theta) + delta_y (cos theta, sin theta),
-  theta' = theta + delta_theta,
-and phi is the ball's direction from the forward axis, positive to the left:
-  forward' = r cos phi - delta_y,  left' = r sin phi + delta_x,
-  r' = |(forward', left')|,  phi' = atan2(left', forward') - delta_theta.
-The ball's field position is unchanged by the move (tested).
+Field, frames, rigid motion and the Monte Carlo tables are the RoboCup ground's
+(``vqmdp.tasks.robocup``); this module holds what is the going-to-ball task's own.
 """
 from __future__ import annotations
 
@@ -23,10 +15,10 @@ import numba
 import numpy as np
 
 from ..grid import Axis, Grid
-
-FIELD_X = (-2100.0, 2100.0)
-FIELD_Y = (-1350.0, 1350.0)
-GOAL = (2100.0, 0.0)  # the sky-blue goal's centre, the point phi_G aims at (Eq. 6.5)
+from ..mdp.factored import FactorTables
+from . import robocup
+from .robocup import (FIELD_X, FIELD_Y, GOAL, ActionTable, interval, pose_table,
+                      relative_ball_table, wrap_deg)
 
 # Table 6.2: (delta_x [mm] to the right, delta_y [mm] forward, delta_theta [deg] to the left)
 ACTIONS = (
@@ -50,8 +42,9 @@ ACTIONS = (
     ("RightForwardTurnLeft", 30.0, 50.0, 17.0), ("LeftForwardTurnRight", -25.0, 70.0, -15.0),
     ("RightForwardTurnRight", 92.0, 80.0, -15.0), ("LeftForwardTurnLeft", -100.0, 80.0, 15.0),
 )
-ACTION_NAMES = tuple(a[0] for a in ACTIONS)
-DISPLACEMENTS = np.array([a[1:] for a in ACTIONS], dtype=np.float64)  # (38, 3)
+ACTION_TABLE = ActionTable.from_rows(ACTIONS)
+ACTION_NAMES = ACTION_TABLE.names
+DISPLACEMENTS = ACTION_TABLE.displacements  # (38, 3)
 FORWARD = 0  # a_0, the push of Sec. 6.2.6
 STEP_COST = 1.0  # Eq. 6.12: -1 step per action
 
@@ -179,55 +172,12 @@ def terminal_mask(grid: BallGrid) -> np.ndarray:
     return (robot_final[:, :, :, None, None] & ball_final[None, None, None]).ravel()
 
 
-# ----------------------------------------------------------------------------- motion
-@numba.njit(cache=True, inline="always")
-def _wrap_deg(a):
-    return (a + 180.0) % 360.0 - 180.0
-
-
-@numba.njit(cache=True)
-def robot_motion(x, y, theta, dx, dy, dtheta):
-    """The robot's pose after a move (dx right, dy forward, dtheta left) in its own frame."""
-    t = np.radians(theta)
-    s, c = np.sin(t), np.cos(t)
-    return x + dx * s + dy * c, y - dx * c + dy * s, _wrap_deg(theta + dtheta)
-
-
-@numba.njit(cache=True)
-def ball_motion(r, phi, dx, dy, dtheta):
-    """The ball's (r, phi) seen from the robot after the same move."""
-    p = np.radians(phi)
-    forward = r * np.cos(p) - dy
-    left = r * np.sin(p) + dx
-    return np.hypot(forward, left), _wrap_deg(np.degrees(np.arctan2(left, forward)) - dtheta)
-
-
-@numba.njit(cache=True)
-def ball_field_position(x, y, theta, r, phi):
-    t = np.radians(theta + phi)
-    return x + r * np.cos(t), y + r * np.sin(t)
-
-
-@numba.njit(cache=True)
-def relative_ball(x, y, theta, bx, by):
-    """(r, phi) of a ball at field position (bx, by) seen from pose (x, y, theta)."""
-    r = np.hypot(bx - x, by - y)
-    return r, _wrap_deg(np.degrees(np.arctan2(by - y, bx - x)) - theta)
-
-
-@numba.njit(cache=True)
-def _interval(edges, v):
-    """Index of the interval holding v, -1 outside [edges[0], edges[-1])."""
-    if v < edges[0] or v >= edges[-1]:
-        return -1
-    return np.searchsorted(edges, v, side="right") - 1
-
-
+# ----------------------------------------------------------------------------- index, motion, tables
 @numba.njit(cache=True)
 def state_index(ex, ey, et, er, ep, x, y, theta, r, phi):
     """Eq. 6.2; -1 when the state is outside the state space."""
-    ix, iy, ir, ip = _interval(ex, x), _interval(ey, y), _interval(er, r), _interval(ep, phi)
-    it = _interval(et, _wrap_deg(theta))
+    ix, iy, ir, ip = interval(ex, x), interval(ey, y), interval(er, r), interval(ep, phi)
+    it = interval(et, wrap_deg(theta))
     if ix < 0 or iy < 0 or ir < 0 or ip < 0 or it < 0:
         return -1
     ny, nt, nr, nph = ey.size - 1, et.size - 1, er.size - 1, ep.size - 1
@@ -236,17 +186,24 @@ def state_index(ex, ey, et, er, ep, x, y, theta, r, phi):
 
 def step(state, action):
     """Vectorised (x, y, theta, r, phi) after ``action`` (an index or array of indices)."""
-    state = np.asarray(state, dtype=np.float64)
-    action = np.broadcast_to(np.asarray(action, dtype=np.int64), state.shape[:-1])
-    out = np.empty_like(state)
-    _step_many(state.reshape(-1, 5), action.ravel(), DISPLACEMENTS, out.reshape(-1, 5))
-    return out
+    return robocup.step(state, action, ACTION_TABLE)
 
 
-@numba.njit(cache=True)
-def _step_many(states, actions, disp, out):
-    for n in range(states.shape[0]):
-        x, y, th, r, ph = states[n]
-        dx, dy, dth = disp[actions[n], 0], disp[actions[n], 1], disp[actions[n], 2]
-        out[n, 0], out[n, 1], out[n, 2] = robot_motion(x, y, th, dx, dy, dth)
-        out[n, 3], out[n, 4] = ball_motion(r, ph, dx, dy, dth)
+def robot_table(grid: BallGrid, samples: int = 100_000, cutoff: float = 0.01, seed: int = 0):
+    """Table 6.3(a), P_robot per (action, theta interval): arrays (ptr, di, dj, k', p)."""
+    ex, ey, et, _, _ = grid.edges()
+    return pose_table(ex, ey, et, DISPLACEMENTS, samples, cutoff, seed)
+
+
+def ball_table(grid: BallGrid, samples: int = 10_000, cutoff: float = 0.01, seed: int = 1):
+    """Table 6.3(b), P_ball per (action, r interval, phi interval): arrays (ptr, h', l', p);
+    h' = -1 is out."""
+    _, _, _, er, ep = grid.edges()
+    return relative_ball_table(er, ep, DISPLACEMENTS, samples, cutoff, seed)
+
+
+def factor_tables(grid: BallGrid, robot_samples: int = 100_000, ball_samples: int = 10_000,
+                  cutoff: float = 0.01, seed: int = 0) -> FactorTables:
+    """Both tables (Table 6.3), the ball table's seed ``seed + 1``."""
+    return robocup.factor_tables(grid.edges(), DISPLACEMENTS, robot_samples, ball_samples,
+                                 cutoff, seed)

@@ -1,8 +1,12 @@
-"""Value iteration of the going-to-ball task on the factored operator (Eq. 6.11, Sec. 6.2.1).
+"""MDPs whose successors are products of factor tables, formed on the fly (RoboCup, Eq. 6.11).
 
-Successors are formed on the fly: for state (i, j, k, h, l) and action a, every robot row
-(Delta i, Delta j, k', p_r) of (a, k) is paired with every ball row (h', l', p_b) of (a, h, l),
-P = p_r p_b (Eq. 6.11). The 765,450 x 38 rows are never stored.
+The state is (i, j, k, h, l): a pose cell (x interval i, y interval j, heading interval k) and
+a relative cell (h, l) of something the robot sees (the ball's r and phi). Two factor tables
+hold the transitions (``FactorTables``): pose rows (Delta i, Delta j, k', p_r) per (a, k),
+translation-invariant in (i, j), and relative rows (h', l', p_b) per (a, h, l). For state
+(i, j, k, h, l) and action a every pose row is paired with every relative row,
+P = p_r p_b (Eq. 6.11); the N x M rows (765,450 x 38 for going to ball) are never stored.
+``vqmdp.tasks.robocup`` builds the tables from any action table by Monte Carlo.
 
 Values are fixed point, as the thesis records them (Sec. 6.2.1 and 6.4.6): the cost to go
 -V in units of 0.01 step, unsigned 16 bit, saturating at 65,535 (655.35 steps). An action
@@ -34,8 +38,54 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+import pandas as pd
 
-from .ball_tables import FactorTables
+OUT = -1   # the relative row of a successor outside the state space
+
+
+@dataclass
+class FactorTables:
+    """CSR tables: robot rows per (a, k) at ``robot_ptr[a * n_theta + k]``, ball rows per
+    (a, h, l) at ``ball_ptr[(a * n_r + h) * n_phi + l]``."""
+
+    shape: tuple
+    robot_ptr: np.ndarray
+    robot_di: np.ndarray
+    robot_dj: np.ndarray
+    robot_k: np.ndarray
+    robot_p: np.ndarray
+    ball_ptr: np.ndarray
+    ball_h: np.ndarray
+    ball_l: np.ndarray
+    ball_p: np.ndarray
+
+    @property
+    def n_actions(self) -> int:
+        return (self.robot_ptr.size - 1) // self.shape[2]
+
+    def robot_frame(self) -> pd.DataFrame:
+        """Table 6.3(a): action, k, Delta i, Delta j, k', P_robot."""
+        nt = self.shape[2]
+        key = np.repeat(np.arange(self.robot_ptr.size - 1), np.diff(self.robot_ptr))
+        return pd.DataFrame({"action": key // nt, "theta_index": key % nt,
+                             "delta_i": self.robot_di, "delta_j": self.robot_dj,
+                             "theta_index_next": self.robot_k, "p_robot": self.robot_p})
+
+    def ball_frame(self) -> pd.DataFrame:
+        """Table 6.3(b): action, h, l, h', l' (-1, -1 for "out"), P_ball."""
+        nr, nph = self.shape[3], self.shape[4]
+        key = np.repeat(np.arange(self.ball_ptr.size - 1), np.diff(self.ball_ptr))
+        return pd.DataFrame({"action": key // (nr * nph), "r_index": (key // nph) % nr,
+                             "phi_index": key % nph, "r_index_next": self.ball_h,
+                             "phi_index_next": self.ball_l, "p_ball": self.ball_p})
+
+    def ball_allowed(self) -> np.ndarray:
+        """(M, n_r, n_phi): no "out" row survived the cut."""
+        out = np.zeros(self.ball_ptr.size - 1, dtype=bool)
+        key = np.repeat(np.arange(self.ball_ptr.size - 1), np.diff(self.ball_ptr))
+        out[key[self.ball_h == OUT]] = True
+        return ~out.reshape(self.n_actions, self.shape[3], self.shape[4])
+
 
 COST_UNIT = 0.01   # steps per fixed-point unit
 SATURATED = 65535  # 655.35 steps
@@ -43,7 +93,7 @@ INITIAL_VALUES = ("zero", "saturated")
 
 
 @dataclass
-class BallOperator:
+class FactoredMDP:
     """The factored Bellman operator: tables plus the final-state mask."""
 
     tables: FactorTables
@@ -208,14 +258,14 @@ def _sweep_kernel(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, b
 _NO_Q = np.empty((0, 1), dtype=np.float32)
 
 
-def _args(op: BallOperator):
+def _args(op: FactoredMDP):
     t = op.tables
     return (np.array(op.shape, dtype=np.int64), op.colours, t.robot_ptr, op.robot_offset, op.robot_p,
             t.ball_ptr, op.ball_offset, t.ball_p, op.ball_ok, op.di_min, op.di_max, op.dj_min,
             op.dj_max)
 
 
-def initial_costs(op: BallOperator, initial: str = "zero") -> np.ndarray:
+def initial_costs(op: FactoredMDP, initial: str = "zero") -> np.ndarray:
     """Fixed-point costs before the first sweep; final states cost 0."""
     if initial not in INITIAL_VALUES:
         raise ValueError(f"initial values must be one of {INITIAL_VALUES}, got {initial!r}")
@@ -225,14 +275,14 @@ def initial_costs(op: BallOperator, initial: str = "zero") -> np.ndarray:
 
 
 @dataclass
-class BallVIResult:
+class FactoredResult:
     costs: np.ndarray        # (N,) uint16, cost to go in 0.01 steps (V = -costs / 100)
     deltas: np.ndarray       # max change per sweep [steps]
     seconds: np.ndarray      # wall time per sweep
     converged: bool
 
 
-def sweep(op: BallOperator, C: np.ndarray, continuing: bool = False,
+def sweep(op: FactoredMDP, C: np.ndarray, continuing: bool = False,
           ascending: bool = False) -> float:
     """One in-place sweep; returns Delta, the largest change [steps]. ``continuing`` says C is
     the array of the operator's previous sweep, so settled robot blocks may be skipped and
@@ -252,8 +302,8 @@ def sweep(op: BallOperator, C: np.ndarray, continuing: bool = False,
     return d * COST_UNIT
 
 
-def value_iteration(op: BallOperator, initial: str = "zero", max_sweeps: int = 2000, C0=None,
-                    callback=None) -> BallVIResult:
+def value_iteration(op: FactoredMDP, initial: str = "zero", max_sweeps: int = 2000, C0=None,
+                    callback=None) -> FactoredResult:
     """Sweeps until no value changes (Fig. 2.5 with Delta = 0 on the fixed-point values).
 
     ``C0`` resumes from saved costs of a run from the same ``initial``;
@@ -271,10 +321,10 @@ def value_iteration(op: BallOperator, initial: str = "zero", max_sweeps: int = 2
         if d == 0:
             converged = True
             break
-    return BallVIResult(C, np.array(deltas), np.array(seconds), converged)
+    return FactoredResult(C, np.array(deltas), np.array(seconds), converged)
 
 
-def q_costs(op: BallOperator, C: np.ndarray) -> np.ndarray:
+def q_costs(op: FactoredMDP, C: np.ndarray) -> np.ndarray:
     """Q as expected cost [steps] of each (state, action), float32 (N, M); inf = not allowed,
     0 in final states."""
     out = np.empty((op.n_states, op.n_actions), dtype=np.float32)
