@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from vqmdp import dp
+from vqmdp.mdp.stored import save_mdp
 from vqmdp.tasks import puddle
 
 # ----------------------------------------------------------------------------- puddle geometry
@@ -171,7 +172,7 @@ def stores20(tmp_path_factory, model20, vi20):
     res = vi20[0]
     d = tmp_path_factory.mktemp("stores20")
     mdp_path, vi_path, dist_path = d / "mdp.zarr", d / "vi.zarr", d / "distortion.zarr"
-    store.save_mdp(mdp_path, model20)
+    save_mdp(mdp_path, model20)
     store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
                                 "terminal": model20.terminal}, {"n": 20})
     table = puddle_vq.distortions(mdp_path, vi_path, dist_path, "state_value", 20, 1)

@@ -279,5 +279,5 @@ def test_numba_kernels_match_numpy(params):
     assert_allclose(K, D, rtol=1e-12, atol=1e-12)        # measured: identical
     for dt, sub in ((A.DECISION_INTERVAL, 1), (A.DECISION_INTERVAL, 10), (A.SIM_STEP, 1)):
         R = A.rk4_step(X, taus, dt, params, substeps=sub)
-        K = np.array([A._rk4(x[0], x[1], x[2], x[3], t, dt, sub, p) for x, t in zip(X, taus)])
+        K = np.array([A.rk4(x[0], x[1], x[2], x[3], t, dt, sub, p) for x, t in zip(X, taus)])
         assert_allclose(K, R, rtol=1e-12, atol=1e-12)    # measured: identical

@@ -30,10 +30,15 @@ def test_closure_of_the_simulator():
 
 
 def test_closure_follows_function_level_and_package_imports():
-    mods = codehash.module_closure("vqmdp.store")
-    assert "vqmdp.mdp" in mods   # imported inside save_mdp / load_mdp
-    assert "vqmdp" in mods       # from . import __version__
-    assert codehash.module_closure("vqmdp.dp") == ["vqmdp.dp", "vqmdp.mdp"]
+    mods = codehash.module_closure("vqmdp.mdp.fanout")
+    assert "vqmdp.mdp.sparse" in mods   # imported inside to_sparse
+    assert "vqmdp.mdp.base" in mods
+    assert "vqmdp" in codehash.module_closure("vqmdp.store")   # from . import __version__
+    # ``from .mdp import sparse`` names the package and its module; the package's
+    # __init__ brings its own imports
+    assert codehash.module_closure("vqmdp.dp") == [
+        "vqmdp.dp", "vqmdp.mdp", "vqmdp.mdp.base", "vqmdp.mdp.factored", "vqmdp.mdp.fanout",
+        "vqmdp.mdp.separable", "vqmdp.mdp.sparse"]
 
 
 def test_unknown_module():
@@ -46,6 +51,8 @@ def test_hash_is_sha256_over_the_closure(package_copy):
     for name in codehash.module_closure("vqmdp.sim.puddle"):
         rel = name.split(".")[1:]
         path = package_copy.joinpath(*rel).with_suffix(".py")
+        if not path.is_file():   # a package
+            path = package_copy.joinpath(*rel, "__init__.py")
         h.update(name.encode())
         h.update(path.read_bytes())
     assert codehash.code_hash("vqmdp.sim.puddle") == h.hexdigest()[:16]

@@ -14,6 +14,7 @@ from numpy.testing import assert_array_equal
 
 from vqmdp import store
 from vqmdp.experiments import puddle_layered, puddle_vq, puddle_vqvi
+from vqmdp.mdp.stored import save_mdp
 from vqmdp.sim import puddle as sim
 from vqmdp.vq import multilayer
 from vqmdp.vq.blocking import Blocking
@@ -378,7 +379,7 @@ def test_tune_resumes_from_its_checkpoint(finer, tmp_path, monkeypatch):
 def test_dlvq_on_hand_built_inputs(tmp_path, model10, vi10):
     res = vi10[0]
     mdp_path, vi_path = tmp_path / "mdp.zarr", tmp_path / "vi.zarr"
-    store.save_mdp(mdp_path, model10)
+    save_mdp(mdp_path, model10)
     store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
                                 "terminal": model10.terminal}, {"n": 10})
     puddle_vq.distortions(mdp_path, vi_path, tmp_path / "d.zarr", "state_value", 10, 1)

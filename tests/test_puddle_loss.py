@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import exact_policy_values
 from numpy.testing import assert_allclose, assert_array_equal
 
-from conftest import exact_policy_values
 from vqmdp import store
 from vqmdp.experiments import puddle_loss
+from vqmdp.mdp.stored import save_mdp
 from vqmdp.tasks import puddle
 
 N_SIDE = 10
@@ -81,7 +82,7 @@ def stores(tmp_path_factory, model10, vi10):
     res = vi10[0]
     d = tmp_path_factory.mktemp("loss")
     mdp_path, vi_path = d / "mdp.zarr", d / "vi.zarr"
-    store.save_mdp(mdp_path, model10)
+    save_mdp(mdp_path, model10)
     store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
                                 "terminal": model10.terminal}, {"n": N_SIDE})
     return mdp_path, vi_path

@@ -6,10 +6,11 @@ import numpy as np
 import pandas as pd
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
-
 from vq_reference import map_distortion
+
 from vqmdp import dp, store
 from vqmdp.experiments import puddle_vq
+from vqmdp.mdp.stored import save_mdp
 from vqmdp.sim import puddle as sim
 from vqmdp.tasks import puddle
 from vqmdp.vq import distortion as vqd
@@ -93,7 +94,7 @@ def test_blocking_for_takes_w_x_then_w_y():
 def test_store_pipeline(tmp_path, model10, vi10):
     res = vi10[0]
     mdp_path, vi_path = tmp_path / "mdp.zarr", tmp_path / "vi.zarr"
-    store.save_mdp(mdp_path, model10)
+    save_mdp(mdp_path, model10)
     store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
                                 "terminal": model10.terminal}, {"n": 10})
     table = puddle_vq.distortions(mdp_path, vi_path, tmp_path / "d.zarr", "state_value", 10, 1)

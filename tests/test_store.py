@@ -7,6 +7,7 @@ from numpy.testing import assert_array_equal
 
 from vqmdp import store
 from vqmdp.mdp import SeparableGridMDP, SparseMDP
+from vqmdp.mdp.stored import MDP_FIELDS, load_mdp, save_mdp
 from vqmdp.tasks import puddle
 
 
@@ -100,7 +101,7 @@ def test_missing_things(tmp_path):
     with pytest.raises(store.StoreError, match="no array 'y'"):
         store.read_array(path, "y")
     with pytest.raises(store.StoreError, match="not an MDP"):
-        store.load_mdp(path)
+        load_mdp(path)
 
 
 def _assert_same_fields(a, b, fields):
@@ -114,10 +115,10 @@ def _assert_same_fields(a, b, fields):
 
 
 def test_mdp_round_trip_separable(tmp_path, model10):
-    path = store.save_mdp(tmp_path / "m.zarr", model10, {"n": 10})
-    back = store.load_mdp(path)
+    path = save_mdp(tmp_path / "m.zarr", model10, {"n": 10})
+    back = load_mdp(path)
     assert isinstance(back, SeparableGridMDP) and back.shape == (10, 10)
-    _assert_same_fields(model10, back, store._MDP_FIELDS["SeparableGridMDP"])
+    _assert_same_fields(model10, back, MDP_FIELDS["SeparableGridMDP"])
     attrs = store.read_attrs(path)
     assert attrs["kind"] == "SeparableGridMDP" and attrs["n"] == 10
     # and it is the same MDP: identical materialised rows
@@ -127,15 +128,15 @@ def test_mdp_round_trip_separable(tmp_path, model10):
 
 def test_mdp_round_trip_sparse(tmp_path):
     mdp = puddle.build_mdp(10, renormalise=False)
-    back = store.load_mdp(store.save_mdp(tmp_path / "s.zarr", mdp))
+    back = load_mdp(save_mdp(tmp_path / "s.zarr", mdp))
     assert isinstance(back, SparseMDP)
     assert (back.n_states, back.n_actions) == (100, 4)
-    _assert_same_fields(mdp, back, store._MDP_FIELDS["SparseMDP"])
+    _assert_same_fields(mdp, back, MDP_FIELDS["SparseMDP"])
 
 
 def test_mdp_round_trip_hand_made(tmp_path):
     mdp = SparseMDP(3, 1, [0, 1, 1, 1], [1], [1.0], [[-1.0], [0.0], [0.0]],
                     [False, True, True], [0.0, 2.0, -3.0])
-    back = store.load_mdp(store.save_mdp(tmp_path / "h.zarr", mdp))
+    back = load_mdp(save_mdp(tmp_path / "h.zarr", mdp))
     assert back.dropped is None
-    _assert_same_fields(mdp, back, store._MDP_FIELDS["SparseMDP"])
+    _assert_same_fields(mdp, back, MDP_FIELDS["SparseMDP"])

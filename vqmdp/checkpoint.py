@@ -6,17 +6,25 @@ output. It holds two slots and a pointer file: a save writes the slot the pointe
 name, then replaces the pointer in one rename, so a kill during a save leaves the previous
 checkpoint whole. Every checkpoint carries a fingerprint of the job's inputs, parameters and
 code; a checkpoint with another fingerprint is discarded, and the job starts afresh.
+
+``ResumableSweeps`` is the loop every value iteration runs in (checkpoint, resume, one log
+line per sweep); ``resumable_steps`` runs a list of independent steps, each saved when done.
 """
 from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 import shutil
 import time
 from pathlib import Path
 
+import numpy as np
+
 from . import store
+
+log = logging.getLogger(__name__)
 
 _SLOTS = ("a", "b")
 _POINTER = "latest"
@@ -24,7 +32,7 @@ _POINTER = "latest"
 
 def fingerprint(**parts) -> str:
     """SHA-256 of the JSON of ``parts`` (inputs' provenance, parameters, code hashes)."""
-    text = json.dumps(store._jsonable(parts), sort_keys=True, default=str)
+    text = json.dumps(store.jsonable(parts), sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -118,6 +126,65 @@ class Checkpoint:
             shutil.rmtree(self.dir)
 
 
+class ResumableSweeps:
+    """The checkpoint-and-resume loop of a value iteration, and its log.
+
+    ``saved`` holds the arrays of the last matching checkpoint (None: start afresh). The
+    caller passes the values before its first sweep to ``start``, then calls ``record``
+    after every sweep: one log line (sweep, Delta, elapsed seconds, states whose value
+    changed) and a checkpoint of ``arrays_fn()`` when one is due. ``finish`` removes the
+    checkpoint once the output is written.
+    """
+
+    def __init__(self, output, fingerprint: str, every_sweeps: int | None = None,
+                 every_seconds: float | None = 60.0, logger: logging.Logger | None = None):
+        self.checkpoint = Checkpoint(output, fingerprint, every_sweeps, every_seconds)
+        self.log = logger or log
+        loaded = self.checkpoint.load()
+        self.saved = None if loaded is None else loaded[0]
+        self._previous = None
+        self._t0 = time.monotonic()
+
+    def start(self, values, sweeps_done: int = 0) -> None:
+        self._previous = np.array(values, copy=True)
+        self._t0 = time.monotonic()
+        if self.saved is not None:
+            self.log.info("resuming after sweep %d from %s", sweeps_done, self.checkpoint.dir)
+
+    def record(self, sweep: int, delta: float, values, arrays_fn) -> None:
+        changed = -1
+        if self._previous is not None:
+            changed = int(np.count_nonzero(values != self._previous))
+            np.copyto(self._previous, values)
+        self.log.info("sweep %d: delta %.6g, elapsed %.2f s, %d states changed", sweep,
+                      float(delta), time.monotonic() - self._t0, changed)
+        self.checkpoint.maybe_save(sweep, arrays_fn)
+
+    def finish(self) -> None:
+        self.checkpoint.clear()
+
+
+def resumable_steps(output, fp: str, keys, compute):
+    """rows, arrays and checkpoint of ``compute(key) -> (row, arrays)`` for every key, each
+    saved as it is done, so a rerun after a kill computes only the keys still missing."""
+    ckpt = Checkpoint(output, fp)
+    saved = ckpt.load()
+    arrays, rows = ({}, []) if saved is None else (dict(saved[0]), list(saved[1]["rows"]))
+    done = {json.dumps(r["_key"]) for r in rows}
+    if rows:
+        log.info("resuming with %d of %d done", len(rows), len(keys))
+    for key in keys:
+        if json.dumps(key) in done:
+            continue
+        row, new = compute(key)
+        rows.append({"_key": key, **row})
+        arrays.update(new)
+        ckpt.save(len(rows), dict(arrays), {"rows": rows})
+    order = {json.dumps(k): i for i, k in enumerate(keys)}
+    rows = sorted(rows, key=lambda r: order[json.dumps(r["_key"])])
+    return [{k: v for k, v in r.items() if k != "_key"} for r in rows], arrays, ckpt
+
+
 class ChunkedBuild:
     """One array computed block by block along its first axis, in a scratch store beside the
     output (``.<output name>.partial/``), so that a restarted job skips the blocks already
@@ -147,7 +214,7 @@ class ChunkedBuild:
             group = zarr.open_group(zarr.storage.LocalStore(str(self.dir)), mode="w")
             group.create_array(name, shape=self.shape, dtype=dtype,
                                chunks=(self.rows,) + self.shape[1:],
-                               compressors=store._compressors())
+                               compressors=store.compressors())
             group.attrs.update({"fingerprint": fingerprint, "shape": list(self.shape)})
             marks.mkdir()
         self._marks = marks
@@ -172,7 +239,7 @@ class ChunkedBuild:
         shutil.rmtree(self._marks)
         group = zarr.open_group(zarr.storage.LocalStore(str(self.dir)), mode="r+")
         group.attrs.clear()
-        group.attrs.update(store._jsonable(attrs))
+        group.attrs.update(store.jsonable(attrs))
         if self.output.exists():
             shutil.rmtree(self.output)
         os.replace(self.dir, self.output)

@@ -31,7 +31,8 @@ class StoreError(ValueError):
     """A store, array or chunk that cannot be read, with where it is."""
 
 
-def _compressors():
+def compressors():
+    """The codecs of every chunk: Zstd, then a CRC32C checksum."""
     return [ZstdCodec(level=3), Crc32cCodec()]
 
 
@@ -67,21 +68,22 @@ def write_store(path, arrays: dict, attrs: dict | None = None, chunks: dict | No
         if value.ndim:
             value = np.ascontiguousarray(value)
         arr = group.create_array(
-            name, shape=value.shape, dtype=value.dtype, compressors=_compressors(),
+            name, shape=value.shape, dtype=value.dtype, compressors=compressors(),
             chunks=(chunks or {}).get(name, _default_chunks(value.shape)))
         arr[...] = value
-    group.attrs.update(_jsonable(attrs or {}))
+    group.attrs.update(jsonable(attrs or {}))
     if path.exists():
         shutil.rmtree(path) if path.is_dir() else path.unlink()
     os.replace(tmp, path)
     return path
 
 
-def _jsonable(obj):
+def jsonable(obj):
+    """``obj`` with numpy scalars and arrays, tuples and paths made JSON-ready."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.generic):
         return obj.item()
     if isinstance(obj, np.ndarray):
@@ -152,38 +154,3 @@ def verify_store(path) -> list[tuple[str, str, str]]:
                 status = f"damaged: {err}"
             report.append((name, ".".join(map(str, key)), status))
     return report
-
-
-# ----------------------------------------------------------------------------- MDPs
-_MDP_FIELDS = {
-    "SparseMDP": ("indptr", "succ", "prob", "reward", "terminal", "terminal_value", "dropped"),
-    "SeparableGridMDP": ("kx_offsets", "kx_weights", "ky_offsets", "ky_weights",
-                         "boundary_indptr", "boundary_succ", "boundary_prob", "reward",
-                         "terminal", "terminal_value", "dropped"),
-}
-
-
-def save_mdp(path, mdp, attrs: dict | None = None):
-    """Store a SparseMDP or SeparableGridMDP with its kind and shape in the attributes."""
-    from .mdp import SeparableGridMDP
-
-    kind = type(mdp).__name__
-    if kind not in _MDP_FIELDS:
-        raise TypeError(f"cannot store a {kind}")
-    arrays = {f: getattr(mdp, f) for f in _MDP_FIELDS[kind] if getattr(mdp, f) is not None}
-    meta = {"kind": kind, "n_states": mdp.n_states, "n_actions": mdp.n_actions}
-    if isinstance(mdp, SeparableGridMDP):
-        meta["shape"] = list(mdp.shape)
-    return write_store(path, arrays, {**(attrs or {}), **meta})
-
-
-def load_mdp(path):
-    from .mdp import SeparableGridMDP, SparseMDP
-
-    arrays, attrs = read_store(path)
-    kind = attrs.get("kind")
-    if kind == "SparseMDP":
-        return SparseMDP(attrs["n_states"], attrs["n_actions"], **arrays)
-    if kind == "SeparableGridMDP":
-        return SeparableGridMDP(tuple(attrs["shape"]), **arrays)
-    raise StoreError(f"{path}: holds {kind!r}, not an MDP")

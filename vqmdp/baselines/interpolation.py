@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .valuefn import ValueFunction, _make
+from .valuefn import ValueFunction, make_value_function
 
 
 def interpolated(V, n: int, z: int | None = None) -> ValueFunction:
@@ -27,7 +27,7 @@ def interpolated(V, n: int, z: int | None = None) -> ValueFunction:
     V = np.asarray(V, dtype=np.float64).ravel()
     if n < 1 or V.size != n * n:
         raise ValueError(f"V must hold n*n = {n * n} values, got {V.size}")
-    return _make(V, [0, n * n], [[0.0, 0.0]], [[n, n]], [float(n)], z, True, "interpolation")
+    return make_value_function(V, [0, n * n], [[0.0, 0.0]], [[n, n]], [float(n)], z, True, "interpolation")
 
 
 def interpolate(V, n: int, points) -> np.ndarray:

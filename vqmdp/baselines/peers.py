@@ -30,7 +30,7 @@ import numpy as np
 from ..samap import StateActionMap, bits_per_action, index_bits
 from ..vq.blocking import Blocking
 from ..vq.vqmap import VQMap
-from .tree import _read_field
+from .tree import read_field
 
 FAR, NEAR = 0, 1          # field order, as in ``tree``: the side x >= t / n (or y) first
 AXIS_X, AXIS_Y = 0, 1
@@ -159,10 +159,10 @@ def _learned_lookup(buf, n, tb, w, M, xs, ys, out):
         node = 0
         while True:
             pos = node * rec
-            axis = _read_field(buf, pos, 1)
-            split = _read_field(buf, pos + 1, tb)
+            axis = read_field(buf, pos, 1)
+            split = read_field(buf, pos + 1, tb)
             far = (ix if axis == 0 else iy) >= split
-            v = _read_field(buf, pos + 1 + tb + (0 if far else 1) * w, w)
+            v = read_field(buf, pos + 1 + tb + (0 if far else 1) * w, w)
             if v < M:
                 out[k] = v
                 break

@@ -32,7 +32,7 @@ import numpy as np
 from .. import dp
 from ..mdp import SparseMDP
 from ..tasks.puddle import ACTIONS, PuddleParams, puddle_penalty, wall_crossing
-from .valuefn import ValueFunction, _make
+from .valuefn import ValueFunction, make_value_function
 
 # S_0, S_2, S_3, S_4, S_5 (the thesis names them so): shifts in cells along (x, y)
 THESIS_SHIFTS = ((0.0, 0.0), (0.2, 0.2), (0.4, 0.4), (0.6, 0.6), (0.8, 0.8))
@@ -327,7 +327,7 @@ class TileCoding:
         cells = [[xe.size - 1, ye.size - 1] for xe, ye in zip(self.x_edges, self.y_edges)]
         origin = [[-sx / n, -sy / n] for sx, sy in self.shifts]
         ptr = np.concatenate([[0], np.cumsum([v.size for v in self.values])])
-        return _make(np.concatenate(self.values), ptr, origin, cells, [float(n)] * self.n_layers,
+        return make_value_function(np.concatenate(self.values), ptr, origin, cells, [float(n)] * self.n_layers,
                      z, False, "tile")
 
 

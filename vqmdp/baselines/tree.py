@@ -523,7 +523,7 @@ def _leaf_areas(fields, M, n_leaves, height, x0, x1, y0, y1, act):
 
 # ----------------------------------------------------------------------------- lookup
 @numba.njit(cache=True, inline="always")
-def _read_field(buf, pos, w):
+def read_field(buf, pos, w):
     """The w-bit field starting at bit ``pos`` of the packed string, MSB first."""
     v = 0
     for t in range(w):
@@ -552,7 +552,7 @@ def _lookup(buf, w, M, xs, ys, out):
                 far = y >= 1.0
                 if far:
                     y -= 1.0
-            v = _read_field(buf, (2 * node + (0 if far else 1)) * w, w)
+            v = read_field(buf, (2 * node + (0 if far else 1)) * w, w)
             if v < M:
                 out[k] = v
                 break

@@ -46,7 +46,7 @@ from math import floor
 import numba
 import numpy as np
 
-from ..sim.puddle import Evaluation, _normal_pair, start_points, wall_step
+from ..sim.puddle import Evaluation, normal_pair, start_points, wall_step
 from ..tasks.puddle import ACTIONS, PuddleParams, puddle_penalty
 
 UNQUANTISED_BITS = 64  # a value held as float64 when z is None
@@ -176,11 +176,13 @@ class ValueFunction:
     def with_bits(self, z: int | None) -> "ValueFunction":
         """The same function recorded at z bits (None: unquantised), from the unrounded values."""
         raw = self.values if self.raw is None else self.raw
-        return _make(raw, self.layer_ptr, self.origin, self.cells, self.cells_per_unit, z,
+        return make_value_function(raw, self.layer_ptr, self.origin, self.cells, self.cells_per_unit, z,
                      self.interpolate, self.kind)
 
 
-def _make(values, layer_ptr, origin, cells, cells_per_unit, z, interpolate, kind) -> ValueFunction:
+def make_value_function(values, layer_ptr, origin, cells, cells_per_unit, z, interpolate,
+                        kind) -> ValueFunction:
+    """A ``ValueFunction`` of stored ``values`` (quantised to z bits unless z is None)."""
     values = np.ascontiguousarray(values, dtype=np.float64)
     q = None if z is None else quantise(values, z)
     return ValueFunction(values if q is None else q.decode(), layer_ptr, origin, cells,
@@ -202,7 +204,7 @@ def table(V, n: int, z: int | None = None) -> ValueFunction:
     V = np.asarray(V, dtype=np.float64).ravel()
     if n < 1 or V.size != n * n:
         raise ValueError(f"V must hold n*n = {n * n} values, got {V.size}")
-    return _make(V, [0, n * n], [[0.0, 0.0]], [[n, n]], [float(n)], z, False, "table")
+    return make_value_function(V, [0, n * n], [[0.0, 0.0]], [[n, n]], [float(n)], z, False, "table")
 
 
 # ----------------------------------------------------------------------------- kernels
@@ -262,14 +264,14 @@ def _q_hat(state, x, y, ell, common, controls, sigma, goal, radius, factor, fina
         q[a] = 0.0
     if common:  # one noise sample shared by all actions (common random numbers)
         for i in range(ell):
-            state, ex, ey = _normal_pair(state)
+            state, ex, ey = normal_pair(state)
             for a in range(M):
                 q[a] += _sample_value(x, y, controls[a, 0], controls[a, 1], ex, ey, sigma, goal,
                                       final_value, values, ptr, origin, cells, cpu, interp)
     else:  # l independent samples per action, as Sec. 2.4.1 draws them
         for a in range(M):
             for i in range(ell):
-                state, ex, ey = _normal_pair(state)
+                state, ex, ey = normal_pair(state)
                 q[a] += _sample_value(x, y, controls[a, 0], controls[a, 1], ex, ey, sigma, goal,
                                       final_value, values, ptr, origin, cells, cpu, interp)
     r = -1.0 - puddle_penalty(x, y, radius, factor)  # r_x of Eq. 2.14
@@ -310,7 +312,7 @@ def _run_value(starts, keys, ell, common, controls, sigma, goal, radius, factor,
             state = _q_hat(state, x, y, ell, common, controls, sigma, goal, radius, factor,
                            final_value, values, ptr, origin, cells, cpu, interp, q)
             a = _argmax(q)
-            state, ex, ey = _normal_pair(state)
+            state, ex, ey = normal_pair(state)
             acc_left += -1.0 - puddle_penalty(x, y, radius, factor)
             x, y = wall_step(x, y, x + controls[a, 0] + sigma * ex, y + controls[a, 1] + sigma * ey)
             acc_reached += -1.0 - puddle_penalty(x, y, radius, factor)

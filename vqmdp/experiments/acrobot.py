@@ -11,8 +11,9 @@ import numpy as np
 import pandas as pd
 
 from .. import store
+from ..checkpoint import ChunkedBuild, ResumableSweeps, fingerprint
 from ..mdp import fanout
-from ..checkpoint import Checkpoint, ChunkedBuild, fingerprint
+from ..mdp.base import initial_values
 from ..samap import StateActionMap
 from ..sim import acrobot as sim
 from ..tasks import acrobot_grid as ag
@@ -56,7 +57,7 @@ def transitions(grid: ag.AcrobotGrid, path, substeps: int = 1, code: str = "") -
     import zarr
 
     group = zarr.open_group(zarr.storage.LocalStore(str(path)), mode="r+")
-    group.create_array("terminal", data=terminal, compressors=store._compressors())
+    group.create_array("terminal", data=terminal, compressors=store.compressors())
 
 
 def load_mdp(path) -> fanout.FanoutMDP:
@@ -68,23 +69,19 @@ def load_mdp(path) -> fanout.FanoutMDP:
 
 def value_iterate(mdp_path, path, theta: float, max_sweeps: int,
                   checkpoint_every_seconds: float = 60.0, code: str = ""):
-    """Fig. 2.5 to the thesis's 1e-5, checkpointed beside ``path``; logs sweep, residual, rate."""
+    """Fig. 2.5 to the thesis's 1e-5, checkpointed beside ``path``, one log line a sweep."""
     mdp = load_mdp(mdp_path)
     attrs = store.read_attrs(mdp_path)
-    ckpt = Checkpoint(path, fingerprint(mdp=attrs, theta=theta, code=code),
-                      every_seconds=checkpoint_every_seconds)
-    saved = ckpt.load()
-    V0, residuals0 = (None, None) if saved is None else (saved[0]["V"], saved[0]["residuals"])
-    if saved is not None:
-        log.info("resuming after sweep %d", len(residuals0))
-    t0 = time.perf_counter()
-    sweeps_before = 0 if residuals0 is None else len(residuals0)
+    sweeps = ResumableSweeps(path, fingerprint(mdp=attrs, theta=theta, code=code),
+                             every_seconds=checkpoint_every_seconds, logger=log)
+    V0, residuals0 = (None, None) if sweeps.saved is None else (sweeps.saved["V"],
+                                                                sweeps.saved["residuals"])
+    sweeps.start(initial_values(mdp, V0, check_finite=False),
+                 0 if residuals0 is None else len(residuals0))
 
     def progress(sweep, V, residuals):
-        rate = mdp.n_states * mdp.n_actions * mdp.fanout * (sweep - sweeps_before) / \
-            max(time.perf_counter() - t0, 1e-9)
-        log.info("sweep %d: residual %.3g, %.3g successor reads/s", sweep, residuals[-1], rate)
-        ckpt.maybe_save(sweep, lambda: {"V": V, "residuals": np.asarray(residuals)})
+        sweeps.record(sweep, residuals[-1], V,
+                      lambda: {"V": V, "residuals": np.asarray(residuals)})
 
     res = fanout.value_iteration(mdp, theta=theta, max_sweeps=max_sweeps, V0=V0,
                                  residuals0=residuals0, tie_order=ag.TIE_ORDER, callback=progress)
@@ -97,7 +94,7 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int,
                                        grid=attrs["grid"], theta=theta, sweeps=res.sweeps,
                                        seconds=round(res.seconds, 3), size_bits=samap.size_bits,
                                        tie_order=list(ag.TIE_ORDER)))
-    ckpt.clear()
+    sweeps.finish()
     return res
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from .. import store
-from ..checkpoint import Checkpoint, fingerprint
+from ..checkpoint import ResumableSweeps, fingerprint
 from ..mdp import factored as fm
 from ..samap import StateActionMap
 from ..sim import ball as sim
@@ -84,22 +84,20 @@ def value_iterate(tables_path, path, initial: str, max_sweeps: int,
     """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta and time
     per sweep."""
     grid, op = load_operator(tables_path)
-    ckpt = Checkpoint(path, fingerprint(tables=store.read_attrs(tables_path), initial=initial,
-                                        code=code), every_seconds=checkpoint_every_seconds)
-    saved = ckpt.load()
+    sweeps = ResumableSweeps(path, fingerprint(tables=store.read_attrs(tables_path),
+                                               initial=initial, code=code),
+                             every_seconds=checkpoint_every_seconds, logger=log)
     C0, deltas0, seconds0 = None, [], []
-    if saved is not None:
-        C0, deltas0 = saved[0]["costs"], list(saved[0]["deltas"])
-        seconds0, op.hint[:] = list(saved[0]["seconds"]), saved[0]["hint"]
-        log.info("resuming after sweep %d", len(deltas0))
+    if sweeps.saved is not None:
+        C0, deltas0 = sweeps.saved["costs"], list(sweeps.saved["deltas"])
+        seconds0, op.hint[:] = list(sweeps.saved["seconds"]), sweeps.saved["hint"]
+    sweeps.start(fm.initial_costs(op, initial) if C0 is None else C0, len(deltas0))
 
     def progress(n, C, deltas, seconds):
-        n_all = len(deltas0) + n
-        if n_all % 10 == 0 or deltas[-1] == 0:
-            log.info("sweep %d: Delta %.2f steps, %.2f s", n_all, deltas[-1], seconds[-1])
-        ckpt.maybe_save(n_all, lambda: {"costs": C, "hint": op.hint,
-                                        "deltas": np.array(deltas0 + list(deltas)),
-                                        "seconds": np.array(seconds0 + list(seconds))})
+        sweeps.record(len(deltas0) + n, deltas[-1], C,
+                      lambda: {"costs": C, "hint": op.hint,
+                               "deltas": np.array(deltas0 + list(deltas)),
+                               "seconds": np.array(seconds0 + list(seconds))})
 
     res = fm.value_iteration(op, initial, max_sweeps - len(deltas0), C0=C0, callback=progress)
     if not res.converged:
@@ -117,7 +115,7 @@ def value_iterate(tables_path, path, initial: str, max_sweeps: int,
                                        greedy_seconds=round(time.perf_counter() - t0, 3),
                                        saturated=int((res.costs == fm.SATURATED).sum()),
                                        size_bits=StateActionMap(policy, op.n_actions).size_bits))
-    ckpt.clear()
+    sweeps.finish()
     return res
 
 

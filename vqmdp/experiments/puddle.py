@@ -13,7 +13,9 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, store
-from ..checkpoint import Checkpoint, fingerprint
+from ..checkpoint import ResumableSweeps, fingerprint
+from ..mdp.base import initial_values
+from ..mdp.stored import load_mdp, save_mdp
 from ..samap import StateActionMap
 from ..sim import puddle as sim
 from ..tasks import puddle
@@ -40,7 +42,7 @@ def transitions(n: int, path, eta: float, renormalise: bool, reward_points_per_a
     log.info("n=%d: kernels x %s y %s, %d wall entries, dropped mass %.3g", n,
              model.kx_weights.shape, model.ky_weights.shape, model.boundary_succ.size,
              float(model.dropped.max()))
-    store.save_mdp(path, model, store.provenance(
+    save_mdp(path, model, store.provenance(
         __name__, task="puddle", n=n, grid=puddle.grid(n).to_dict(), eta=eta, renormalise=renormalise,
         reward_points_per_axis=reward_points_per_axis))
     return model
@@ -54,21 +56,19 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
     The checkpoint's fingerprint covers the MDP store's provenance, the parameters and
     ``code`` (the caller's hash of the library): any change starts afresh.
     """
-    model = store.load_mdp(mdp_path)
+    model = load_mdp(mdp_path)
     attrs = store.read_attrs(mdp_path)
-    ckpt = Checkpoint(path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps,
-                                        order=order, code=code),
-                      checkpoint_every_sweeps, checkpoint_every_seconds)
+    sweeps = ResumableSweeps(path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps,
+                                               order=order, code=code),
+                             checkpoint_every_sweeps, checkpoint_every_seconds, log)
     V0, residuals0 = None, None
-    saved = ckpt.load()
-    if saved is not None:
-        V0, residuals0 = saved[0]["V"], saved[0]["residuals"]
-        log.info("resuming after sweep %d from %s", len(residuals0), ckpt.dir)
+    if sweeps.saved is not None:
+        V0, residuals0 = sweeps.saved["V"], sweeps.saved["residuals"]
+    sweeps.start(initial_values(model, V0), 0 if residuals0 is None else len(residuals0))
 
     def progress(sweep, V, residuals):
-        if sweep % 10 == 0 or residuals[-1] < theta:
-            log.info("sweep %d: residual %.3g", sweep, residuals[-1])
-        ckpt.maybe_save(sweep, lambda: {"V": V, "residuals": np.asarray(residuals)})
+        sweeps.record(sweep, residuals[-1], V,
+                      lambda: {"V": V, "residuals": np.asarray(residuals)})
 
     result = dp.value_iteration(model, theta=theta, max_sweeps=max_sweeps, order=order,
                                 callback=progress, V0=V0, residuals0=residuals0)
@@ -88,7 +88,7 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
                         resumed_after_sweep=0 if residuals0 is None else len(residuals0),
                         transitions={k: attrs[k] for k in ("eta", "renormalise",
                                                            "reward_points_per_axis")}))
-    ckpt.clear()
+    sweeps.finish()
     log.info("converged after %d sweeps in %.2f s", result.sweeps, result.seconds)
     return result
 

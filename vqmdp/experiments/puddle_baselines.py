@@ -17,7 +17,7 @@ import pandas as pd
 
 from .. import store
 from ..baselines import interpolation, peers, tilecoding, tree, valuefn
-from ..checkpoint import Checkpoint, fingerprint
+from ..checkpoint import fingerprint, resumable_steps
 from ..sim import puddle as sim
 from ..vq.vqmap import VQMap
 from .puddle import load_solution
@@ -26,26 +26,6 @@ from .puddle_vq import blocking_for
 log = logging.getLogger(__name__)
 
 VALUE_FUNCTION_KINDS = ("plain", "interpolation", "tile")
-
-
-def _resumable(output, fp: str, keys, compute):
-    """rows, arrays of ``compute(key) -> (row, arrays)`` for every key, each saved as done."""
-    ckpt = Checkpoint(output, fp)
-    saved = ckpt.load()
-    arrays, rows = ({}, []) if saved is None else (dict(saved[0]), list(saved[1]["rows"]))
-    done = {json.dumps(r["_key"]) for r in rows}
-    if rows:
-        log.info("resuming with %d of %d done", len(rows), len(keys))
-    for key in keys:
-        if json.dumps(key) in done:
-            continue
-        row, new = compute(key)
-        rows.append({"_key": key, **row})
-        arrays.update(new)
-        ckpt.save(len(rows), dict(arrays), {"rows": rows})
-    order = {json.dumps(k): i for i, k in enumerate(keys)}
-    rows = sorted(rows, key=lambda r: order[json.dumps(r["_key"])])
-    return [{k: v for k, v in r.items() if k != "_key"} for r in rows], arrays, ckpt
 
 
 # ----------------------------------------------------------------------------- tile coding
@@ -75,10 +55,9 @@ def tile_values(n_tile: int, path, value_iteration: dict, transitions: dict, pla
                 {f"values_{k}": tc.values[0]})
 
     keys = list(range(len(tilecoding.THESIS_SHIFTS)))
-    rows, arrays, ckpt = _resumable(path, fingerprint(n=n, vi=vi, tr=tr, code=code,
-                                                      plain=None if plain_vi is None else
-                                                      store.read_attrs(plain_vi).get("created")),
-                                    keys, compute)
+    fp = fingerprint(n=n, vi=vi, tr=tr, code=code,
+                     plain=None if plain_vi is None else store.read_attrs(plain_vi).get("created"))
+    rows, arrays, ckpt = resumable_steps(path, fp, keys, compute)
     store.write_store(path, arrays, store.provenance(
         __name__, kind="tile_coding", task="puddle", n_tile=n, layers=rows,
         value_iteration=vi, transitions=tr))
@@ -128,9 +107,9 @@ def evaluate_value_functions(kind: str, source, path, samples, bits, starts_per_
         return ({"kind": kind, "n": n, "N": n * n, "samples": ell, "bits": z,
                  "size_bits": policy.size_bits, **ev}, {})
 
-    rows, _, ckpt = _resumable(path, fingerprint(kind=kind, source=attrs.get("created"), keys=keys,
-                                                 starts=starts_per_axis, seed=seed,
-                                                 max_steps=max_steps, code=code), keys, compute)
+    fp = fingerprint(kind=kind, source=attrs.get("created"), keys=keys, starts=starts_per_axis,
+                     seed=seed, max_steps=max_steps, code=code)
+    rows, _, ckpt = resumable_steps(path, fp, keys, compute)
     df = pd.DataFrame(rows)
     df.to_csv(path, index=False, float_format="%.6g")
     ckpt.clear()
@@ -183,11 +162,10 @@ def trees(dist_path, path, csv_path, max_nodes: int, starts_per_axis: int, seed:
                  "structure_bits": mem.structure_bits, "exact_resolution": k, **ev},
                 {f"tree_{count}": np.frombuffer(res.tree.tobytes(), dtype=np.uint8)})
 
-    rows, arrays, ckpt = _resumable(path, fingerprint(dist=store.read_attrs(dist_path).get("created"),
-                                                      counts=counts, reconnect=reconnect,
-                                                      starts=starts_per_axis, seed=seed,
-                                                      max_steps=max_steps, code=code),
-                                    counts, compute)
+    fp = fingerprint(dist=store.read_attrs(dist_path).get("created"), counts=counts,
+                     reconnect=reconnect, starts=starts_per_axis, seed=seed, max_steps=max_steps,
+                     code=code)
+    rows, arrays, ckpt = resumable_steps(path, fp, counts, compute)
     store.write_store(path, arrays, store.provenance(
         __name__, kind="binary_trees", task="puddle", n=n, n_actions=M, reconnect=reconnect,
         trees={str(r["n_nodes_requested"]): r["n_nodes"] for r in rows}))
@@ -290,10 +268,9 @@ def peer_policies(vi_path, dist_path, path, csv_path, leaf_counts, n_codewords, 
         return ({"kind": kind, "N": n * n, "parameter": param, "size_bits": t.size_bits,
                  "random_access": True, **extra, **ev}, arrays)
 
-    rows, arrays, ckpt = _resumable(path, fingerprint(vi=store.read_attrs(vi_path).get("created"),
-                                                      keys=keys, starts=starts_per_axis, seed=seed,
-                                                      max_steps=max_steps, code=code),
-                                    keys, compute)
+    fp = fingerprint(vi=store.read_attrs(vi_path).get("created"), keys=keys,
+                     starts=starts_per_axis, seed=seed, max_steps=max_steps, code=code)
+    rows, arrays, ckpt = resumable_steps(path, fp, keys, compute)
     store.write_store(path, arrays, store.provenance(
         __name__, kind="peers", task="puddle", n=n, n_actions=M, blocking=blocking.to_dict(),
         summary=json.loads(pd.DataFrame(rows).to_json(orient="records"))))

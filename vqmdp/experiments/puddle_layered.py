@@ -21,6 +21,7 @@ import pandas as pd
 
 from .. import store
 from ..checkpoint import Checkpoint, fingerprint
+from ..mdp.stored import load_mdp
 from ..sim import puddle as sim
 from ..vq import multilayer
 from ..vq.blocking import Blocking
@@ -161,7 +162,7 @@ def tune(mdp_path, vi_path, dist_path, target_eval_json, path, csv_path, n_codew
     """Table 4.3's N_c search on one finer map against one uncompressed map's -J."""
     with open(target_eval_json) as f:
         target = json.load(f)
-    model = store.load_mdp(mdp_path)
+    model = load_mdp(mdp_path)
     n, V, _, _ = load_solution(vi_path)
     table = store.read_array(dist_path, "distortion")
     attrs = store.read_attrs(dist_path)

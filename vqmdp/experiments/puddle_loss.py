@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, store
+from ..mdp.stored import load_mdp
 from ..tasks import puddle
 from .puddle import load_solution
 
@@ -49,7 +50,7 @@ def _describe(n, s, old, new):
 
 
 def _load(mdp_path, vi_path):
-    mdp = store.load_mdp(mdp_path)
+    mdp = load_mdp(mdp_path)
     mdp = mdp.to_sparse() if hasattr(mdp, "to_sparse") else mdp
     n, _, policy, _ = load_solution(vi_path)
     V = map_values(mdp, policy)

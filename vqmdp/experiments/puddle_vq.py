@@ -12,6 +12,7 @@ import pandas as pd
 
 from .. import store
 from ..checkpoint import Checkpoint, ChunkedBuild, fingerprint
+from ..mdp.stored import load_mdp
 from ..sim import puddle as sim
 from ..tasks import puddle
 from ..vq import distortion as vqd
@@ -46,7 +47,7 @@ def blocking_for(n: int, wx: int, wy: int) -> Blocking:
 def distortions(mdp_path, vi_path, path, measure: str, wx: int, wy: int, code: str = "",
                 vectors_per_block: int | None = None):
     """d(s, a) laid out per vector, written block by block so a killed job carries on."""
-    model = store.load_mdp(mdp_path)
+    model = load_mdp(mdp_path)
     n, V, policy, _ = load_solution(vi_path)
     blocking = blocking_for(n, wx, wy)
     M = model.n_actions

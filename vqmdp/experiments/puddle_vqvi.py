@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from .. import store
+from ..mdp.stored import load_mdp
 from ..sim import puddle as sim
 from ..vq.vqmap import VQMap
 from ..vq.vqvi import METHODS, vq_value_iteration
@@ -21,7 +22,7 @@ log = logging.getLogger(__name__)
 
 def vq_value_iterate(mdp_path, vi_path, vq_path, path, max_sweeps: int, theta: float):
     """Both algorithms of Sec. 4.1.2 on every VQ map of a store, clustering kept."""
-    model = store.load_mdp(mdp_path)
+    model = load_mdp(mdp_path)
     _, V, _, _ = load_solution(vi_path)
     attrs = store.read_attrs(vq_path)
     arrays, rows = {}, []

@@ -9,10 +9,13 @@
   RoboCup tasks).
 
 ``vqmdp.dp`` solves the first two; the others carry their own ``value_iteration``.
+``stored`` keeps the first two in zarr stores. ``base`` holds what the kinds share.
 """
 from .base import Result
+from .factored import FactoredMDP, FactorTables
 from .fanout import FanoutMDP
 from .separable import SeparableGridMDP
 from .sparse import SparseMDP, SweepRows
 
-__all__ = ["FanoutMDP", "Result", "SeparableGridMDP", "SparseMDP", "SweepRows"]
+__all__ = ["FactorTables", "FactoredMDP", "FanoutMDP", "Result", "SeparableGridMDP",
+           "SparseMDP", "SweepRows"]

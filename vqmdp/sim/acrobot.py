@@ -15,9 +15,8 @@ from math import pi
 import numba
 import numpy as np
 
-from ..tasks.acrobot import (DECISION_INTERVAL, HEIGHT, SIM_STEP, TORQUES, AcrobotParams, _rk4,
-                             height)
-from ..tasks.acrobot_grid import AcrobotGrid, _cell, cell_of, success_cells
+from ..tasks.acrobot import DECISION_INTERVAL, HEIGHT, SIM_STEP, TORQUES, AcrobotParams, height, rk4
+from ..tasks.acrobot_grid import AcrobotGrid, cell_index, cell_of, success_cells
 
 SUCCESS, FAILED, UNFINISHED = 0, 1, 2
 
@@ -36,7 +35,7 @@ def _run(starts, policy, n1, n2, k1, k2, v1, v2, torques, p, h, sim_step, per_de
         times[r] = max_decisions * per_decision * sim_step
         done = False
         for d in range(max_decisions):
-            idx, mirrored = _cell(x1, x2, x3, x4, n1, n2, k1, k2, v1, v2)
+            idx, mirrored = cell_index(x1, x2, x3, x4, n1, n2, k1, k2, v1, v2)
             if idx < 0:
                 status[r] = FAILED
                 times[r] = d * per_decision * sim_step
@@ -48,7 +47,7 @@ def _run(starts, policy, n1, n2, k1, k2, v1, v2, torques, p, h, sim_step, per_de
                 if mirrored:
                     a = torques.size - 1 - a
             for k in range(per_decision):
-                x1, x2, x3, x4 = _rk4(x1, x2, x3, x4, torques[a], sim_step, 1, p)
+                x1, x2, x3, x4 = rk4(x1, x2, x3, x4, torques[a], sim_step, 1, p)
                 t = (d * per_decision + k + 1) * sim_step
                 if _height(x1, x2, p) >= h:
                     status[r] = SUCCESS
@@ -139,7 +138,7 @@ def trajectory(grid: AcrobotGrid, policy, start, max_time: float = 60.0,
         tau = TORQUES[len(TORQUES) - 1 - a] if mir[0] else TORQUES[a]
         end = False
         for _ in range(per_decision):
-            x = np.array(_rk4(x[0], x[1], x[2], x[3], tau, sim_step, 1, p))
+            x = np.array(rk4(x[0], x[1], x[2], x[3], tau, sim_step, 1, p))
             t += sim_step
             ts.append(t)
             xs.append(x.copy())

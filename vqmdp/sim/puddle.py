@@ -36,7 +36,7 @@ def _splitmix(state):
 
 
 @numba.njit(cache=True, inline="always")
-def _normal_pair(state):
+def normal_pair(state):
     """Two independent N(0, 1) by Box-Muller."""
     state, z1 = _splitmix(state)
     state, z2 = _splitmix(state)
@@ -165,7 +165,7 @@ def _advance(state, x, y, ux, uy, sigma, stuck, budget):
         if stays >= budget:
             return state, stays, x, y, False
     else:
-        state, ex, ey = _normal_pair(state)
+        state, ex, ey = normal_pair(state)
     nx, ny = wall_step(x, y, x + ux + sigma * ex, y + uy + sigma * ey)
     return state, stays, nx, ny, True
 

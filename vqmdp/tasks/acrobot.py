@@ -16,7 +16,7 @@ Eq. 5.1 as printed has "dth1^{-2}"; that is a typesetting error for dth1^2 (the 
 term of the Lagrangian, as in the sources above). cos(x - pi/2) is written sin x. I1, I2 are
 the links' moments of inertia about their centres of mass.
 
-Angles are not wrapped here: ``derivatives``, ``rk4_step``, ``_derivs`` and ``_rk4`` take and
+Angles are not wrapped here: ``derivatives``, ``rk4_step``, ``_derivs`` and ``rk4`` take and
 return them unwrapped, and the caller wraps to [0, 2 pi) (Sec. 5.3.1) where it needs to.
 The physics is written once, in the numba kernel ``_derivs``; the numpy functions run the same
 source (its ``py_func``) on arrays.
@@ -87,7 +87,7 @@ def _derivs(th1, th2, dth1, dth2, tau, p):
 
 
 @numba.njit(cache=True)
-def _rk4(th1, th2, dth1, dth2, tau, dt, substeps, p):
+def rk4(th1, th2, dth1, dth2, tau, dt, substeps, p):
     """Classical 4th-order Runge-Kutta over dt in ``substeps`` equal steps, tau held constant."""
     h = dt / substeps
     for _ in range(substeps):
@@ -120,13 +120,13 @@ def derivatives(state, torque, params: AcrobotParams | None = None) -> np.ndarra
 @numba.njit(cache=True)
 def _rk4_rows(x, tau, dt, substeps, p, out):
     for r in range(x.shape[0]):
-        out[r, 0], out[r, 1], out[r, 2], out[r, 3] = _rk4(x[r, 0], x[r, 1], x[r, 2], x[r, 3],
+        out[r, 0], out[r, 1], out[r, 2], out[r, 3] = rk4(x[r, 0], x[r, 1], x[r, 2], x[r, 3],
                                                           tau[r], dt, substeps, p)
 
 
 def rk4_step(state, torque, dt, params: AcrobotParams | None = None, substeps: int = 1) -> np.ndarray:
     """State (..., 4) after dt [s] of constant ``torque``, by RK4 in ``substeps`` equal steps:
-    ``_rk4`` applied to every state (torque broadcasts against state[..., 0]); angles are not
+    ``rk4`` applied to every state (torque broadcasts against state[..., 0]); angles are not
     wrapped."""
     substeps = int(substeps)
     if substeps < 1:

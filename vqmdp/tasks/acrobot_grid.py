@@ -36,8 +36,7 @@ import numba
 import numpy as np
 
 from ..mdp.fanout import FAILURE, FanoutMDP
-from .acrobot import (DECISION_INTERVAL, HEIGHT, TORQUES, VELOCITY_LIMITS, AcrobotParams, _rk4,
-                      height)
+from .acrobot import DECISION_INTERVAL, HEIGHT, TORQUES, VELOCITY_LIMITS, AcrobotParams, height, rk4
 
 FAILURE_VALUE = -1000.0        # s, V of S_failure (Sec. 5.3.1)
 STEP_REWARD = -DECISION_INTERVAL   # Eq. 5.7: -0.2 s a decision
@@ -120,7 +119,7 @@ def _interval(u, width, n):
 
 
 @numba.njit(cache=True)
-def _cell(th1, th2, dth1, dth2, n1, n2, k1, k2, v1, v2):
+def cell_index(th1, th2, dth1, dth2, n1, n2, k1, k2, v1, v2):
     """(stored index, mirrored) of the cell holding a state; index FAILURE out of the domain.
     A velocity exactly on the domain's edge is inside (the closed intervals of Table 5.3)."""
     if abs(dth1) > v1 or abs(dth2) > v2:
@@ -142,7 +141,7 @@ def cell_of(grid: AcrobotGrid, states) -> tuple[np.ndarray, np.ndarray]:
     mir = np.empty(len(x), dtype=np.bool_)
     v1, v2 = grid.velocity_limits
     for r in range(len(x)):
-        idx[r], mir[r] = _cell(x[r, 0], x[r, 1], x[r, 2], x[r, 3], grid.n_theta1, grid.n_theta2,
+        idx[r], mir[r] = cell_index(x[r, 0], x[r, 1], x[r, 2], x[r, 3], grid.n_theta1, grid.n_theta2,
                                grid.n_dtheta1, grid.n_dtheta2, v1, v2)
     return idx, mir
 
@@ -233,8 +232,8 @@ def _successor_block(first, count, n1, n2, k1, k2, v1, v2, torques, dt, substeps
             for c in range(4):
                 dth1 = -v1 + (j1 + (c >> 1)) * wv1      # interval ends: (lo, lo) (lo, hi) (hi, lo) (hi, hi)
                 dth2 = -v2 + (j2 + (c & 1)) * wv2
-                x1, x2, x3, x4 = _rk4(th1, th2, dth1, dth2, torques[a], dt, substeps, p)
-                out[r, a, c] = _cell(x1, x2, x3, x4, n1, n2, k1, k2, v1, v2)[0]
+                x1, x2, x3, x4 = rk4(th1, th2, dth1, dth2, torques[a], dt, substeps, p)
+                out[r, a, c] = cell_index(x1, x2, x3, x4, n1, n2, k1, k2, v1, v2)[0]
 
 
 def successors(grid: AcrobotGrid, first: int, count: int, terminal, params=None,

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 
-def _strides(shape):
+def strides(shape):
     s = np.ones(len(shape), dtype=np.int64)
     for k in range(len(shape) - 2, -1, -1):
         s[k] = s[k + 1] * shape[k + 1]
@@ -68,17 +68,17 @@ class Blocking:
         i = np.asarray(i, dtype=np.int64)
         if np.any(i < 0) or np.any(i >= self.n_states):
             raise ValueError(f"state index outside 0..{self.n_states - 1}")
-        return [(i // st) % s for st, s in zip(_strides(self.shape), self.shape)]
+        return [(i // st) % s for st, s in zip(strides(self.shape), self.shape)]
 
     def nu(self, i) -> np.ndarray:
         """Vector index of state i (Eq. 3.10)."""
         multi = self._multi(i)
-        return sum((m // w) * st for m, w, st in zip(multi, self.widths, _strides(self.blocks_shape)))
+        return sum((m // w) * st for m, w, st in zip(multi, self.widths, strides(self.blocks_shape)))
 
     def epsilon(self, i) -> np.ndarray:
         """Element index of state i (Eq. 3.11)."""
         multi = self._multi(i)
-        return sum((m % w) * st for m, w, st in zip(multi, self.widths, _strides(self.widths)))
+        return sum((m % w) * st for m, w, st in zip(multi, self.widths, strides(self.widths)))
 
     def mu(self, iv, ie) -> np.ndarray:
         """State index of element ie of vector iv (Eq. 3.16), the inverse of (nu, epsilon)."""
@@ -88,8 +88,8 @@ class Blocking:
         if np.any(ie < 0) or np.any(ie >= self.n_elements):
             raise ValueError(f"element index outside 0..{self.n_elements - 1}")
         out = np.zeros(np.broadcast(iv, ie).shape, dtype=np.int64)
-        for k, (st, bs, ws, w) in enumerate(zip(_strides(self.shape), _strides(self.blocks_shape),
-                                                _strides(self.widths), self.widths)):
+        for k, (st, bs, ws, w) in enumerate(zip(strides(self.shape), strides(self.blocks_shape),
+                                                strides(self.widths), self.widths)):
             b = (iv // bs) % self.blocks_shape[k]
             e = (ie // ws) % w
             out = out + (b * w + e) * st

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..samap import StateActionMap
-from .blocking import Blocking, _strides
+from .blocking import Blocking, strides
 from .lloyd import lloyd
 from .pnn import pnn
 from .vqmap import VQMap
@@ -77,7 +77,7 @@ class Partition:
         i = np.asarray(i, dtype=np.int64)
         if np.any(i < 0) or np.any(i >= self.n_states):
             raise ValueError(f"state index outside 0..{self.n_states - 1}")
-        return [(i // st) % s for st, s in zip(_strides(self.shape), self.shape)]
+        return [(i // st) % s for st, s in zip(strides(self.shape), self.shape)]
 
     def kappa(self, i) -> np.ndarray:
         """Slab index of state i."""
@@ -102,7 +102,7 @@ class Partition:
         ranges = [np.arange(s) for s in self.shape]
         ranges[self.axis] = np.arange(self.bounds[j], self.bounds[j + 1])
         mesh = np.meshgrid(*ranges, indexing="ij")
-        return sum(m * st for m, st in zip(mesh, _strides(self.shape))).ravel()
+        return sum(m * st for m, st in zip(mesh, strides(self.shape))).ravel()
 
     def to_dict(self) -> dict:
         return {"shape": list(self.shape), "axis": self.axis, "cuts": list(self.cuts)}
