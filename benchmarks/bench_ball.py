@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from _timing import machine_info, machine_markdown, markdown_table
+from common import machine_info, machine_markdown, markdown_table
 
 from vqmdp import store
 

@@ -26,8 +26,8 @@ import numba
 import numpy as np
 import pandas as pd
 
-from _timing import (machine_info, machine_markdown, markdown_table, median_time,
-                     repeat_times, solved_puddle)
+from common import (add_machine_columns, machine_info, machine_markdown, markdown_table,
+                    median_time, repeat_times, solved_puddle, write_csv)
 
 from vqmdp.vq import distortion as vqd
 from vqmdp.vq.blocking import Blocking
@@ -229,11 +229,9 @@ def main():
     info["sklearn_threads"] = ", ".join(
         f"{p['internal_api']} {p['num_threads']}" for p in threadpoolctl.threadpool_info())
     info["bench_seconds"] = round(time.perf_counter() - t0, 1)
-    for k, v in info.items():
-        df[f"machine_{k}"] = v
+    add_machine_columns(df, info)
     out = Path(args.out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    df.to_csv(out / "clustering.csv", index=False, float_format="%.6g")
+    write_csv(df, out / "clustering.csv")
     write_markdown(out / "clustering.md", df, info, args)
     print(f"wrote {out / 'clustering.csv'} and {out / 'clustering.md'} "
           f"in {info['bench_seconds']} s")

@@ -20,7 +20,8 @@ import numba
 import numpy as np
 import pandas as pd
 
-from _timing import machine_info, machine_markdown, markdown_table, repeat_times, solved_puddle
+from common import (add_machine_columns, machine_info, machine_markdown, markdown_table,
+                    repeat_times, solved_puddle, write_csv)
 
 from vqmdp.sim import puddle as sim
 from vqmdp.tasks.puddle import PUDDLE_SEGMENTS, PuddleParams
@@ -138,11 +139,9 @@ def main():
     df = pd.DataFrame(table)
     info = machine_info()
     info["bench_seconds"] = round(time.perf_counter() - t0, 1)
-    for k, v in info.items():
-        df[f"machine_{k}"] = v
+    add_machine_columns(df, info)
     out = Path(args.out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    df.to_csv(out / "eval.csv", index=False, float_format="%.6g")
+    write_csv(df, out / "eval.csv")
     ours = df[df["implementation"].str.startswith("vqmdp")].set_index("threads")
     speedups = " and ".join(f"{r['speedup_over_numpy']:.1f}x with {t} thread{'s' * (t > 1)}"
                             for t, r in ours.iterrows())

@@ -7,12 +7,10 @@ The CSR peer is the same MDP with every row materialised and swept by Fig. 2.5 c
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
 import numba
 import pandas as pd
 
-from _timing import median_time
+from common import median_time, write_csv
 
 from vqmdp import dp
 from vqmdp.experiments.warmup import compile_kernels
@@ -47,8 +45,7 @@ def main():
                          "max_abs_dV": float(abs(res2.V - res.V).max())})
         print(rows[-1] if n > args.csr_max_n else rows[-2:], flush=True)
     df = pd.DataFrame(rows)
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    df.to_csv(args.out, index=False, float_format="%.4g")
+    write_csv(df, args.out, "%.4g")
     print(df.to_string(index=False))
 
 

@@ -8,11 +8,10 @@ Writes results/bench/vq.csv. Medians over repeats; numba compilation excluded.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
 import pandas as pd
 
-from _timing import median_time, solved_puddle
+from common import (horizontal_table, median_time, puddle_map_arguments, solved_puddle,
+                    write_csv)
 
 from vqmdp.vq import distortion as vqd
 from vqmdp.vq.blocking import Blocking
@@ -25,15 +24,12 @@ GRID = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, default=400)
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--threads", type=int, default=2)
+    puddle_map_arguments(ap, 400)
     ap.add_argument("--partition-n", type=int, default=200)
     ap.add_argument("--out", default="results/bench/vq.csv")
     args = ap.parse_args()
     model, result, d = solved_puddle(args.n, args.threads)
-    blocking = Blocking.horizontal((args.n, args.n))
-    table = vqd.blocked(d, blocking)
+    blocking, table = horizontal_table(d, args.n)
     grid = [c for c in GRID if c <= blocking.n_vectors]
 
     t_pnn, clusters = median_time(lambda: pnn(table, grid), args.repeats)
@@ -72,8 +68,7 @@ def main():
                      "seconds": t_parts, "whole_map_seconds": t_whole,
                      "speedup_partitioned": t_whole / t_parts})
     df = pd.DataFrame(rows)
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    df.to_csv(args.out, index=False, float_format="%.4g")
+    write_csv(df, args.out, "%.4g")
     print(df.to_string(index=False))
 
 

@@ -7,15 +7,12 @@ Writes results/bench/vqvi.csv. Medians over repeats; numba compilation excluded.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
-from _timing import median_time, solved_puddle
+from common import (horizontal_table, median_time, puddle_map_arguments, solved_puddle,
+                    write_csv)
 
-from vqmdp.vq import distortion as vqd
-from vqmdp.vq.blocking import Blocking
 from vqmdp.vq.lloyd import lloyd
 from vqmdp.vq.pnn import pnn
 from vqmdp.vq.vqmap import VQMap
@@ -24,16 +21,13 @@ from vqmdp.vq.vqvi import vq_value_iteration
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, default=200)
+    puddle_map_arguments(ap, 200)
     ap.add_argument("--n-codewords", type=int, default=32)
     ap.add_argument("--sweeps", type=int, default=20)
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="results/bench/vqvi.csv")
     args = ap.parse_args()
     model, result, d = solved_puddle(args.n, args.threads)
-    blocking = Blocking.horizontal((args.n, args.n))
-    table = vqd.blocked(d, blocking)
+    blocking, table = horizontal_table(d, args.n)
     c = args.n_codewords
     clustering = lloyd(table, pnn(table, [c])[c].codebook).clustering
     vqmap = VQMap.from_clustering(clustering, blocking, model.n_actions)
@@ -55,8 +49,7 @@ def main():
                                              / df.loc[sel, "seconds"])
         a, b = outs["separable", method], outs["csr", method]
         df.loc[sel, "max_value_difference"] = float(np.abs(a.V - b.V).max())
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    df.to_csv(args.out, index=False, float_format="%.4g")
+    write_csv(df, args.out, "%.4g")
     print(df.to_string(index=False))
 
 

@@ -1,4 +1,5 @@
-"""Shared by the benchmarks: medians of repeated runs, spreads, peak memory, the machine."""
+"""What the benchmarks share: medians of repeated runs, timed sweeps, spreads, peak memory,
+the machine, markdown tables and CSV output, the solved puddle map."""
 import gc
 import os
 import platform
@@ -6,6 +7,7 @@ import statistics
 import time
 import tracemalloc
 from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +26,19 @@ def median_time(fn, repeats):
     """(median seconds over ``repeats`` calls, the last result)."""
     times, out = repeat_times(fn, repeats)
     return statistics.median(times), out
+
+
+def timed_sweeps(sweep, theta, max_sweeps):
+    """Seconds of each call of ``sweep()``, which does one sweep and returns its largest
+    change, until that change falls below ``theta`` or ``max_sweeps`` calls were made."""
+    times = []
+    for _ in range(max_sweeps):
+        t = time.perf_counter()
+        delta = sweep()
+        times.append(time.perf_counter() - t)
+        if delta < theta:
+            break
+    return times
 
 
 def spread(samples):
@@ -102,6 +117,14 @@ def cache_bytes():
     return out
 
 
+def memory_GB():
+    """The machine's total memory in GB (Linux /proc/meminfo), None where it cannot be read."""
+    try:
+        return round(int(open("/proc/meminfo").read().split()[1]) * 1024 / 1e9, 1)
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def machine_info(packages=("numpy", "scipy", "numba", "pandas")):
     """CPU model and cores (from /proc/cpuinfo), caches, Python, library versions, numba
     threads."""
@@ -153,6 +176,26 @@ def machine_markdown(info):
     return "\n".join(f"- {k}: {v}" for k, v in info.items())
 
 
+def add_machine_columns(df, info):
+    """Every entry of the machine_info dict as a column ``machine_<key>`` of ``df``."""
+    for k, v in info.items():
+        df[f"machine_{k}"] = v
+
+
+def write_csv(df, path, float_format="%.6g"):
+    """``df`` to ``path`` (its folder made where missing), without the index."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    df.to_csv(path, index=False, float_format=float_format)
+
+
+def puddle_map_arguments(ap, n):
+    """The flags of a benchmark on the solved n x n puddle map: --n, --repeats (medians over
+    that many runs) and --threads (numba's)."""
+    ap.add_argument("--n", type=int, default=n)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--threads", type=int, default=2)
+
+
 def solved_puddle(n, threads):
     """Kernels compiled, the n x n puddle map solved, and its state-value distortion d(s, a)
     (the start of every VQ benchmark)."""
@@ -168,3 +211,13 @@ def solved_puddle(n, threads):
     model = puddle.build_model(n)
     result = dp.value_iteration(model, theta=1e-6)
     return model, result, vqd.state_value_distortion(model, result.V, result.policy)
+
+
+def horizontal_table(d, n):
+    """The horizontal blocking (Eq. 3.31) of the n x n map and the distortion ``d`` laid out
+    per vector by it."""
+    from vqmdp.vq import distortion as vqd
+    from vqmdp.vq.blocking import Blocking
+
+    blocking = Blocking.horizontal((n, n))
+    return blocking, vqd.blocked(d, blocking)
