@@ -30,7 +30,8 @@ def warm_up():
 
 
 def bench_mdp(label, sparse, separable, args, repeats, bound_GBps):
-    """Rows of dp.csv for one MDP, plus facts for dp.md."""
+    """Rows of dp.csv for one MDP, and its row of dp_mdptoolbox_check.csv ({} where
+    pymdptoolbox's own check is not measured)."""
     N, M = sparse.n_states, sparse.n_actions
     theta, big = args.theta, args.max_sweeps
     ex = export(sparse)
