@@ -341,3 +341,214 @@ def greedy(Q: np.ndarray, terminal: np.ndarray) -> np.ndarray:
     policy = np.argmin(Q, axis=1).astype(np.int64)
     policy[terminal | ~np.isfinite(Q).any(axis=1)] = 0
     return policy
+
+
+# ----------------------------------------------------------------------------- any product
+@dataclass
+class Factor:
+    """One factor of a product MDP: how the joint action moves some of the state's axes.
+
+    ``axes`` are the state axes this factor moves; its rows are keyed by (factor action,
+    the values of ``key_axes``, a subset of ``axes``, mixed radix in that order) at
+    ``ptr[key]``; row r gives per axis of ``axes`` either an offset (``shift`` True: the move
+    is the same in every cell, like Delta i of P_robot) or the new value (``OUT`` = leaves),
+    in ``values[r]``, with probability ``p[r]``.
+    """
+
+    axes: tuple
+    key_axes: tuple
+    shift: tuple
+    ptr: np.ndarray     # (n_factor_actions * prod(key sizes) + 1,) int64
+    values: np.ndarray  # (rows, len(axes)) int64
+    p: np.ndarray       # (rows,) float64
+
+    def __post_init__(self):
+        self.axes, self.key_axes = tuple(map(int, self.axes)), tuple(map(int, self.key_axes))
+        self.shift = tuple(map(bool, self.shift))
+        if not set(self.key_axes) <= set(self.axes) or len(self.shift) != len(self.axes):
+            raise ValueError("key_axes must be among axes, and shift must name each axis")
+        self.ptr = np.ascontiguousarray(self.ptr, dtype=np.int64)
+        self.values = np.ascontiguousarray(self.values, dtype=np.int64).reshape(-1, len(self.axes))
+        self.p = np.ascontiguousarray(self.p, dtype=np.float64)
+        if self.values.shape[0] != self.p.size or self.ptr[-1] != self.p.size:
+            raise ValueError("values, p and ptr disagree on the number of rows")
+
+
+@dataclass
+class ProductMDP:
+    """An MDP on a grid of ``shape`` (flat index slowest axis first) whose transitions are the
+    product of independent factors (Eq. 6.11 for going to ball; Eq. 6.16 for two robots and a
+    ball: Robot1's pose, Robot2's pose and the ball seen by Robot2, each keyed by its own part
+    of the joint action). ``action_map[a, f]`` is factor f's action under joint action a. An
+    action with any successor outside the grid, or a factor without rows for it, is not
+    allowed (cost inf, Eq. 6.12); each allowed action costs ``step_cost``; final states cost 0.
+
+    This general form is the reference the fast task kernels (``FactoredMDP``) are tested
+    against; it forms each successor on the fly as ``FactoredMDP`` does, for any number of
+    factors, without that kernel's skipping devices.
+    """
+
+    shape: tuple
+    factors: list
+    action_map: np.ndarray  # (M, n_factors) int64
+    terminal: np.ndarray    # (N,) bool
+    step_cost: float = 1.0
+
+    def __post_init__(self):
+        self.shape = tuple(int(s) for s in self.shape)
+        self.n_states = int(np.prod(self.shape))
+        self.action_map = np.ascontiguousarray(self.action_map, dtype=np.int64)
+        if self.action_map.ndim != 2 or self.action_map.shape[1] != len(self.factors):
+            raise ValueError(f"action_map must be (M, {len(self.factors)})")
+        self.n_actions = self.action_map.shape[0]
+        self.terminal = np.ascontiguousarray(self.terminal, dtype=np.bool_)
+        if self.terminal.shape != (self.n_states,):
+            raise ValueError(f"terminal mask must have {self.n_states} entries")
+        D = len(self.shape)
+        self.strides = np.ones(D, dtype=np.int64)
+        for d in range(D - 2, -1, -1):
+            self.strides[d] = self.strides[d + 1] * self.shape[d + 1]
+        # the factors concatenated, for the kernel: per factor its axes (-1 padded), shift
+        # flags, key axes with their radix, and row offsets into the stacked rows
+        F, width = len(self.factors), max(len(f.axes) for f in self.factors)
+        self._axes = np.full((F, width), -1, dtype=np.int64)
+        self._shift = np.zeros((F, width), dtype=np.bool_)
+        self._keys = np.full((F, width), -1, dtype=np.int64)
+        self._key_size = np.ones(F, dtype=np.int64)
+        ptrs, values, ps, ptr_base, row_base = [], [], [], [0], [0]
+        for k, f in enumerate(self.factors):
+            self._axes[k, :len(f.axes)] = f.axes
+            self._shift[k, :len(f.shift)] = f.shift
+            self._keys[k, :len(f.key_axes)] = f.key_axes
+            self._key_size[k] = int(np.prod([self.shape[a] for a in f.key_axes]))
+            pad = np.zeros((f.values.shape[0], width), dtype=np.int64)
+            pad[:, :len(f.axes)] = f.values
+            ptrs.append(f.ptr + row_base[-1])
+            values.append(pad)
+            ps.append(f.p)
+            ptr_base.append(ptr_base[-1] + f.ptr.size)
+            row_base.append(row_base[-1] + f.p.size)
+        self._ptr, self._ptr_base = np.concatenate(ptrs), np.array(ptr_base, dtype=np.int64)
+        self._values, self._p = np.concatenate(values), np.concatenate(ps)
+
+    @classmethod
+    def from_factor_tables(cls, tables: FactorTables, terminal, step_cost: float = 1.0):
+        """Going to ball (Eq. 6.11): the pose factor moves (x, y, theta) keyed by theta, the
+        ball factor (r, phi) keyed by (r, phi); both follow the one action."""
+        t = tables
+        pose = Factor((0, 1, 2), (2,), (True, True, False), t.robot_ptr,
+                      np.column_stack([t.robot_di, t.robot_dj, t.robot_k]), t.robot_p)
+        ball = Factor((3, 4), (3, 4), (False, False), t.ball_ptr,
+                      np.column_stack([t.ball_h, t.ball_l]), t.ball_p)
+        M = t.n_actions
+        return cls(t.shape, [pose, ball], np.column_stack([np.arange(M)] * 2), terminal,
+                   step_cost)
+
+    def _args(self):
+        return (np.array(self.shape, dtype=np.int64), self.strides, self.action_map,
+                self._axes, self._shift, self._keys, self._key_size, self._ptr, self._ptr_base,
+                self._values, self._p, self.terminal, float(self.step_cost))
+
+
+@numba.njit(cache=True)
+def _product_q(s, a, C, shape, strides, action_map, axes, shift, keys, key_size, ptr,
+               ptr_base, values, p, terminal, step_cost, lo, hi, pos):
+    """Expected cost of action a in state s (inf: not allowed), C[successor] summed over the
+    product of the factors' rows; lo, hi, pos are scratch of one entry per factor."""
+    F = axes.shape[0]
+    for f in range(F):
+        key = action_map[a, f]
+        for e in range(keys.shape[1]):
+            ax = keys[f, e]
+            if ax >= 0:
+                key = key * shape[ax] + (s // strides[ax]) % shape[ax]
+        lo[f] = ptr[ptr_base[f] + key]
+        hi[f] = ptr[ptr_base[f] + key + 1]
+        # allowed only if every row of the block stays on the grid
+        for r in range(lo[f], hi[f]):
+            for e in range(axes.shape[1]):
+                ax = axes[f, e]
+                if ax < 0:
+                    continue
+                v = values[r, e]
+                if shift[f, e]:
+                    v += (s // strides[ax]) % shape[ax]
+                elif v < 0:
+                    return np.inf
+                if v < 0 or v >= shape[ax]:
+                    return np.inf
+        if hi[f] == lo[f]:
+            return np.inf
+        pos[f] = lo[f]
+    q = 0.0
+    while True:
+        prob, t = 1.0, s
+        for f in range(F):
+            r = pos[f]
+            prob *= p[r]
+            for e in range(axes.shape[1]):
+                ax = axes[f, e]
+                if ax >= 0:
+                    old = (s // strides[ax]) % shape[ax]
+                    new = old + values[r, e] if shift[f, e] else values[r, e]
+                    t += (new - old) * strides[ax]
+        q += prob * C[t]
+        f = F - 1   # the odometer over the factors' rows, last factor fastest
+        while f >= 0:
+            pos[f] += 1
+            if pos[f] < hi[f]:
+                break
+            pos[f] = lo[f]
+            f -= 1
+        if f < 0:
+            return step_cost + q
+
+
+@numba.njit(cache=True)
+def _product_sweep(C, shape, strides, action_map, axes, shift, keys, key_size, ptr, ptr_base,
+                   values, p, terminal, step_cost, saturated, Q):
+    """A Gauss-Seidel sweep in state order (or, with a non-empty Q, Q of every state and C
+    untouched); returns the largest change."""
+    F = axes.shape[0]
+    lo, hi, pos = (np.empty(F, dtype=np.int64), np.empty(F, dtype=np.int64),
+                   np.empty(F, dtype=np.int64))
+    fill_q = Q.shape[0] > 0
+    delta = 0.0
+    for s in range(C.size):
+        if terminal[s]:
+            if fill_q:
+                Q[s, :] = 0.0
+            continue
+        best = np.inf
+        for a in range(action_map.shape[0]):
+            q = _product_q(s, a, C, shape, strides, action_map, axes, shift, keys, key_size,
+                           ptr, ptr_base, values, p, terminal, step_cost, lo, hi, pos)
+            if fill_q:
+                Q[s, a] = q
+            best = min(best, q)
+        if not fill_q:
+            new = min(best, saturated)
+            delta = max(delta, abs(new - C[s]))
+            C[s] = new
+    return delta
+
+
+def product_q_costs(mdp: ProductMDP, C) -> np.ndarray:
+    """Q as expected cost of every (state, action), (N, M); inf = not allowed, 0 at finals."""
+    Q = np.empty((mdp.n_states, mdp.n_actions))
+    _product_sweep(np.ascontiguousarray(C, dtype=np.float64), *mdp._args(), np.inf, Q)
+    return Q
+
+
+def product_value_iteration(mdp: ProductMDP, theta: float = 1e-9, max_sweeps: int = 10_000,
+                            saturated: float = SATURATED * COST_UNIT, C0=None):
+    """Gauss-Seidel sweeps of the costs to go [steps] in float64 from 0 (or ``C0``) until the
+    largest change is below ``theta``; a state with no allowed action costs ``saturated``.
+    Returns (costs, greedy policy, sweeps, converged)."""
+    C = np.zeros(mdp.n_states) if C0 is None else np.array(C0, dtype=np.float64)
+    C[mdp.terminal] = 0.0
+    no_q = np.empty((0, 1))
+    for n in range(1, max_sweeps + 1):
+        if _product_sweep(C, *mdp._args(), saturated, no_q) < theta:
+            return C, greedy(product_q_costs(mdp, C), mdp.terminal), n, True
+    return C, greedy(product_q_costs(mdp, C), mdp.terminal), max_sweeps, False
