@@ -262,33 +262,35 @@ def table6_9(tables_path, vi_path, chosen_path, n_parts: int, path, n_trials: in
 
 def dp_figures(vi_path, fig6_10_png, fig6_11_png, fig6_12_png, fig6_13_png, max_steps: int,
                seed: int, n_trajectories: int = 6) -> None:
-    from .. import plots_ball
+    # imported where drawn: matplotlib loads in the figure jobs only, not in each compress job
+    # or config check that imports this module
+    from ..plots import ball as ball_plots
 
     grid, policy = load_policy(vi_path)
     costs = store.read_array(vi_path, "costs")
-    plots_ball.fig6_10(store.read_array(vi_path, "deltas"), fig6_10_png)
-    plots_ball.fig6_11(grid, costs * bd.COST_UNIT, fig6_11_png)
-    plots_ball.fig6_12(grid, policy, fig6_12_png,
+    ball_plots.fig6_10(store.read_array(vi_path, "deltas"), fig6_10_png)
+    ball_plots.fig6_11(grid, costs * bd.COST_UNIT, fig6_11_png)
+    ball_plots.fig6_12(grid, policy, fig6_12_png,
                        title="State-action map, ball at (0, -1200) mm")
     starts = sim.random_starts(grid, n_trajectories, "cells", seed + 7)
     _, traj = sim.run(policy, grid, starts, max_steps, record=True)
-    plots_ball.fig6_13(traj, starts, fig6_13_png)
+    ball_plots.fig6_13(traj, starts, fig6_13_png)
 
 
 def vq_tables(map_csvs, tables_path, vi_path, n_parts: int, ratios, out) -> None:
     """The grid over blockings and N_c, and every table and figure drawn from it."""
-    from .. import plots_ball
+    from ..plots import ball as ball_plots
 
     grid_df = collect(map_csvs, out.grid)
-    pd.concat([at_ratio(grid_df, r) for r in ratios]).to_csv(out.fig6_14_csv, index=False,
-                                                             float_format="%.6g")
-    plots_ball.fig6_14(grid_df, list(ratios), out.fig6_14)
+    picks = {r: at_ratio(grid_df, r) for r in ratios}
+    pd.concat(picks.values()).to_csv(out.fig6_14_csv, index=False, float_format="%.6g")
+    ball_plots.fig6_14(picks, out.fig6_14)
     rankings(grid_df, ratios[0], out.table6_6)
     rankings(grid_df, ratios[-1], out.table6_7)
     sets = table6_8(grid_df, out.table6_8)
     curves = grid_df.merge(sets[["set", "blocking"]], on="blocking")
     curves.to_csv(out.fig6_15_csv, index=False, float_format="%.6g")
-    plots_ball.fig6_15(curves, out.fig6_15)
+    ball_plots.fig6_15(curves, out.fig6_15)
     chosen(grid_df, tables_path, vi_path, n_parts, out.chosen)
 
 
@@ -302,14 +304,14 @@ def vq_figures(tables_path, vi_path, labels_dir, n_parts: int, fig6_16_png, fig6
                panels=(20, 10, 8, 7, 6, 5), n_codewords_map: int = 7) -> None:
     """Fig. 6.16: the clustering of the first partition's (x, y) vectors as N_c falls;
     Fig. 6.17: the VQ map with N_c = 7 on the slice of Fig. 6.12."""
-    from .. import plots_ball
+    from ..plots import ball as ball_plots
 
     grid, _ = load_policy(vi_path)
     widths = xy_blocking(grid, n_parts)
     labels = np.load(Path(labels_dir) / blocking_name(widths) / "labels.npz")
     by_nc = {c: labels[f"p0_n{c}"] for c in panels if f"p0_n{c}" in labels}
-    plots_ball.fig6_16(by_nc, grid.shape[:2], fig6_16_png)
+    ball_plots.fig6_16(by_nc, grid.shape[:2], fig6_16_png)
     vq = vq_map(tables_path, vi_path, widths, n_codewords_map, n_parts)
-    plots_ball.fig6_12(grid, vq.to_policy(), fig6_17_png,
+    ball_plots.fig6_12(grid, vq.to_policy(), fig6_17_png,
                        title=f"VQ map {blocking_name(widths)}, N_c = {n_codewords_map}, "
                              "ball at (0, -1200) mm")

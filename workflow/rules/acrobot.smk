@@ -85,7 +85,7 @@ if ACROBOT:
                            category="Acrobot"),
         params:
             motion_n_codewords=1,
-            code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
+            code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots.acrobot"),
         log:
             f"{LOGS}/acrobot/figures.log",
         benchmark:
@@ -145,7 +145,7 @@ if ACROBOT:
                             category="Acrobot") for name in ACROBOT_VQ_FIGURES},
         params:
             figures=ACROBOT_VQ_FIGURES,
-            code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
+            code=code_hash("vqmdp.experiments.acrobot_figures"),
         log:
             f"{LOGS}/acrobot/vq_tables.log",
         benchmark:
@@ -165,7 +165,7 @@ if ACROBOT:
                           category="Acrobot"),
         params:
             measures=ACROBOT_MEASURES,
-            code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
+            code=code_hash("vqmdp.experiments.acrobot_figures"),
         log:
             f"{LOGS}/acrobot/measures.log",
         benchmark:

@@ -51,7 +51,7 @@ if BALL:
             table6_5=f"{BALL_DIR}/table6_5.csv",
         params:
             evaluation=BALL["evaluation"],
-            code=code_hash("vqmdp.experiments.ball", "vqmdp.experiments.ball_vq", "vqmdp.plots_ball"),
+            code=code_hash("vqmdp.experiments.ball", "vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),
         log:
             f"{LOGS}/ball/dp_figures.log",
         benchmark:
@@ -111,7 +111,7 @@ if BALL:
         params:
             n_parts=BALL["vq"]["n_parts"],
             ratios=BALL["vq"]["ratios"],
-            code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots_ball"),
+            code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),
         log:
             f"{LOGS}/ball/vq_tables.log",
         benchmark:
@@ -129,7 +129,7 @@ if BALL:
             fig6_17=report(f"{BALL_DIR}/fig6_17.png", caption="../report/ball.rst", category="Ball"),
         params:
             n_parts=BALL["vq"]["n_parts"],
-            code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots_ball"),
+            code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),
         log:
             f"{LOGS}/ball/vq_figures.log",
         benchmark:

@@ -80,7 +80,7 @@ if BASELINES:
             fig2_17=report(f"{PUDDLE_DIR}/fig2_17.png", caption="../report/fig2_17.rst",
                            category="Puddle world baselines"),
         params:
-            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
+            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
             f"{LOGS}/puddle/fig2_15_17.log",
         benchmark:
@@ -97,7 +97,7 @@ if BASELINES:
             png=report(f"{PUDDLE_DIR}/fig2_18.png", caption="../report/fig2_18.rst",
                        category="Puddle world baselines"),
         params:
-            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
+            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
             f"{LOGS}/puddle/fig2_18.log",
         benchmark:
@@ -132,7 +132,7 @@ if BASELINES:
                    category="Puddle world baselines"),
         params:
             n_nodes=TREES["fig3_16"]["n_nodes"],
-            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
+            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
             f"{LOGS}/puddle/fig3_16.log",
         benchmark:
@@ -155,7 +155,7 @@ if BASELINES:
             fig4_16=report(f"{PUDDLE_DIR}/fig4_16.png", caption="../report/fig4_16.rst",
                            category="Puddle world baselines"),
         params:
-            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
+            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
             f"{LOGS}/puddle/fig3_17_18.log",
         benchmark:
@@ -217,7 +217,7 @@ if BASELINES:
                        category="Puddle world baselines"),
         params:
             targets=BASELINES["targets_minus_J_steps"],
-            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
+            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
             f"{LOGS}/puddle/peers.log",
         benchmark:

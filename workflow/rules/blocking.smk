@@ -14,7 +14,7 @@ if BLOCKING:
             png=report(f"{PUDDLE_DIR}/fig4_10.png", caption="../report/fig4_10.rst",
                        category="Puddle world VQ"),
         params:
-            code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
+            code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
         log:
             f"{LOGS}/puddle/fig4_10.log",
         benchmark:
@@ -35,7 +35,7 @@ if BLOCKING:
         params:
             minus_J_steps=BLOCKING["fig4_11"]["minus_J_steps"],
             above_uncompressed=BLOCKING["fig4_11"]["above_uncompressed"],
-            code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
+            code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
         log:
             f"{LOGS}/puddle/fig4_11.log",
         benchmark:

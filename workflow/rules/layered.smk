@@ -31,7 +31,7 @@ if LAYERED:
             png=report(f"{PUDDLE_DIR}/fig4_15.png", caption="../report/fig4_15.rst",
                        category="Puddle world VQ"),
         params:
-            code=code_hash("vqmdp.experiments.puddle_layered", "vqmdp.plots"),
+            code=code_hash("vqmdp.experiments.puddle_layered", "vqmdp.plots.puddle"),
         log:
             f"{LOGS}/puddle/fig4_15.log",
         benchmark:

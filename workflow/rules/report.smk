@@ -5,7 +5,7 @@ rule puddle_fig2_9_10:
         fig2_9=report(f"{PUDDLE_DIR}/fig2_9.png", caption="../report/fig2_9.rst", category="Puddle world"),
         fig2_10=report(f"{PUDDLE_DIR}/fig2_10.png", caption="../report/fig2_10.rst", category="Puddle world"),
     params:
-        code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle"),
+        code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
     log:
         f"{LOGS}/puddle/fig2_9_10.log",
     benchmark:
@@ -22,7 +22,7 @@ rule puddle_fig2_11:
     params:
         starts=PUDDLE["figures"]["trajectory_starts"],
         seed=PUDDLE["evaluation"]["seed"],
-        code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle"),
+        code=code_hash("vqmdp.experiments.puddle_figures"),
     log:
         f"{LOGS}/puddle/fig2_11.log",
     benchmark:
@@ -37,7 +37,7 @@ rule puddle_fig2_13_plot:
     output:
         report(f"{PUDDLE_DIR}/fig2_13.png", caption="../report/fig2_13.rst", category="Puddle world"),
     params:
-        code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle"),
+        code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
     log:
         f"{LOGS}/puddle/fig2_13_plot.log",
     benchmark:
@@ -59,7 +59,7 @@ if VQ:
             fig3_11=report(f"{PUDDLE_DIR}/fig3_11.png", caption="../report/fig3_11.rst", category="Puddle world VQ"),
             fig7_1=report(f"{PUDDLE_DIR}/fig7_1.png", caption="../report/fig7_1.rst", category="Puddle world VQ"),
         params:
-            code=code_hash("vqmdp.plots"),
+            code=code_hash("vqmdp.plots.puddle"),
         log:
             f"{LOGS}/puddle/vq_size_plots.log",
         benchmark:
@@ -80,7 +80,7 @@ if VQ:
             report(f"{PUDDLE_DIR}/fig3_10.png", caption="../report/fig3_10.rst", category="Puddle world VQ"),
         params:
             n_codewords=VQ["figures"]["fig3_10"]["n_codewords"],
-            code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle_vq"),
+            code=code_hash("vqmdp.experiments.puddle_figures"),
         log:
             f"{LOGS}/puddle/fig3_10.log",
         benchmark:
@@ -101,7 +101,7 @@ if VQ:
             vi={n: f"{PUDDLE_DIR}/n{n}/vi.zarr" for n in PUDDLE_N},
             trails=VQ["figures"]["fig3_13"],
             evaluation=PUDDLE["evaluation"],
-            code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle_vq"),
+            code=code_hash("vqmdp.experiments.puddle_figures"),
         threads: 2
         log:
             f"{LOGS}/puddle/fig3_12_13.log",
@@ -118,7 +118,7 @@ if VQ:
             report(f"{PUDDLE_DIR}/fig7_2.png", caption="../report/fig7_2.rst", category="Puddle world VQ"),
         params:
             n_codewords=VQ["figures"]["fig7_2"]["n_codewords"],
-            code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle_vq"),
+            code=code_hash("vqmdp.experiments.puddle_figures"),
         log:
             f"{LOGS}/puddle/fig7_2.log",
         benchmark:
@@ -136,7 +136,7 @@ if VQVI:
         output:
             report(f"{PUDDLE_DIR}/fig4_6.png", caption="../report/fig4_6.rst", category="Puddle world VQ"),
         params:
-            code=code_hash("vqmdp.plots"),
+            code=code_hash("vqmdp.plots.puddle"),
         log:
             f"{LOGS}/puddle/fig4_6_plot.log",
         benchmark:
@@ -155,7 +155,7 @@ if VQVI:
             report(f"{PUDDLE_DIR}/fig4_7.png", caption="../report/fig4_7.rst", category="Puddle world VQ"),
         params:
             n_codewords=VQVI["fig4_7"]["n_codewords"],
-            code=code_hash("vqmdp.plots", "vqmdp.experiments.puddle_vq"),
+            code=code_hash("vqmdp.experiments.puddle_figures"),
         log:
             f"{LOGS}/puddle/fig4_7.log",
         benchmark:

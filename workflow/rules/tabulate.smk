@@ -83,7 +83,7 @@ rule puddle_fig4_8:
         png=report(f"{PUDDLE_DIR}/fig4_8.png", caption="../report/fig4_8.rst", category="Puddle world VQ"),
     params:
         n=40,  # the thesis's N = 40^2 map; Eq. 4.1 needs only N, N_eps, N_c and M
-        code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
+        code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
     log:
         f"{LOGS}/puddle/fig4_8.log",
     benchmark:

@@ -20,7 +20,7 @@ if VALUE_LOSS:
                           category="Puddle world VQ"),
         params:
             change=VALUE_LOSS["fig4_1"]["change"],
-            code=code_hash("vqmdp.experiments.puddle_loss", "vqmdp.plots"),
+            code=code_hash("vqmdp.experiments.puddle_loss", "vqmdp.plots.puddle"),
         log:
             f"{LOGS}/puddle/fig4_1_3.log",
         benchmark:

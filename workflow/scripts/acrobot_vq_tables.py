@@ -2,17 +2,14 @@ import shutil
 
 import pandas as pd
 
-from vqmdp import plots_acrobot
-from vqmdp.experiments import acrobot_vq
+from vqmdp.experiments import acrobot_figures
 from vqmdp.jobs import setup
+from vqmdp.plots import acrobot as acrobot_plots
 
 setup(snakemake)
 inp, out = snakemake.input, snakemake.output
 shutil.copyfile(inp.evaluation, out.table5_6)
 shutil.copyfile(inp.times, out.table5_5)
-table = pd.read_csv(inp.evaluation)
-plots_acrobot.vq_vs_maps(table, pd.read_csv(inp.table5_4), out.fig5_15)
-grid, maps = acrobot_vq.load_vqmaps(inp.vq)
-for name, c in snakemake.params.figures.items():
-    number = name.replace("fig", "Fig. ").replace("_", ".")
-    plots_acrobot.vq_map(grid, maps[c], out[name], f"N_c = {c} map ({number})")
+acrobot_plots.vq_vs_maps(pd.read_csv(inp.evaluation), pd.read_csv(inp.table5_4), out.fig5_15)
+acrobot_figures.vq_map_figures(inp.vq, snakemake.params.figures,
+                               {name: out[name] for name in snakemake.params.figures})

@@ -1,7 +1,7 @@
-from vqmdp.baselines import plots
 from vqmdp.experiments import puddle_baselines
 from vqmdp.jobs import setup
+from vqmdp.plots import baselines as baseline_plots
 
 setup(snakemake)
 trees = {k: puddle_baselines.load_tree(snakemake.input.trees, k) for k in snakemake.params.n_nodes}
-plots.tree_policies(trees, snakemake.output[0])
+baseline_plots.tree_policies(trees, snakemake.output[0])

@@ -1,9 +1,10 @@
 import pandas as pd
 
-from vqmdp import plots
 from vqmdp.experiments import puddle_vq
 from vqmdp.jobs import setup
+from vqmdp.plots import puddle as puddle_plots
 
 setup(snakemake)
-plots.vqvi_size_efficiency(pd.read_csv(snakemake.input.table),
-                           puddle_vq.uncompressed_table(snakemake.input.plain), snakemake.output[0])
+puddle_plots.vqvi_size_efficiency(pd.read_csv(snakemake.input.table),
+                                  puddle_vq.uncompressed_table(snakemake.input.plain),
+                                  snakemake.output[0])

@@ -1,7 +1,7 @@
-from vqmdp import plots
 from vqmdp.experiments import puddle_vq
 from vqmdp.jobs import setup
+from vqmdp.plots import puddle as puddle_plots
 
 setup(snakemake)
-plots.ratio_limit(puddle_vq.ratio_limit_table(snakemake.params.n, snakemake.output.csv),
-                  snakemake.output.png)
+puddle_plots.ratio_limit(puddle_vq.ratio_limit_table(snakemake.params.n, snakemake.output.csv),
+                         snakemake.output.png)

@@ -1,8 +1,8 @@
 import pandas as pd
 
-from vqmdp.baselines import plots
 from vqmdp.experiments import puddle_baselines
 from vqmdp.jobs import setup
+from vqmdp.plots import baselines as baseline_plots
 
 setup(snakemake)
 inp = snakemake.input
@@ -15,4 +15,4 @@ points = puddle_baselines.comparison_points(
 points.to_csv(snakemake.output.csv, index=False, float_format="%.6g")
 smallest = puddle_baselines.smallest_per_target(points, snakemake.params.targets)
 smallest.to_csv(snakemake.output.smallest, index=False, float_format="%.6g")
-plots.peers(points, snakemake.output.png)
+baseline_plots.peers(points, snakemake.output.png)

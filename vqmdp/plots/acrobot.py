@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .plots import plt
-from .sim import acrobot as sim
-from .tasks.acrobot import AcrobotParams
+from ..sim import acrobot as sim
+from ..tasks.acrobot import AcrobotParams
+from .base import plt, save_figure
 
 # black +1, grey 0, white -1 N m, as the thesis draws its maps
 TORQUE_GREYS = {0: 1.0, 1: 0.5, 2: 0.0}
@@ -49,8 +49,7 @@ def slices(grid, policy, V, title, path, theta1_deg, theta2_deg):
     axes[-1, 0].set_xlabel("θ̇2 [deg/s]", fontsize=7)
     axes[-1, 1].set_xlabel("θ̇2 [deg/s]", fontsize=7)
     fig.suptitle(f"Slices at θ1 ∈ [{i1 * w:.0f}, {(i1 + 1) * w:.0f}) deg: {title}", fontsize=9)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def _poses(ax, state, params, colour, alpha):
@@ -89,8 +88,7 @@ def motion(grid, policy, start_deg, title, path, params=None):
     ax.set_ylabel("y2 [m]")
     ax.legend(fontsize=7)
     fig.suptitle(f"{title}: reaches h at {t[-1]:.2f} s", fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 def records(grid, policies: dict, starts_deg, path, params=None):
@@ -110,8 +108,7 @@ def records(grid, policies: dict, starts_deg, path, params=None):
         ax.legend(fontsize=6, loc="lower left")
     axes[-1, 0].set_xlabel("t [s]")
     fig.suptitle("Torque and height records (Fig. 5.14)")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 def vq_map(grid, vqmap, path, title):
@@ -141,8 +138,7 @@ def vq_map(grid, vqmap, path, title):
         a.set_title(f"{c}", fontsize=6)
     fig.suptitle(f"{title}: (b) representative vectors over (θ̇2, θ̇1) "
                  f"(black +1, grey 0, white −1 N m), {vqmap.size_bits:,} bit", fontsize=9)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=110)
 
 
 def vq_vs_maps(vq_table, maps_table, path):
@@ -166,9 +162,7 @@ def vq_vs_maps(vq_table, maps_table, path):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("VQ maps against uncompressed maps (Fig. 5.15)", fontsize=10)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-
+    return save_figure(fig, path)
 
 
 def measure_codewords(grid, codewords: dict, path):
@@ -184,8 +178,7 @@ def measure_codewords(grid, codewords: dict, path):
         ax.set_ylabel("θ̇1 [deg/s]", fontsize=8)
     fig.suptitle("N_c = 1 maps by three distortion measures (Fig. 7.3; black +1, grey 0, "
                  "white −1 N m)", fontsize=9)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def measure_times(table, path):
@@ -204,5 +197,4 @@ def measure_times(table, path):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     ax.set_title("VQ maps by three distortion measures (Fig. 7.4)", fontsize=10)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)

@@ -1,53 +1,27 @@
-"""Figures of the thesis, drawn from computed results (matplotlib, no screen needed)."""
+"""Figures of the puddle world (thesis ch. 2-4, 7), drawn from computed results."""
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.colors import ListedColormap, LogNorm
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import ListedColormap, LogNorm  # noqa: E402
-from matplotlib.patches import Patch, Rectangle  # noqa: E402
-
-PUDDLE_ACTION_COLOURS = ("#d95f02", "#1b9e77", "#7570b3", "#e7e7e7")  # left, right, down, up
-
-
-def _puddle_outline(ax, radius=0.1):
-    """Draw the puddle edge (distance 0.1 from L1, L2) and the goal."""
-    from .tasks.puddle import puddle_penalty
-
-    g = np.linspace(0, 1, 401)
-    xx, yy = np.meshgrid(g, g)
-    pen = np.vectorize(lambda x, y: puddle_penalty(x, y, radius, 1.0))(xx, yy)
-    ax.contour(xx, yy, pen, levels=[1e-9], colors="k", linewidths=0.8)
-    ax.add_patch(Rectangle((0.9, 0.9), 0.1, 0.1, fill=False, ec="k", lw=0.8, ls="--"))
-
-
-def _panel_grid(count):
-    cols = min(3, count)
-    rows = int(np.ceil(count / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.5 * rows), squeeze=False,
-                             layout="constrained")
-    for ax in axes.ravel()[count:]:
-        ax.set_visible(False)
-    return fig, axes.ravel()[:count]
+from .base import (PUDDLE_ACTION_COLOURS, action_legend, panel_grid, per_n_panels,
+                   puddle_outline, save_figure, size_axes, uncompressed_curve, plt)
 
 
 def puddle_value_functions(values: dict, path):
     """Fig. 2.9: V on the grid for each N (n -> V of n*n values)."""
-    fig, axes = _panel_grid(len(values))
+    fig, axes = panel_grid(len(values))
     vmin = min(float(v.min()) for v in values.values())
     for ax, (n, V) in zip(axes, sorted(values.items())):
         im = ax.imshow(V.reshape(n, n), origin="lower", extent=(0, 1, 0, 1), cmap="viridis",
                        vmin=vmin, vmax=0, interpolation="nearest")
-        _puddle_outline(ax)
+        puddle_outline(ax)
         ax.set_title(f"N = {n}$^2$")
         ax.set_xlabel("x")
         ax.set_ylabel("y")
     fig.colorbar(im, ax=list(axes), shrink=0.8, label="V [step]")
     fig.suptitle("State-value functions (Fig. 2.9)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def _map_image(ax, policy, n, terminal=None, title=None, alpha=1.0, outline=True):
@@ -58,29 +32,21 @@ def _map_image(ax, policy, n, terminal=None, title=None, alpha=1.0, outline=True
     ax.imshow(img, origin="lower", extent=(0, 1, 0, 1), cmap=ListedColormap(PUDDLE_ACTION_COLOURS),
               vmin=-0.5, vmax=3.5, interpolation="nearest", alpha=alpha)
     if outline:
-        _puddle_outline(ax)
+        puddle_outline(ax)
     if title:
         ax.set_title(title, fontsize=9)
     ax.set_xticks([0, 0.5, 1])
     ax.set_yticks([0, 0.5, 1])
 
 
-def _action_legend(fig):
-    from .tasks.puddle import ACTIONS
-
-    fig.legend(handles=[Patch(color=c, label=f"a_{a}") for c, a in zip(PUDDLE_ACTION_COLOURS, ACTIONS)],
-               loc="outside lower center", ncol=4, frameon=False)
-
-
 def puddle_maps(policies: dict, path, terminal: dict | None = None):
     """Fig. 2.10: the action of every cell for each N (n -> policy)."""
-    fig, axes = _panel_grid(len(policies))
+    fig, axes = panel_grid(len(policies))
     for ax, (n, pol) in zip(axes, sorted(policies.items())):
         _map_image(ax, pol, n, None if terminal is None else terminal[n], f"N = {n}$^2$")
-    _action_legend(fig)
+    action_legend(fig)
     fig.suptitle("State-action maps (Fig. 2.10); goal cells blank")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def puddle_trajectories(policy, n, paths: dict, path, terminal=None):
@@ -96,8 +62,7 @@ def puddle_trajectories(policy, n, paths: dict, path, terminal=None):
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_title(f"Behaviour of the agent, N = {n}$^2$ (Fig. 2.11)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def size_efficiency(table, path, thesis: dict | None = None):
@@ -124,8 +89,7 @@ def size_efficiency(table, path, thesis: dict | None = None):
         ax.legend()
     fig.suptitle("Size and efficiency of state-action maps (Fig. 2.13)")
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 # ----------------------------------------------------------------------------- VQ maps (ch. 3)
@@ -134,28 +98,14 @@ MEASURE_STYLE = {"state_value": ("o", "C0", "state-value (Eq. 3.22)"),
                  "control_input": ("^", "C2", "control input (Eq. 7.3)")}
 
 
-def _uncompressed_curve(ax, plain):
-    p = plain.sort_values("size_bits")
-    ax.plot(p["size_bits"], p["minus_J_steps"], "k:", marker="D", ms=4, label="uncompressed maps")
-
-
-def _size_axes(ax, plain):
-    ax.set_xscale("log")
-    ax.set_xlabel("L [bit]")
-    ax.set_ylabel("-J [step]")
-    lo = float(plain["minus_J_steps"].min())
-    ax.set_ylim(lo - 0.15, lo + 2.0)
-    ax.grid(alpha=0.3)
-
-
 def vq_size_efficiency(table, path, title):
     """Fig. 3.11: per original map, its VQ maps against the uncompressed size-efficiency curve."""
     plain = table[table["kind"] == "uncompressed"]
     vq = table[table["kind"] == "vq"]
     Ns = sorted(vq["N"].unique())
-    fig, axes = _panel_grid(len(Ns))
+    fig, axes = panel_grid(len(Ns))
     for ax, N in zip(axes, Ns):
-        _uncompressed_curve(ax, plain)
+        uncompressed_curve(ax, plain)
         g = vq[vq["N"] == N].sort_values("n_codewords")
         ax.plot(g["size_bits"], g["minus_J_steps"], "o-", color="C0", ms=4,
                 label=f"VQ maps of N = {int(round(np.sqrt(N)))}$^2$")
@@ -163,11 +113,10 @@ def vq_size_efficiency(table, path, title):
             if r["n_codewords"] <= 10 or r["n_codewords"] in (16, 32, 64, 128, 256):
                 ax.annotate(str(int(r["n_codewords"])), (r["size_bits"], r["minus_J_steps"]),
                             fontsize=6, textcoords="offset points", xytext=(2, 3))
-        _size_axes(ax, plain)
+        size_axes(ax, plain)
         ax.legend(fontsize=7)
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def distortion_measures(table, path):
@@ -175,20 +124,19 @@ def distortion_measures(table, path):
     plain = table[table["distortion"] == "uncompressed"]
     vq = table[table["distortion"] != "uncompressed"]
     Ns = sorted(vq["N"].unique())
-    fig, axes = _panel_grid(len(Ns))
+    fig, axes = panel_grid(len(Ns))
     for ax, N in zip(axes, Ns):
-        _uncompressed_curve(ax, plain)
+        uncompressed_curve(ax, plain)
         for m, (marker, colour, label) in MEASURE_STYLE.items():
             g = vq[(vq["N"] == N) & (vq["distortion"] == m)].sort_values("n_codewords")
             if len(g):
                 ax.plot(g["size_bits"], g["minus_J_steps"], marker=marker, color=colour, ms=4,
                         lw=0.8, label=label)
-        _size_axes(ax, plain)
+        size_axes(ax, plain)
         ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
         ax.legend(fontsize=6)
     fig.suptitle("Three distortion measures: PNN + Lloyd, horizontal blocking (Fig. 7.1)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def _cluster_strip(ax, vqmap, n):
@@ -239,10 +187,9 @@ def vq_structure(original, terminal, n, vqmaps: dict, path, title):
         ax.set_title(f"(b) codebook, N_c = {vqmap.n_codewords}", fontsize=8)
         ax = fig.add_subplot(grid[r, 3])
         _map_image(ax, vqmap.to_policy(), n, terminal, f"(c) VQ map, {vqmap.size_bits} bit")
-    _action_legend(fig)
+    action_legend(fig)
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def map_pairs(pairs, path, title):
@@ -252,10 +199,9 @@ def map_pairs(pairs, path, title):
     for k, (top, bottom) in enumerate(pairs):
         for r, (pol, n, term, label) in enumerate((top, bottom)):
             _map_image(axes[r, k], pol, n, term, label)
-    _action_legend(fig)
+    action_legend(fig)
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def visit_trails(counts: dict, path, title):
@@ -266,11 +212,10 @@ def visit_trails(counts: dict, path, title):
         m = int(round(np.sqrt(c.size)))
         ax.imshow(np.log1p(c.reshape(m, m)), origin="lower", extent=(0, 1, 0, 1), cmap="Greys",
                   interpolation="nearest")
-        _puddle_outline(ax)
+        puddle_outline(ax)
         ax.set_title(label, fontsize=9)
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def measure_maps(original, terminal, n, vqmaps: dict, path, title):
@@ -284,10 +229,9 @@ def measure_maps(original, terminal, n, vqmaps: dict, path, title):
         ax = fig.add_subplot(grid[0, 2 + 2 * k])
         _map_image(ax, vqmap.to_policy(), n, terminal, label)
         ax.set_yticks([])
-    _action_legend(fig)
+    action_legend(fig)
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def ratio_limit(table, path):
@@ -308,24 +252,7 @@ def ratio_limit(table, path):
     ax.set_title(f"Limit of the compression ratio, N = {int(round(np.sqrt(N)))}$^2$ (Fig. 4.8)")
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3, which="both")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-
-
-def _per_n_panels(table, plain, path, title, draw, order="n_codewords"):
-    """One size-efficiency panel per N of ``table``, the uncompressed maps in each;
-    ``draw(ax, rows of that N sorted by order)`` adds the panel's curves."""
-    Ns = sorted(table["N"].unique())
-    fig, axes = _panel_grid(len(Ns))
-    for ax, N in zip(axes, Ns):
-        _uncompressed_curve(ax, plain)
-        draw(ax, table[table["N"] == N].sort_values(order))
-        _size_axes(ax, plain)
-        ax.set_title(f"N = {int(round(np.sqrt(N)))}$^2$", fontsize=9)
-        ax.legend(fontsize=7)
-    fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def vqvi_size_efficiency(table, plain, path):
@@ -335,8 +262,8 @@ def vqvi_size_efficiency(table, plain, path):
                 label="VQ maps (Fig. 3.11)")
         ax.plot(g["size_bits"], g["best_minus_J_steps"], "o-", color="C3", ms=4,
                 label="after value iteration")
-    _per_n_panels(table, plain, path,
-                  "VQ maps before and after value iteration for VQ maps (Fig. 4.6)", draw)
+    return per_n_panels(table, plain, path,
+                        "VQ maps before and after value iteration for VQ maps (Fig. 4.6)", draw)
 
 
 def map_row(maps, path, title):
@@ -345,10 +272,9 @@ def map_row(maps, path, title):
                              layout="constrained")
     for ax, (pol, n, term, label) in zip(axes[0], maps):
         _map_image(ax, pol, n, term, label)
-    _action_legend(fig)
+    action_legend(fig)
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def dlvq_size_efficiency(table, plain, path):
@@ -358,8 +284,8 @@ def dlvq_size_efficiency(table, plain, path):
                 label="VQ maps after VI")
         ax.plot(g["dlvq_size_bits"], g["minus_J_steps"], "s-", color="C2", ms=4,
                 label="DLVQ maps")
-    _per_n_panels(table[table["kind"] == "vq_after_vi"], plain, path,
-                  "Double layered VQ maps (Fig. 4.15)", draw)
+    return per_n_panels(table[table["kind"] == "vq_after_vi"], plain, path,
+                        "Double layered VQ maps (Fig. 4.15)", draw)
 
 
 def value_loss_maps(result, path, title, with_original=True):
@@ -392,14 +318,13 @@ def value_loss_maps(result, path, title, with_original=True):
         if stranded.any():
             ax.imshow(np.where(stranded, 1.0, np.nan), origin="lower", extent=(0, 1, 0, 1),
                       cmap=ListedColormap(["#d7301f"]), interpolation="nearest")
-        _puddle_outline(ax)
+        puddle_outline(ax)
         total = loss[np.isfinite(loss)].sum()
         ax.set_title(f"loss: {total:.1f} step summed" + (f", {int(stranded.sum())} stranded (red)"
                                                          if stranded.any() else ""), fontsize=8)
     fig.colorbar(im, ax=list(axes[1, col:]), shrink=0.8, label="V − V_changed [step]")
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def blocking_comparison(table, plain, path):
@@ -408,15 +333,15 @@ def blocking_comparison(table, plain, path):
         for kind, style in (("horizontal", "o-"), ("vertical", "s--")):
             sel = g[g["blocking"] == kind]
             ax.plot(sel["size_bits"], sel["minus_J_steps"], style, ms=4, label=kind)
-    _per_n_panels(table[table["blocking"].isin(["horizontal", "vertical"])], plain, path,
-                  "Horizontal (√N, 1) and vertical (1, √N) blocking (Fig. 4.10)", draw)
+    return per_n_panels(table[table["blocking"].isin(["horizontal", "vertical"])], plain, path,
+                        "Horizontal (√N, 1) and vertical (1, √N) blocking (Fig. 4.10)", draw)
 
 
 def entropy_vs_ratio(table, path):
     """Fig. 4.11: normalised entropy of each blocking against the compression ratio of its
     smallest VQ map meeting a target -J; marks by vector dimension (which axes are blocked)."""
     targets = list(table.groupby(["target_kind", "target_value"], sort=True))
-    fig, axes = _panel_grid(len(targets))
+    fig, axes = panel_grid(len(targets))
     for ax, ((kind, value), g) in zip(axes, targets):
         g = g.dropna(subset=["compression_ratio", "normalised_entropy"])
         dims = np.where((g["w_x"] > 1) & (g["w_y"] > 1), "2-D blocks",
@@ -439,5 +364,4 @@ def entropy_vs_ratio(table, path):
     N = int(table["N"].iloc[0])
     fig.suptitle(f"Entropy of a blocking and the compression it reached, N = "
                  f"{int(round(np.sqrt(N)))}$^2$ (Fig. 4.11)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)

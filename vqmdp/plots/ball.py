@@ -7,9 +7,10 @@ distance r, so a per-state array (costs or actions) can be drawn over the field.
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.patches import Patch, Rectangle
 
-from .plots import ListedColormap, Patch, Rectangle, plt
-from .tasks.ball import (
+from ..tasks.ball import (
     ACTION_NAMES,
     FIELD_X,
     FIELD_Y,
@@ -18,6 +19,7 @@ from .tasks.ball import (
     relative_ball,
     state_index,
 )
+from .base import panel_grid, plt, save_figure
 
 SATURATED_STEPS = 655.0      # 65535 x 0.01 step: no way to a final state found
 GOAL_HALF_WIDTH = 300.0      # the goal mouth spans y = -300 .. 300 mm at x = 2100
@@ -90,8 +92,7 @@ def fig6_10(deltas, path):
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     ax.set_title(f"Value iteration: {deltas.size} sweeps (Fig. 6.10)", fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 def fig6_11(grid: BallGrid, costs_steps, path, ball_xy=(0.0, -1200.0)):
@@ -117,8 +118,7 @@ def fig6_11(grid: BallGrid, costs_steps, path, ball_xy=(0.0, -1200.0)):
     ax.legend(handles=handles, fontsize=7, loc="upper left", framealpha=0.9)
     ax.set_title(f"Cost-to-go, ball at ({ball_xy[0]:.0f}, {ball_xy[1]:.0f}) mm seen at "
                  f"phi = 0 (Fig. 6.11)", fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 def fig6_12(grid: BallGrid, policy, path, ball_xy=(0.0, -1200.0),
@@ -140,8 +140,7 @@ def fig6_12(grid: BallGrid, policy, path, ball_xy=(0.0, -1200.0),
     ax.legend(handles=handles, fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0),
               borderaxespad=0.0)
     ax.set_title(f"{title}: {len(present)} distinct actions, phi = 0", fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 # ----------------------------------------------------------------------------- trajectories
@@ -169,21 +168,17 @@ def fig6_13(trajectories, starts, path, arrows: int = 4):
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(f"Paths of {trajectories.shape[0]} trials on the 4200 × 2700 mm field "
                  "(Fig. 6.13)", fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 # ----------------------------------------------------------------------------- VQ grid
-def fig6_14(grid_df, ratios, path):
+def fig6_14(picks: dict, path):
     """Fig. 6.14: per target ratio (a column), step loss (top) and failure rate (bottom) against
-    the blocking's entropy, one point per blocking (its largest map within the ratio)."""
-    from .experiments.ball_vq import at_ratio
-
-    ratios = list(ratios)
-    fig, axes = plt.subplots(2, len(ratios), figsize=(4.6 * len(ratios), 6.8), squeeze=False,
+    the blocking's entropy; ``picks`` maps each ratio to its rows, one per blocking (its largest
+    map within the ratio, as ``experiments.ball_vq.at_ratio`` picks them)."""
+    fig, axes = plt.subplots(2, len(picks), figsize=(4.6 * len(picks), 6.8), squeeze=False,
                              layout="constrained")
-    for col, ratio in zip(axes.T, ratios):
-        pick = at_ratio(grid_df, ratio)
+    for col, (ratio, pick) in zip(axes.T, picks.items()):
         for ax, y, label in ((col[0], "step_loss", "step loss [steps]"),
                              (col[1], "failure_rate_percent", "failure rate [%]")):
             ax.plot(pick["entropy"], pick[y], "o", color="C0", ms=4, mfc="none")
@@ -193,8 +188,7 @@ def fig6_14(grid_df, ratios, path):
         col[0].set_title(f"compression ratio ≤ {ratio:g} ({len(pick)} blockings)", fontsize=9)
     fig.suptitle("Entropy of the blocking against the VQ map's performance (Fig. 6.14)",
                  fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 def fig6_15(df, path):
@@ -215,8 +209,7 @@ def fig6_15(df, path):
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
     fig.suptitle("VQ maps of the three lowest-entropy blockings (Fig. 6.15)", fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)
 
 
 def fig6_16(labels_by_nc: dict, shape_xy, path):
@@ -224,13 +217,8 @@ def fig6_16(labels_by_nc: dict, shape_xy, path):
     (vector index i_x * n_y + i_y), one panel per N_c, largest first."""
     n_x, n_y = (int(n) for n in shape_xy)
     ncs = sorted(labels_by_nc, reverse=True)
-    cols = min(3, len(ncs))
-    rows = int(np.ceil(len(ncs) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.2 * rows), squeeze=False,
-                             layout="constrained")
-    for ax in axes.ravel()[len(ncs):]:
-        ax.set_visible(False)
-    for ax, nc in zip(axes.ravel(), ncs):
+    fig, axes = panel_grid(len(ncs), width=4.4, height=3.2)
+    for ax, nc in zip(axes, ncs):
         labels = np.asarray(labels_by_nc[nc]).astype(int)
         if labels.size != n_x * n_y:
             raise ValueError(f"N_c = {nc}: {labels.size} labels for a {n_x} x {n_y} grid")
@@ -246,5 +234,4 @@ def fig6_16(labels_by_nc: dict, shape_xy, path):
         ax.set_ylabel("y [mm]", fontsize=8)
         ax.tick_params(labelsize=7)
     fig.suptitle("Clusters of (x, y) cells, blocking (1, 1, 6, 9, 15) (Fig. 6.16)", fontsize=10)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return save_figure(fig, path, dpi=120)

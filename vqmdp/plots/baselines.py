@@ -3,9 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..plots import (PUDDLE_ACTION_COLOURS, _action_legend, _panel_grid, _per_n_panels,
-                     _puddle_outline, _size_axes, _uncompressed_curve, plt)
-from . import interpolation, tilecoding, valuefn
+from matplotlib.collections import PatchCollection
+from matplotlib.patches import Rectangle
+
+from ..baselines import interpolation, tilecoding, valuefn
+from .base import (PUDDLE_ACTION_COLOURS, action_legend, panel_grid, per_n_panels,
+                   puddle_outline, save_figure, size_axes, uncompressed_curve, plt)
 
 RASTER = 200     # pixels per axis of a value-function image
 
@@ -13,7 +16,7 @@ RASTER = 200     # pixels per axis of a value-function image
 def _value_image(ax, img, vmin, title, extent=(0, 1, 0, 1)):
     im = ax.imshow(img, origin="lower", extent=extent, cmap="viridis", vmin=vmin, vmax=0,
                    interpolation="nearest")
-    _puddle_outline(ax)
+    puddle_outline(ax)
     ax.set_title(title, fontsize=9)
     ax.set_xticks([0, 0.5, 1])
     ax.set_yticks([0, 0.5, 1])
@@ -36,7 +39,7 @@ def tile_coded_values(tiles, path):
         xe, ye = first.x_edges[k], first.y_edges[k]
         im = ax.pcolormesh(xe, ye, first.values[k].reshape(ye.size - 1, xe.size - 1),
                            cmap="viridis", vmin=vmin, vmax=0)
-        _puddle_outline(ax)
+        puddle_outline(ax)
         ax.set_xlim(0, 1)
         ax.set_ylim(0, 1)
         ax.set_aspect("equal")
@@ -51,8 +54,7 @@ def tile_coded_values(tiles, path):
                      f"superposed, N_tile = {t.n_tile}$^2$")
     fig.colorbar(im, ax=list(axes.ravel()), shrink=0.6, label="V [step]")
     fig.suptitle("State-value functions by tile coding (Fig. 2.15): tilings (top), their mean (bottom)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def interpolated_values(solutions, path):
@@ -66,8 +68,7 @@ def interpolated_values(solutions, path):
                      f"interpolated, N = {n}$^2$")
     fig.colorbar(im, ax=list(axes.ravel()), shrink=0.6, label="V [step]")
     fig.suptitle("State-value functions and their interpolation (Fig. 2.17)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 VALUE_STYLE = {"plain": ("o", "C0", "value function"),
@@ -92,31 +93,27 @@ def _top(plain, span=2.0):
 def value_functions_vs_maps(table, plain, path):
     """Fig. 2.18: one panel per (l, z); points above the panel drawn on its top edge."""
     combos = sorted({(int(a), int(b)) for a, b in zip(table["samples"], table["bits"])})
-    fig, axes = _panel_grid(len(combos))
+    fig, axes = panel_grid(len(combos))
     top = _top(plain, 3.0)
     for ax, (ell, z) in zip(axes, combos):
-        _uncompressed_curve(ax, plain)
+        uncompressed_curve(ax, plain)
         g = table[(table["samples"] == ell) & (table["bits"] == z)]
         for kind, (marker, colour, label) in VALUE_STYLE.items():
             k = g[g["kind"] == kind].sort_values("size_bits")
             if len(k):
                 _clipped(ax, k["size_bits"], k["minus_J_steps"], top, marker=marker, color=colour,
                          ls="-", ms=4, label=label)
-        _size_axes(ax, plain)
+        size_axes(ax, plain)
         ax.set_ylim(top - 3.15, top)
         ax.set_title(f"l = {ell}, z = {z} bit", fontsize=9)
         ax.legend(fontsize=7)
     fig.suptitle("Value functions against state-action maps (Fig. 2.18); "
                  "triangles on the top edge are off the scale")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def tree_policies(trees: dict, path):
     """Fig. 3.16: each binary-tree policy's leaves, coloured by action."""
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Rectangle
-
     fig, axes = plt.subplots(1, len(trees), figsize=(4.4 * len(trees), 4.8), squeeze=False,
                              layout="constrained")
     for ax, (label, t) in zip(axes[0], trees.items()):
@@ -126,16 +123,15 @@ def tree_policies(trees: dict, path):
         colours = [PUDDLE_ACTION_COLOURS[a] for a in leaves["action"]]
         ax.add_collection(PatchCollection(rects, facecolors=colours, edgecolors="k",
                                           linewidths=0.15))
-        _puddle_outline(ax)
+        puddle_outline(ax)
         ax.set_xlim(0, 1)
         ax.set_ylim(0, 1)
         ax.set_aspect("equal")
         ax.set_title(f"grown to {label} nodes: N_node = {t.n_nodes}, {t.n_leaves} leaves, "
                      f"{t.size_bits:,} bit", fontsize=8)
-    _action_legend(fig)
+    action_legend(fig)
     fig.suptitle("Policies on binary trees (Fig. 3.16)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def _tree_curve(ax, trees, x="size_bits", label="binary trees", **style):
@@ -149,8 +145,9 @@ def trees_vs_maps(trees, plain, path):
     def draw(ax, g):
         ax.plot(g["size_bits"], g["minus_J_steps"], "x-", color="C3", ms=4, lw=0.6,
                 label="binary trees from this SVF")
-    _per_n_panels(trees, plain, path, "Binary-tree policies against state-action maps (Fig. 3.17)",
-                  draw, order="size_bits")
+    return per_n_panels(trees, plain, path,
+                        "Binary-tree policies against state-action maps (Fig. 3.17)", draw,
+                        order="size_bits")
 
 
 def trees_vs_vq(trees, plain, vq, path):
@@ -160,11 +157,11 @@ def trees_vs_vq(trees, plain, vq, path):
     states = {"vq": vq["n_codewords"] * n_eps, "trees": trees["n_leaves"], "plain": plain["N"]}
     for ax, mode in zip(axes, ("size", "states")):
         if mode == "size":
-            _uncompressed_curve(ax, plain)
+            uncompressed_curve(ax, plain)
             ax.plot(vq["size_bits"], vq["minus_J_steps"], "o", color="C0", ms=3, mfc="none",
                     label="VQ maps (Fig. 3.11)")
             _tree_curve(ax, trees)
-            _size_axes(ax, plain)
+            size_axes(ax, plain)
             ax.set_title("(a) size", fontsize=9)
         else:
             p = plain.sort_values("N")
@@ -173,27 +170,25 @@ def trees_vs_vq(trees, plain, vq, path):
                     label="VQ maps (N_c N_eps)")
             ax.plot(states["trees"], trees["minus_J_steps"], "x", color="C3", ms=4,
                     label="binary trees (leaves)")
-            _size_axes(ax, plain)
+            size_axes(ax, plain)
             ax.set_xlabel("discrete states")
             ax.set_title("(b) number of discrete states", fontsize=9)
         ax.legend(fontsize=7)
     fig.suptitle("VQ maps and binary-tree policies (Fig. 3.18)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 def trees_vs_dlvq(trees, plain, dlvq, path):
     """Fig. 4.16: DLVQ maps (of the VQ maps after value iteration) against the trees."""
     fig, ax = plt.subplots(figsize=(6.5, 4.6), layout="constrained")
-    _uncompressed_curve(ax, plain)
+    uncompressed_curve(ax, plain)
     ax.plot(dlvq["dlvq_size_bits"], dlvq["minus_J_steps"], "s", color="C2", ms=3, mfc="none",
             label="DLVQ maps")
     _tree_curve(ax, trees)
-    _size_axes(ax, plain)
+    size_axes(ax, plain)
     ax.legend(fontsize=8)
     ax.set_title("DLVQ maps and binary-tree policies (Fig. 4.16)", fontsize=10)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
 
 
 PEER_STYLE = {
@@ -239,12 +234,11 @@ def peers(points, path):
             g = g.sort_values("size_bits")
             _clipped(ax, g["size_bits"], g["minus_J_steps"], top, marker=marker, color=colour,
                      ls="-" if front else "none", lw=0.8, ms=4, label=label)
-        _size_axes(ax, plain)
+        size_axes(ax, plain)
         ax.set_ylim(top - 2.15, top)
         ax.set_title("(b) each kind's smallest policy for its -J" if front else "(a) every policy",
                      fontsize=9)
     axes[1].legend(fontsize=7, loc="upper right")
     fig.suptitle("What a user would pick instead: every policy on the maps' axes "
                  "(triangles on the top edge are off the scale)")
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path)
