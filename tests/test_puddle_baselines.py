@@ -8,7 +8,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from vqmdp import store
 from vqmdp.baselines import peers, tilecoding, tree, valuefn
-from vqmdp.baselines.plots import pareto
+from vqmdp.plots.baselines import pareto
 from vqmdp.experiments import puddle_baselines as pb
 from vqmdp.sim import puddle as sim
 
