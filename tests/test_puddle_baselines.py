@@ -21,31 +21,6 @@ def stores(stores20):
 
 
 # ----------------------------------------------------------------------------- resumption
-def test_resumable_rows_carry_on_after_a_kill(tmp_path):
-    out = tmp_path / "rows.csv"
-    calls = []
-
-    def compute(key, fail_at=None):
-        if key == fail_at:
-            raise KeyboardInterrupt
-        calls.append(key)
-        return {"value": key * 10}, {f"a_{key}": np.arange(key + 1)}
-
-    with pytest.raises(KeyboardInterrupt):
-        pb._resumable(out, "fp", [1, 2, 3, 4], lambda k: compute(k, fail_at=3))
-    assert calls == [1, 2]
-    rows, arrays, ckpt = pb._resumable(out, "fp", [1, 2, 3, 4], compute)
-    assert calls == [1, 2, 3, 4]                      # 1 and 2 were not computed again
-    assert [r["value"] for r in rows] == [10, 20, 30, 40]
-    assert_array_equal(arrays["a_2"], [0, 1, 2])
-    ckpt.clear()
-    # another fingerprint starts afresh
-    pb._resumable(out, "fp", [1], compute)
-    pb._resumable(out, "other", [1], compute)
-    assert calls[-2:] == [1, 1]
-
-
-# ----------------------------------------------------------------------------- tile coding
 def test_tile_store_holds_the_five_tilings(tmp_path, stores):
     vi = {"theta": 1e-6, "max_sweeps": 10_000, "order": "ascending"}
     tr = {"eta": 1e-7, "renormalise": True, "reward_points_per_axis": 10}

@@ -13,7 +13,7 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from vqmdp import store
-from vqmdp.checkpoint import Checkpoint, fingerprint
+from vqmdp.checkpoint import Checkpoint, ResumableSweeps, fingerprint, resumable_steps
 from vqmdp.experiments import puddle as exp
 from vqmdp.experiments import puddle_vq
 from vqmdp.tasks import puddle
@@ -213,3 +213,52 @@ def test_distortion_table_resumes_block_by_block(tmp_path, monkeypatch):
     puddle_vq.distortions(*args, tmp_path / "e.zarr", "difference_count", 20, 1,
                           vectors_per_block=3)
     assert len(counted) == 7
+
+
+def test_resumable_rows_carry_on_after_a_kill(tmp_path):
+    out = tmp_path / "rows.csv"
+    calls = []
+
+    def compute(key, fail_at=None):
+        if key == fail_at:
+            raise KeyboardInterrupt
+        calls.append(key)
+        return {"value": key * 10}, {f"a_{key}": np.arange(key + 1)}
+
+    with pytest.raises(KeyboardInterrupt):
+        resumable_steps(out, "fp", [1, 2, 3, 4], lambda k: compute(k, fail_at=3))
+    assert calls == [1, 2]
+    rows, arrays, ckpt = resumable_steps(out, "fp", [1, 2, 3, 4], compute)
+    assert calls == [1, 2, 3, 4]                      # 1 and 2 were not computed again
+    assert [r["value"] for r in rows] == [10, 20, 30, 40]
+    assert_array_equal(arrays["a_2"], [0, 1, 2])
+    ckpt.clear()
+    # another fingerprint starts afresh
+    resumable_steps(out, "fp", [1], compute)
+    resumable_steps(out, "other", [1], compute)
+    assert calls[-2:] == [1, 1]
+
+
+def test_resumable_sweeps_log_each_sweep_and_resume(tmp_path, caplog):
+    out = tmp_path / "vi.zarr"
+    sweeps = ResumableSweeps(out, "fp", every_sweeps=2, every_seconds=None)
+    assert sweeps.saved is None
+    V = np.zeros(4)
+    sweeps.start(V)
+    with caplog.at_level("INFO", logger="vqmdp.checkpoint"):
+        for n, new in enumerate(([0, 1, 2, 0], [0, 1, 3, 0], [0, 1, 3, 0]), start=1):
+            V[:] = new
+            sweeps.record(n, float(n == 1) * 2 + 0.5, V, lambda: {"V": V.copy(), "n": np.array(n)})
+    lines = [r.getMessage() for r in caplog.records if r.getMessage().startswith("sweep ")]
+    assert len(lines) == 3
+    assert lines[0].startswith("sweep 1: delta 2.5, elapsed ") and lines[0].endswith(
+        ", 2 states changed")
+    assert lines[1].endswith(", 1 states changed") and lines[2].endswith(", 0 states changed")
+    # checkpoints at sweeps 1 and 3 (the first is due at once, then every 2 sweeps)
+    assert sweeps.checkpoint.saves == 2
+    again = ResumableSweeps(out, "fp")
+    assert_array_equal(again.saved["V"], [0, 1, 3, 0])
+    assert int(again.saved["n"]) == 3
+    assert ResumableSweeps(out, "other").saved is None   # another fingerprint: afresh
+    sweeps.finish()
+    assert not sweeps.checkpoint.dir.exists()
