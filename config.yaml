@@ -23,58 +23,59 @@ puddle:
       A: [0.05, 0.55]
       B: [0.35, 0.15]
       C: [0.3, 0.95]
-vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
-  maps: [10, 20, 40, 100, 200, 400]
-  blockings: [[0, 1]]            # (w_x, w_y); 0 = the whole axis: (sqrt N, 1), Eq. 3.31
-  distortions: [state_value, difference_count, control_input]
-  n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
-  lloyd_max_iterations: 100
-  checkpoint_every_seconds: 60
-  vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)
-    maps: [10, 20, 40, 100]
-    max_sweeps: 100
-    theta: 1.0e-6
-    fig4_7: {n: 20, n_codewords: 3}
-  blocking_study:                # Sec. 4.2: made on demand (snakemake results/puddle/fig4_11.png)
-    in_all: false                # whether the default target makes them too
-    fig4_10: {maps: [10, 20, 40, 100, 200, 400]}   # horizontal against vertical blocking
-    fig4_11:                     # every (w_x, w_y) of one map against its entropy
-      n: 40
-      minus_J_steps: [20.52, 21.0]     # the thesis's targets (its uncompressed map: 20.51)
-      above_uncompressed: [0.01, 0.49] # the same margins over our uncompressed map's -J
-  value_loss:                    # Sec. 4.1.1: value lost when actions change (Fig. 4.1-4.3)
-    fig4_1: {n: 100, change: {x: 0.705, y: 0.905, action: left}}   # a right action turned left
-    fig4_2: {n: 20}                # every single change tried, the most serious drawn
-    fig4_3: {n: 20}                # every facing pair of neighbours tried
-  layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
-    n_layers: 2                  # the double layered (DLVQ) map
-    table4_3:                    # N_c of the next finer map tuned against each of these maps
-      maps: [10, 20]             # config/chapter4.yaml adds 40, 100, 200
-      n_codewords: [1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 96, 128]
-  figures:
-    fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
-    fig7_2: {n: 100, n_codewords: 4}
-    fig3_13: {uncompressed: [20, 40], cells_per_axis: 100}
-baselines:                       # Sec. 2.4, 3.6.2 and the peers: made on demand
-  in_all: false                  # snakemake --cores 2 results/puddle/peers.png (about 25 min)
-  value_functions:               # agents acting from V by Monte Carlo look-ahead (Fig. 2.15-2.18)
-    samples: [10, 100]           # l, next-state samples per action (Eq. 2.19)
-    bits: [8, 16]                # z, bits per stored value
-    plain: [20, 40, 100, 200, 400]          # sqrt N of the plain tables (Sec. 2.4.4)
-    interpolation: [20, 40, 100, 200, 400]  # sqrt N of the interpolated tables
-    tile: [10, 20, 40, 100, 200]            # sqrt N_tile (Sec. 2.4.4 lists 20..200; its text also uses 10)
-    starts_per_axis: 200         # 4 x 10^4 starts: an agent looks ahead every step (full.yaml: 1000)
-    fig2_15: [10, 20, 40]        # N_tile drawn
-    fig2_17: [10, 20, 40, 100]   # N drawn
-  trees:                         # binary-tree policies (Fig. 3.16-3.18, Table 3.2, Fig. 4.16)
-    maps: [10, 20, 40, 100, 200, 400]       # value functions the distortion comes from
-    max_nodes: 9000              # N_node = n 10^m up to this, before the cuts
-    fig3_16: {n: 400, n_nodes: [300, 2000]} # the thesis's trees (a) and (b)
-  peers:                         # what a user would pick instead
+    fig4_8: {n: 40}              # Eq. 4.1's limit at N = 40^2, as the thesis draws it
+  vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
     maps: [10, 20, 40, 100, 200, 400]
-    max_leaf_nodes: 9000         # CART trees of n 10^m leaves (2 .. this)
-    compressors: [zlib, lzma, zstd]
-  targets_minus_J_steps: [20.3, 20.35, 20.4, 20.5, 20.6, 20.8, 21.0, 21.5, 22.0, 25.0]
+    blockings: [[0, 1]]            # (w_x, w_y); 0 = the whole axis: (sqrt N, 1), Eq. 3.31
+    distortions: [state_value, difference_count, control_input]
+    n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
+    lloyd_max_iterations: 100
+    checkpoint_every_seconds: 60
+    vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)
+      maps: [10, 20, 40, 100]
+      max_sweeps: 100
+      theta: 1.0e-6
+      fig4_7: {n: 20, n_codewords: 3}
+    blocking_study:                # Sec. 4.2: made on demand (snakemake results/puddle/fig4_11.png)
+      in_all: false                # whether the default target makes them too
+      fig4_10: {maps: [10, 20, 40, 100, 200, 400]}   # horizontal against vertical blocking
+      fig4_11:                     # every (w_x, w_y) of one map against its entropy
+        n: 40
+        minus_J_steps: [20.52, 21.0]     # the thesis's targets (its uncompressed map: 20.51)
+        above_uncompressed: [0.01, 0.49] # the same margins over our uncompressed map's -J
+    value_loss:                    # Sec. 4.1.1: value lost when actions change (Fig. 4.1-4.3)
+      fig4_1: {n: 100, change: {x: 0.705, y: 0.905, action: left}}   # a right action turned left
+      fig4_2: {n: 20}                # every single change tried, the most serious drawn
+      fig4_3: {n: 20}                # every facing pair of neighbours tried
+    layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
+      n_layers: 2                  # the double layered (DLVQ) map
+      table4_3:                    # N_c of the next finer map tuned against each of these maps
+        maps: [10, 20]             # config/chapter4.yaml adds 40, 100, 200
+        n_codewords: [1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 96, 128]
+    figures:
+      fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
+      fig7_2: {n: 100, n_codewords: 4}
+      fig3_13: {uncompressed: [20, 40], cells_per_axis: 100}
+  baselines:                       # Sec. 2.4, 3.6.2 and the peers: made on demand
+    in_all: false                  # snakemake --cores 2 results/puddle/peers.png (about 25 min)
+    value_functions:               # agents acting from V by Monte Carlo look-ahead (Fig. 2.15-2.18)
+      samples: [10, 100]           # l, next-state samples per action (Eq. 2.19)
+      bits: [8, 16]                # z, bits per stored value
+      plain: [20, 40, 100, 200, 400]          # sqrt N of the plain tables (Sec. 2.4.4)
+      interpolation: [20, 40, 100, 200, 400]  # sqrt N of the interpolated tables
+      tile: [10, 20, 40, 100, 200]            # sqrt N_tile (Sec. 2.4.4 lists 20..200; its text also uses 10)
+      starts_per_axis: 200         # 4 x 10^4 starts: an agent looks ahead every step (full.yaml: 1000)
+      fig2_15: [10, 20, 40]        # N_tile drawn
+      fig2_17: [10, 20, 40, 100]   # N drawn
+    trees:                         # binary-tree policies (Fig. 3.16-3.18, Table 3.2, Fig. 4.16)
+      maps: [10, 20, 40, 100, 200, 400]       # value functions the distortion comes from
+      max_nodes: 9000              # N_node = n 10^m up to this, before the cuts
+      fig3_16: {n: 400, n_nodes: [300, 2000]} # the thesis's trees (a) and (b)
+    peers:                         # what a user would pick instead
+      maps: [10, 20, 40, 100, 200, 400]
+      max_leaf_nodes: 9000         # CART trees of n 10^m leaves (2 .. this)
+      compressors: [zlib, lzma, zstd]
+    targets_minus_J_steps: [20.3, 20.35, 20.4, 20.5, 20.6, 20.8, 21.0, 21.5, 22.0, 25.0]
 acrobot:                         # the height task, thesis ch. 5: made on demand
   in_all: false                  # snakemake --cores 2 results/acrobot/table5_6.csv (about 20 min)
   maps:                          # Table 5.3 and the coarse maps of Sec. 5.3.4 (dense ones: config/full.yaml)

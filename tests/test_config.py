@@ -16,8 +16,8 @@ ROOT = Path(__file__).resolve().parent.parent
 def base():
     """The default config without its VQ and baseline parts: the puddle checks alone."""
     cfg = load_config(ROOT / "config.yaml")
-    cfg.pop("vq")
-    cfg.pop("baselines")
+    cfg["puddle"].pop("vq")
+    cfg["puddle"].pop("baselines")
     cfg.pop("acrobot")
     return cfg
 
@@ -30,13 +30,43 @@ def full():
 def test_shipped_configs_pass():
     for path in ("config.yaml", "config/test.yaml", "config/full.yaml"):
         cfg = load_config(ROOT / path)
-        assert set(cfg) == {"puddle", "vq", "baselines", "acrobot", "ball"}
-        assert set(cfg["vq"]["maps"]) <= set(cfg["puddle"]["n"])
+        assert set(cfg) == {"puddle", "acrobot", "ball"}
+        assert {"vq", "baselines"} <= set(cfg["puddle"])            # the puddle world's own
+        assert set(cfg["puddle"]["vq"]["maps"]) <= set(cfg["puddle"]["n"])
         assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]
     default = load_config(ROOT / "config.yaml")["puddle"]
     assert default["n"] == [10, 20, 40, 100, 200, 400]          # Fig. 2.9 - 2.13
     assert default["evaluation"]["starts_per_axis"] == 1000      # 10^6 starts, Sec. 2.3.4
     assert default["value_iteration"]["theta"] == 1e-6
+
+
+def _merged(base, overlay):
+    """``overlay`` merged key by key over ``base``, as Snakemake merges --configfile files."""
+    out = copy.deepcopy(base)
+    for key, value in overlay.items():
+        out[key] = (_merged(out[key], value) if isinstance(value, dict)
+                    and isinstance(out.get(key), dict) else value)
+    return out
+
+
+def test_chapter4_overlay_passes_and_changes_only_puddle_vq():
+    default = yaml.safe_load((ROOT / "config.yaml").read_text())
+    overlay = yaml.safe_load((ROOT / "config" / "chapter4.yaml").read_text())
+    assert set(overlay) == {"puddle"} and set(overlay["puddle"]) == {"vq"}
+    merged = validate_config(_merged(default, overlay))
+    assert merged["puddle"]["vq"]["vqvi"]["maps"] == [10, 20, 40, 100, 200]
+    assert merged["puddle"]["vq"]["blocking_study"]["in_all"] is True
+    assert merged["puddle"]["vq"]["n_codewords"] == default["puddle"]["vq"]["n_codewords"]
+
+
+def test_default_schema_ships_inside_the_package():
+    import vqmdp
+    from vqmdp.config import DEFAULT_SCHEMA
+
+    package = Path(vqmdp.__file__).resolve().parent
+    assert Path(str(DEFAULT_SCHEMA)).resolve().is_relative_to(package)
+    assert not (ROOT / "workflow" / "schemas").exists()
+    assert load_schema()["required"] == ["puddle"]
 
 
 def _set(cfg, dotted, value):
@@ -136,31 +166,41 @@ def test_n_without_goal_cells(tmp_path, base):
 
 
 @pytest.mark.parametrize("dotted, value, key", [
-    ("vq.colour", 1, "'vq'"),
-    ("vq.maps", [10, 30], "vq.maps"),
-    ("vq.blockings", [[3, 1]], "vq.blockings.0"),
-    ("vq.blockings", [[0, 1, 2]], "vq.blockings.0"),
-    ("vq.distortions", ["euclid"], "vq.distortions.0"),
-    ("vq.n_codewords", [0, 2], "vq.n_codewords.0"),
-    ("vq.lloyd_max_iterations", 0, "vq.lloyd_max_iterations"),
-    ("vq.figures.fig3_10.n", 30, "vq.figures.fig3_10.n"),
-    ("vq.figures.fig3_10.n_codewords", 11, "vq.figures.fig3_10.n_codewords"),
-    ("vq.figures.fig3_10.blockings", [[7, 7]], "vq.figures.fig3_10.blockings.0"),
-    ("vq.figures.fig7_2.n_codewords", 12, "vq.figures.fig7_2.n_codewords"),
-    ("vq.figures.fig3_13.uncompressed", [20, 30], "vq.figures.fig3_13.uncompressed"),
+    ("vq.colour", 1, "'puddle.vq'"),
+    ("vq.maps", [10, 30], "'puddle.vq.maps'"),
+    ("vq.blockings", [[3, 1]], "'puddle.vq.blockings.0'"),
+    ("vq.blockings", [[0, 1, 2]], "'puddle.vq.blockings.0'"),
+    ("vq.distortions", ["euclid"], "'puddle.vq.distortions.0'"),
+    ("vq.n_codewords", [0, 2], "'puddle.vq.n_codewords.0'"),
+    ("vq.lloyd_max_iterations", 0, "'puddle.vq.lloyd_max_iterations'"),
+    ("vq.figures.fig3_10.n", 30, "'puddle.vq.figures.fig3_10.n'"),
+    ("vq.figures.fig3_10.n_codewords", 11, "'puddle.vq.figures.fig3_10.n_codewords'"),
+    ("vq.figures.fig3_10.blockings", [[7, 7]], "'puddle.vq.figures.fig3_10.blockings.0'"),
+    ("vq.figures.fig7_2.n_codewords", 12, "'puddle.vq.figures.fig7_2.n_codewords'"),
+    ("vq.figures.fig3_13.uncompressed", [20, 30], "'puddle.vq.figures.fig3_13.uncompressed'"),
+    ("figures.fig4_8.n", 0, "'puddle.figures.fig4_8.n'"),
 ])
 def test_bad_vq_values_are_refused_naming_the_key(full, dotted, value, key):
     cfg = copy.deepcopy(full)
-    _set(cfg, dotted, value)
+    _set(cfg, "puddle." + dotted, value)
     with pytest.raises(ConfigError) as err:
         validate_config(cfg)
     assert key in str(err.value)
 
 
+def test_vq_and_baselines_at_top_level_are_refused(full):
+    """They are the puddle world's: a config written before they moved under puddle: fails."""
+    for key in ("vq", "baselines"):
+        cfg = copy.deepcopy(full)
+        cfg[key] = cfg["puddle"].pop(key)
+        with pytest.raises(ConfigError, match=rf"unknown key\(s\) \['{key}'\]"):
+            validate_config(cfg)
+
+
 def test_codewords_beyond_the_vectors_of_a_figure_blocking(full):
     """(50, 50) blocks on n = 100 give 4 vectors: Fig. 3.10 cannot show N_c = 10 of them."""
     cfg = copy.deepcopy(full)
-    cfg["vq"]["figures"]["fig3_10"]["blockings"] = [[50, 50]]
+    cfg["puddle"]["vq"]["figures"]["fig3_10"]["blockings"] = [[50, 50]]
     with pytest.raises(ConfigError, match=r"fig3_10.n_codewords.*exceeds the 4 vectors"):
         validate_config(cfg)
 

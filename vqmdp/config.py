@@ -4,12 +4,14 @@ Errors name the offending key as a dotted path and what is allowed, before any j
 """
 from __future__ import annotations
 
+from importlib.resources import files
 from pathlib import Path
 
 import jsonschema
 import yaml
 
-DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+# package data, so that an installed vqmdp validates without a source checkout
+DEFAULT_SCHEMA = files("vqmdp") / "schemas" / "config.schema.yaml"
 
 
 class ConfigError(ValueError):
@@ -36,8 +38,9 @@ def _schema_message(err: jsonschema.ValidationError) -> str:
 
 
 def load_schema(path=None) -> dict:
-    with open(path or DEFAULT_SCHEMA, encoding="utf-8") as fh:
-        return yaml.safe_load(fh)
+    """The schema at ``path``, by default the one shipped in the package."""
+    source = DEFAULT_SCHEMA if path is None else Path(path)
+    return yaml.safe_load(source.read_text(encoding="utf-8"))
 
 
 def validate_config(config: dict, schema_path=None) -> dict:
@@ -47,11 +50,12 @@ def validate_config(config: dict, schema_path=None) -> dict:
     errors = sorted(validator.iter_errors(config), key=lambda e: (len(e.absolute_path), str(e.absolute_path)))
     if errors:
         raise ConfigError(_schema_message(errors[0]))
-    _check_puddle(config["puddle"])
-    if "vq" in config:
-        _check_vq(config["vq"], config["puddle"]["n"])
-    if "baselines" in config:
-        _check_baselines(config["baselines"], config["puddle"]["n"], config.get("vq"))
+    puddle = config["puddle"]
+    _check_puddle(puddle)
+    if "vq" in puddle:
+        _check_vq(puddle["vq"], puddle["n"])
+    if "baselines" in puddle:
+        _check_baselines(puddle["baselines"], puddle["n"], puddle.get("vq"))
     if "acrobot" in config:
         _check_acrobot(config["acrobot"])
     if "ball" in config:
@@ -87,105 +91,113 @@ def _check_widths(key, n, blocking):
 def _check_vq(cfg: dict, puddle_n) -> None:
     for n in cfg["maps"]:
         if n not in puddle_n:
-            raise ConfigError(f"config key 'vq.maps': {n} is not one of puddle.n = {puddle_n}")
+            raise ConfigError(f"config key 'puddle.vq.maps': {n} is not one of "
+                              f"puddle.n = {puddle_n}")
         for k, b in enumerate(cfg["blockings"]):
-            _check_widths(f"vq.blockings.{k}", n, b)
+            _check_widths(f"puddle.vq.blockings.{k}", n, b)
     figs = cfg["figures"]
     for name in ("fig3_10", "fig7_2"):
         if figs[name]["n"] not in cfg["maps"]:
-            raise ConfigError(f"config key 'vq.figures.{name}.n': {figs[name]['n']} is not one of "
-                              f"vq.maps = {cfg['maps']}")
+            raise ConfigError(f"config key 'puddle.vq.figures.{name}.n': {figs[name]['n']} is "
+                              f"not one of puddle.vq.maps = {cfg['maps']}")
         if figs[name]["n_codewords"] not in cfg["n_codewords"]:
-            raise ConfigError(f"config key 'vq.figures.{name}.n_codewords': "
-                              f"{figs[name]['n_codewords']} is not one of vq.n_codewords")
+            raise ConfigError(f"config key 'puddle.vq.figures.{name}.n_codewords': "
+                              f"{figs[name]['n_codewords']} is not one of puddle.vq.n_codewords")
     if "vqvi" in cfg:
         vqvi = cfg["vqvi"]
         for n in vqvi["maps"]:
             if n not in cfg["maps"]:
-                raise ConfigError(f"config key 'vq.vqvi.maps': {n} is not one of vq.maps = {cfg['maps']}")
+                raise ConfigError(f"config key 'puddle.vq.vqvi.maps': {n} is not one of "
+                                  f"puddle.vq.maps = {cfg['maps']}")
         f47 = vqvi["fig4_7"]
         if f47["n"] not in vqvi["maps"]:
-            raise ConfigError(f"config key 'vq.vqvi.fig4_7.n': {f47['n']} is not one of "
-                              f"vq.vqvi.maps = {vqvi['maps']}")
+            raise ConfigError(f"config key 'puddle.vq.vqvi.fig4_7.n': {f47['n']} is not one of "
+                              f"puddle.vq.vqvi.maps = {vqvi['maps']}")
         if f47["n_codewords"] not in cfg["n_codewords"] or f47["n_codewords"] > f47["n"]:
-            raise ConfigError(f"config key 'vq.vqvi.fig4_7.n_codewords': {f47['n_codewords']} is "
-                              f"not one of vq.n_codewords up to N_nu = {f47['n']}")
+            raise ConfigError(f"config key 'puddle.vq.vqvi.fig4_7.n_codewords': "
+                              f"{f47['n_codewords']} is not one of puddle.vq.n_codewords up to "
+                              f"N_nu = {f47['n']}")
         if "state_value" not in cfg["distortions"] or [0, 1] not in cfg["blockings"]:
-            raise ConfigError("config key 'vq.vqvi': needs the state_value distortion and the "
-                              "horizontal blocking [0, 1] in vq.distortions and vq.blockings")
+            raise ConfigError("config key 'puddle.vq.vqvi': needs the state_value distortion and "
+                              "the horizontal blocking [0, 1] in puddle.vq.distortions and "
+                              "puddle.vq.blockings")
     if "blocking_study" in cfg:
         study = cfg["blocking_study"]
         for key, maps in (("fig4_10.maps", study["fig4_10"]["maps"]),
                           ("fig4_11.n", [study["fig4_11"]["n"]])):
             for n in maps:
                 if n not in puddle_n:
-                    raise ConfigError(f"config key 'vq.blocking_study.{key}': map {n} is not one "
-                                      f"of puddle.n = {puddle_n}")
+                    raise ConfigError(f"config key 'puddle.vq.blocking_study.{key}': map {n} is "
+                                      f"not one of puddle.n = {puddle_n}")
         f411 = study["fig4_11"]
         if not f411["minus_J_steps"] and not f411["above_uncompressed"]:
-            raise ConfigError("config key 'vq.blocking_study.fig4_11': give at least one target "
-                              "in minus_J_steps or above_uncompressed")
+            raise ConfigError("config key 'puddle.vq.blocking_study.fig4_11': give at least one "
+                              "target in minus_J_steps or above_uncompressed")
     for name, spec in cfg.get("value_loss", {}).items():
         if spec["n"] not in puddle_n:
-            raise ConfigError(f"config key 'vq.value_loss.{name}.n': {spec['n']} is not one of "
-                              f"puddle.n = {puddle_n}")
+            raise ConfigError(f"config key 'puddle.vq.value_loss.{name}.n': {spec['n']} is not "
+                              f"one of puddle.n = {puddle_n}")
     if "layered" in cfg:
         if "vqvi" not in cfg:
-            raise ConfigError("config key 'vq.layered': needs vq.vqvi (DLVQ maps are made of the "
-                              "VQ maps after value iteration)")
+            raise ConfigError("config key 'puddle.vq.layered': needs puddle.vq.vqvi (DLVQ maps "
+                              "are made of the VQ maps after value iteration)")
         for n in cfg["layered"]["table4_3"]["maps"]:
             finer = [m for m in sorted(puddle_n) if m > n]
             if n not in puddle_n or not finer:
-                raise ConfigError(f"config key 'vq.layered.table4_3.maps': {n} needs to be one of "
-                                  f"puddle.n = {puddle_n} with a finer map after it")
+                raise ConfigError(f"config key 'puddle.vq.layered.table4_3.maps': {n} needs to be "
+                                  f"one of puddle.n = {puddle_n} with a finer map after it")
             if min(cfg["layered"]["table4_3"]["n_codewords"]) > finer[0]:
-                raise ConfigError(f"config key 'vq.layered.table4_3.n_codewords': no N_c up to the "
-                                  f"{finer[0]} vectors of map {finer[0]}, the VQ maps for {n}")
+                raise ConfigError(f"config key 'puddle.vq.layered.table4_3.n_codewords': no N_c "
+                                  f"up to the {finer[0]} vectors of map {finer[0]}, the VQ maps "
+                                  f"for {n}")
     n10 = figs["fig3_10"]["n"]
     for k, b in enumerate(figs["fig3_10"]["blockings"]):
-        _check_widths(f"vq.figures.fig3_10.blockings.{k}", n10, b)
+        _check_widths(f"puddle.vq.figures.fig3_10.blockings.{k}", n10, b)
         n_vectors = (n10 // (b[0] or n10)) * (n10 // (b[1] or n10))
         if figs["fig3_10"]["n_codewords"] > n_vectors:
-            raise ConfigError(f"config key 'vq.figures.fig3_10.n_codewords': "
+            raise ConfigError(f"config key 'puddle.vq.figures.fig3_10.n_codewords': "
                               f"{figs['fig3_10']['n_codewords']} exceeds the {n_vectors} vectors "
                               f"of blocking {b} on n = {n10}")
     for n in figs["fig3_13"]["uncompressed"]:
         if n not in puddle_n:
-            raise ConfigError(f"config key 'vq.figures.fig3_13.uncompressed': {n} is not one of "
-                              f"puddle.n = {puddle_n}")
+            raise ConfigError(f"config key 'puddle.vq.figures.fig3_13.uncompressed': {n} is not "
+                              f"one of puddle.n = {puddle_n}")
 
 
 def _check_baselines(cfg: dict, puddle_n, vq) -> None:
     from .baselines.tree import thesis_node_counts
 
     if not vq or "layered" not in vq:
-        raise ConfigError("config key 'baselines': needs vq with vq.vqvi and vq.layered (the "
-                          "comparisons draw the VQ and DLVQ maps)")
+        raise ConfigError("config key 'puddle.baselines': needs puddle.vq with puddle.vq.vqvi and "
+                          "puddle.vq.layered (the comparisons draw the VQ and DLVQ maps)")
     if "state_value" not in vq["distortions"] or [0, 1] not in vq["blockings"]:
-        raise ConfigError("config key 'baselines': needs the state_value distortion and the "
-                          "horizontal blocking [0, 1] in vq.distortions and vq.blockings")
+        raise ConfigError("config key 'puddle.baselines': needs the state_value distortion and the "
+                          "horizontal blocking [0, 1] in puddle.vq.distortions and "
+                          "puddle.vq.blockings")
     vf = cfg["value_functions"]
     for key, maps, within, where in (
             ("value_functions.plain", vf["plain"], puddle_n, "puddle.n"),
             ("value_functions.interpolation", vf["interpolation"], puddle_n, "puddle.n"),
             ("value_functions.tile", vf["tile"], puddle_n, "puddle.n"),
-            ("value_functions.fig2_15", vf["fig2_15"], vf["tile"], "baselines.value_functions.tile"),
+            ("value_functions.fig2_15", vf["fig2_15"], vf["tile"],
+             "puddle.baselines.value_functions.tile"),
             ("value_functions.fig2_17", vf["fig2_17"], puddle_n, "puddle.n"),
             ("trees.maps", cfg["trees"]["maps"], puddle_n, "puddle.n"),
-            ("peers.maps", cfg["peers"]["maps"], vq["maps"], "vq.maps")):
+            ("peers.maps", cfg["peers"]["maps"], vq["maps"], "puddle.vq.maps")):
         for n in maps:
             if n not in within:
-                raise ConfigError(f"config key 'baselines.{key}': {n} is not one of {where} = "
-                                  f"{list(within)}")
+                raise ConfigError(f"config key 'puddle.baselines.{key}': {n} is not one of "
+                                  f"{where} = {list(within)}")
     f316 = cfg["trees"]["fig3_16"]
     if f316["n"] not in cfg["trees"]["maps"]:
-        raise ConfigError(f"config key 'baselines.trees.fig3_16.n': {f316['n']} is not one of "
-                          f"baselines.trees.maps = {cfg['trees']['maps']}")
+        raise ConfigError(f"config key 'puddle.baselines.trees.fig3_16.n': {f316['n']} is not one "
+                          f"of puddle.baselines.trees.maps = {cfg['trees']['maps']}")
     counts = thesis_node_counts(cfg["trees"]["max_nodes"])
     for k in f316["n_nodes"]:
         if k not in counts:
-            raise ConfigError(f"config key 'baselines.trees.fig3_16.n_nodes': {k} is not an "
-                              f"n 10^m up to baselines.trees.max_nodes = {cfg['trees']['max_nodes']}")
+            raise ConfigError(f"config key 'puddle.baselines.trees.fig3_16.n_nodes': {k} is not an "
+                              f"n 10^m up to puddle.baselines.trees.max_nodes = "
+                              f"{cfg['trees']['max_nodes']}")
 
 
 def _check_acrobot(cfg: dict) -> None:
@@ -202,8 +214,7 @@ def _check_acrobot(cfg: dict) -> None:
 
 
 def _check_ball(cfg: dict) -> None:
-    from .experiments.ball import grid_from
-    from .experiments.ball_vq import blockings
+    from .tasks.ball_blockings import blockings, grid_from
 
     grid = grid_from(cfg["grid"])
     vq = cfg["vq"]

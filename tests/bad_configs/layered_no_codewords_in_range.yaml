@@ -1,4 +1,4 @@
-# expect: 'vq.layered.table4_3.n_codewords': no N_c up to the 20 vectors
+# expect: 'puddle.vq.layered.table4_3.n_codewords': no N_c up to the 20 vectors
 # Tiny config for CI and quick checks: seconds.
 puddle:
   n: [10, 20]
@@ -10,35 +10,37 @@ puddle:
     bitstring_n: 10
     trajectory_n: 20
     trajectory_starts: {A: [0.05, 0.55], B: [0.35, 0.15], C: [0.3, 0.95]}
-vq:
-  maps: [10, 20]
-  blockings: [[0, 1]]
-  distortions: [state_value, difference_count, control_input]
-  n_codewords: [1, 2, 3, 4, 8]
-  lloyd_max_iterations: 20
-  checkpoint_every_seconds: 60
-  vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)
+    fig4_8:
+      n: 40
+  vq:
     maps: [10, 20]
-    max_sweeps: 50
-    theta: 1.0e-6
-    fig4_7: {n: 20, n_codewords: 3}
-  blocking_study:                # Sec. 4.2: made on demand (snakemake results/puddle/fig4_11.png)
-    in_all: false                # whether the default target makes them too
-    fig4_10: {maps: [10, 20]}   # horizontal against vertical blocking
-    fig4_11:                     # every (w_x, w_y) of one map against its entropy
-      n: 10
-      minus_J_steps: [20.52, 21.0]     # the thesis's targets (its uncompressed map: 20.51)
-      above_uncompressed: [0.01, 0.49] # the same margins over our uncompressed map's -J
-  value_loss:                    # Sec. 4.1.1: value lost when actions change (Fig. 4.1-4.3)
-    fig4_1: {n: 20, change: {x: 0.705, y: 0.905, action: left}}   # a right action turned left
-    fig4_2: {n: 10}                # every single change tried, the most serious drawn
-    fig4_3: {n: 10}                # every facing pair of neighbours tried
-  layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
-    n_layers: 2                  # the double layered (DLVQ) map
-    table4_3:                    # N_c of the next finer map tuned against each of these maps
-      maps: [10]
-      n_codewords: [64, 128]
-  figures:
-    fig3_10: {n: 20, n_codewords: 4, blockings: [[10, 10], [0, 1]]}
-    fig7_2: {n: 20, n_codewords: 4}
-    fig3_13: {uncompressed: [10, 20], cells_per_axis: 20}
+    blockings: [[0, 1]]
+    distortions: [state_value, difference_count, control_input]
+    n_codewords: [1, 2, 3, 4, 8]
+    lloyd_max_iterations: 20
+    checkpoint_every_seconds: 60
+    vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)
+      maps: [10, 20]
+      max_sweeps: 50
+      theta: 1.0e-6
+      fig4_7: {n: 20, n_codewords: 3}
+    blocking_study:                # Sec. 4.2: made on demand (snakemake results/puddle/fig4_11.png)
+      in_all: false                # whether the default target makes them too
+      fig4_10: {maps: [10, 20]}   # horizontal against vertical blocking
+      fig4_11:                     # every (w_x, w_y) of one map against its entropy
+        n: 10
+        minus_J_steps: [20.52, 21.0]     # the thesis's targets (its uncompressed map: 20.51)
+        above_uncompressed: [0.01, 0.49] # the same margins over our uncompressed map's -J
+    value_loss:                    # Sec. 4.1.1: value lost when actions change (Fig. 4.1-4.3)
+      fig4_1: {n: 20, change: {x: 0.705, y: 0.905, action: left}}   # a right action turned left
+      fig4_2: {n: 10}                # every single change tried, the most serious drawn
+      fig4_3: {n: 10}                # every facing pair of neighbours tried
+    layered:                       # multi-layered VQ, Sec. 4.3 (Fig. 4.15, Tables 4.2, 4.3)
+      n_layers: 2                  # the double layered (DLVQ) map
+      table4_3:                    # N_c of the next finer map tuned against each of these maps
+        maps: [10]
+        n_codewords: [64, 128]
+    figures:
+      fig3_10: {n: 20, n_codewords: 4, blockings: [[10, 10], [0, 1]]}
+      fig7_2: {n: 20, n_codewords: 4}
+      fig3_13: {uncompressed: [10, 20], cells_per_axis: 20}

@@ -1,38 +1,32 @@
 # expect: puddle
-# missing puddle: refused before any job runs
-vq:
+# missing puddle (only the Acrobot's section given): refused before any job runs
+acrobot:
+  in_all: false
   maps:
-  - 10
-  - 20
-  blockings:
-  - - 0
+    normal:
+      n_theta1: 36
+      n_theta2: 36
+      n_dtheta1: 24
+      n_dtheta2: 54
+    coarse_b:
+      n_theta1: 18
+      n_theta2: 18
+      n_dtheta1: 24
+      n_dtheta2: 54
+      final_rule: centre
+  substeps: 1
+  theta: 1.0e-05
+  max_sweeps: 5000
+  max_time_s: 60
+  vq:
+    map: normal
+    n_codewords:
     - 1
-  distortions:
-  - state_value
-  - difference_count
-  - control_input
-  n_codewords:
-  - 1
-  - 2
-  - 3
-  - 4
-  - 8
-  lloyd_max_iterations: 20
-  checkpoint_every_seconds: 60
-  figures:
-    fig3_10:
-      n: 20
-      n_codewords: 4
-      blockings:
-      - - 10
-        - 10
-      - - 0
-        - 1
-    fig7_2:
-      n: 20
-      n_codewords: 4
-    fig3_13:
-      uncompressed:
-      - 10
-      - 20
-      cells_per_axis: 20
+    - 2
+    - 4
+    - 8
+    - 16
+    - 32
+    - 64
+    - 128
+    lloyd_max_iterations: 20

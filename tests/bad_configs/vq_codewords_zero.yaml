@@ -1,4 +1,4 @@
-# expect: vq.n_codewords.0
+# expect: puddle.vq.n_codewords.0
 # vq codewords zero: refused before any job runs
 puddle:
   n:
@@ -31,36 +31,38 @@ puddle:
       C:
       - 0.3
       - 0.95
-vq:
-  maps:
-  - 10
-  - 20
-  blockings:
-  - - 0
-    - 1
-  distortions:
-  - state_value
-  - difference_count
-  - control_input
-  n_codewords:
-  - 0
-  - 4
-  lloyd_max_iterations: 20
-  checkpoint_every_seconds: 60
-  figures:
-    fig3_10:
-      n: 20
-      n_codewords: 4
-      blockings:
-      - - 10
+    fig4_8:
+      n: 40
+  vq:
+    maps:
+    - 10
+    - 20
+    blockings:
+    - - 0
+      - 1
+    distortions:
+    - state_value
+    - difference_count
+    - control_input
+    n_codewords:
+    - 0
+    - 4
+    lloyd_max_iterations: 20
+    checkpoint_every_seconds: 60
+    figures:
+      fig3_10:
+        n: 20
+        n_codewords: 4
+        blockings:
+        - - 10
+          - 10
+        - - 0
+          - 1
+      fig7_2:
+        n: 20
+        n_codewords: 4
+      fig3_13:
+        uncompressed:
         - 10
-      - - 0
-        - 1
-    fig7_2:
-      n: 20
-      n_codewords: 4
-    fig3_13:
-      uncompressed:
-      - 10
-      - 20
-      cells_per_axis: 20
+        - 20
+        cells_per_axis: 20

@@ -1,4 +1,4 @@
-# expect: vq.vqvi.maps
+# expect: puddle.vq.vqvi.maps
 # vqvi map not compressed: refused before any job runs
 puddle:
   n:
@@ -31,48 +31,50 @@ puddle:
       C:
       - 0.3
       - 0.95
-vq:
-  maps:
-  - 10
-  - 20
-  blockings:
-  - - 0
-    - 1
-  distortions:
-  - state_value
-  - difference_count
-  - control_input
-  n_codewords:
-  - 1
-  - 2
-  - 3
-  - 4
-  - 8
-  lloyd_max_iterations: 20
-  checkpoint_every_seconds: 60
-  vqvi:
+    fig4_8:
+      n: 40
+  vq:
     maps:
     - 10
-    - 40
-    max_sweeps: 50
-    theta: 1.0e-06
-    fig4_7:
-      n: 20
-      n_codewords: 3
-  figures:
-    fig3_10:
-      n: 20
-      n_codewords: 4
-      blockings:
-      - - 10
-        - 10
-      - - 0
-        - 1
-    fig7_2:
-      n: 20
-      n_codewords: 4
-    fig3_13:
-      uncompressed:
+    - 20
+    blockings:
+    - - 0
+      - 1
+    distortions:
+    - state_value
+    - difference_count
+    - control_input
+    n_codewords:
+    - 1
+    - 2
+    - 3
+    - 4
+    - 8
+    lloyd_max_iterations: 20
+    checkpoint_every_seconds: 60
+    vqvi:
+      maps:
       - 10
-      - 20
-      cells_per_axis: 20
+      - 40
+      max_sweeps: 50
+      theta: 1.0e-06
+      fig4_7:
+        n: 20
+        n_codewords: 3
+    figures:
+      fig3_10:
+        n: 20
+        n_codewords: 4
+        blockings:
+        - - 10
+          - 10
+        - - 0
+          - 1
+      fig7_2:
+        n: 20
+        n_codewords: 4
+      fig3_13:
+        uncompressed:
+        - 10
+        - 20
+        cells_per_axis: 20

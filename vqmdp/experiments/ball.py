@@ -6,7 +6,6 @@ Values are 0.01-step fixed point (``tasks.ball_dp``); the model's readings are i
 """
 from __future__ import annotations
 
-import dataclasses
 import json
 import logging
 import time
@@ -22,6 +21,7 @@ from ..sim import ball as sim
 from ..tasks import ball as tb
 from ..tasks import ball_dp as bd
 from ..tasks import ball_tables as bt
+from ..tasks.ball_blockings import grid_from
 
 log = logging.getLogger(__name__)
 
@@ -29,17 +29,6 @@ THESIS_ROWS = {"robot": 3741, "ball": 20013}
 THESIS_TABLE6_4 = {"table6_3a": 13.6, "table6_3b": 16.0, "sweep": 5.9, "total": 1.3e3}
 THESIS_SUCCESS, THESIS_STEPS = 0.999, 10.9
 AXES = ("x", "y", "theta", "r", "phi")
-
-
-def grid_from(spec, final_rule: str | None = None) -> tb.BallGrid:
-    """A named grid (tasks.ball.GRIDS) or a BallGrid dict; ``final_rule`` overrides its rule."""
-    if isinstance(spec, str):
-        if spec not in tb.GRIDS:
-            raise ValueError(f"unknown ball grid {spec!r}; known: {sorted(tb.GRIDS)}")
-        grid = tb.GRIDS[spec]
-    else:
-        grid = tb.BallGrid.from_dict(spec)
-    return grid if final_rule is None else dataclasses.replace(grid, final_rule=final_rule)
 
 
 # ----------------------------------------------------------------------------- tables

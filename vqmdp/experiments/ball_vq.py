@@ -10,7 +10,6 @@ larger than rho times the uncompressed map.
 """
 from __future__ import annotations
 
-import itertools
 import json
 import logging
 import time
@@ -23,6 +22,7 @@ from .. import store
 from ..sim import ball as sim
 from ..tasks import ball as tb
 from ..tasks import ball_dp as bd
+from ..tasks.ball_blockings import blocking_name, parse_blocking, xy_blocking
 from ..vq.blocking import Blocking
 from ..vq.distortion import state_value_distortion_from_q
 from ..vq.entropy import normalised_entropy
@@ -35,7 +35,6 @@ from .ball import AXES, load_operator, load_policy
 log = logging.getLogger(__name__)
 
 THESIS_TABLE6_5 = {"x": 0.75, "y": 0.93, "theta": 1.50, "r": 1.82, "phi": 1.82}
-WIDTH_CHOICES = ((1, 3, 21), (1, 3, 15), (1, 3, 6), (1, 3, 9), (1, 3, 15))  # Sec. 6.2.3
 N_C_STOPS = tuple(range(1, 10)) + tuple(range(10, 100, 10)) + tuple(range(100, 1000, 100))
 FORBIDDEN_COST = 2 * bd.SATURATED * bd.COST_UNIT  # [steps], in the distortion only
 
@@ -57,27 +56,6 @@ def table6_5(vi_path, csv_path) -> pd.DataFrame:
 
 
 # ----------------------------------------------------------------------------- VQ grid
-def blockings(grid: tb.BallGrid, n_parts: int = 3, min_elements: int = 100,
-              max_elements: int = 5000, choices=WIDTH_CHOICES):
-    """Eq. 6.14's blockings: widths from ``choices`` that divide the partition's axes and give
-    min_elements <= N_eps <= max_elements (135 on the thesis's grid). Each choice is clipped
-    to the axis length, so a coarse grid still gets its whole-axis width."""
-    shape = list(grid.shape)
-    shape[2] //= n_parts
-    opts = [sorted({min(w, n) for w in ws if n % min(w, n) == 0}) for ws, n in zip(choices,
-                                                                                  shape)]
-    out = [w for w in itertools.product(*opts) if min_elements <= int(np.prod(w)) <= max_elements]
-    return out
-
-
-def blocking_name(widths) -> str:
-    return "w" + "-".join(str(int(w)) for w in widths)
-
-
-def parse_blocking(name: str) -> tuple[int, ...]:
-    return tuple(int(w) for w in name.removeprefix("w").split("-"))
-
-
 def distortion(grid: tb.BallGrid, op: bd.BallOperator, costs, policy) -> np.ndarray:
     """Eq. 3.22 with V = -cost: d(s, a) = Q-cost(s, a) - Q-cost(s, pi(s)) [steps]; an action
     that is not allowed costs twice the saturation (more than any allowed action, whose cost
@@ -292,21 +270,16 @@ def vq_tables(map_csvs, tables_path, vi_path, n_parts: int, ratios, out) -> None
     chosen(grid_df, tables_path, vi_path, n_parts, out.chosen)
 
 
-def xy_blocking(grid: tb.BallGrid, n_parts: int) -> tuple[int, ...]:
-    """The blocking in which each (x, y) cell of a partition is one vector (set B, Fig. 6.16)."""
-    _, _, nt, nr, nph = grid.shape
-    return (1, 1, nt // n_parts, nr, nph)
-
-
-def vq_figures(tables_path, vi_path, labels_dir, n_parts: int, fig6_16_png, fig6_17_png,
+def vq_figures(tables_path, vi_path, labels_path, n_parts: int, fig6_16_png, fig6_17_png,
                panels=(20, 10, 8, 7, 6, 5), n_codewords_map: int = 7) -> None:
     """Fig. 6.16: the clustering of the first partition's (x, y) vectors as N_c falls;
-    Fig. 6.17: the VQ map with N_c = 7 on the slice of Fig. 6.12."""
+    Fig. 6.17: the VQ map with N_c = 7 on the slice of Fig. 6.12. ``labels_path``: the
+    labels.npz of the blocking ``xy_blocking(grid, n_parts)``."""
     from .. import plots_ball
 
     grid, _ = load_policy(vi_path)
     widths = xy_blocking(grid, n_parts)
-    labels = np.load(Path(labels_dir) / blocking_name(widths) / "labels.npz")
+    labels = np.load(labels_path)
     by_nc = {c: labels[f"p0_n{c}"] for c in panels if f"p0_n{c}" in labels}
     plots_ball.fig6_16(by_nc, grid.shape[:2], fig6_16_png)
     vq = vq_map(tables_path, vi_path, widths, n_codewords_map, n_parts)

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from ..tasks.ball import GRIDS
+from ..tasks.ball_blockings import blockings
 
 
 def compile_ball_kernels(path=None) -> float:
@@ -20,7 +21,7 @@ def compile_ball_kernels(path=None) -> float:
         ball.build_tables("coarse", tables, tmp / "robot.csv", tmp / "ball.csv",
                           robot_samples=500, ball_samples=200, cutoff=0.01, seed=0)
         ball.value_iterate(tables, vi, "zero", max_sweeps=3000)
-        widths = ball_vq.blockings(GRIDS["coarse"], 3, 20, 200)[0]
+        widths = blockings(GRIDS["coarse"], 3, 20, 200)[0]
         ball_vq.compress_blocking(tables, vi, widths, tmp / "maps.csv", tmp / "labels.npz",
                                   n_parts=3, n_trials=20, max_steps=20, seed=0,
                                   start_distribution="cells", stops=(1, 2))

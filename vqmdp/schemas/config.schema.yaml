@@ -4,20 +4,20 @@ type: object
 additionalProperties: false
 required: [puddle]
 properties:
-  vq:
-    $ref: "#/$defs/vq"
-  baselines:
-    $ref: "#/$defs/baselines"
   acrobot:
     $ref: "#/$defs/acrobot"
   ball:
     $ref: "#/$defs/ball"
   puddle:
-    description: Puddle world, thesis ch. 2.
+    description: Puddle world, thesis ch. 2, its VQ maps (ch. 3, 4) and baselines.
     type: object
     additionalProperties: false
     required: [n, transitions, value_iteration, evaluation, figures]
     properties:
+      vq:
+        $ref: "#/$defs/vq"
+      baselines:
+        $ref: "#/$defs/baselines"
       n:
         description: Cells per axis (sqrt N) of each map; every n needs cells inside the goal (n >= 10).
         type: array
@@ -81,7 +81,7 @@ properties:
       figures:
         type: object
         additionalProperties: false
-        required: [bitstring_n, trajectory_n, trajectory_starts]
+        required: [bitstring_n, trajectory_n, trajectory_starts, fig4_8]
         properties:
           bitstring_n:
             description: The n whose raw map is printed (Fig. 2.12); must be one of puddle.n.
@@ -98,6 +98,13 @@ properties:
               items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
               minItems: 2
               maxItems: 2
+          fig4_8:
+            description: The compression-ratio limit of Eq. 4.1 (Fig. 4.8), which needs no map.
+            type: object
+            additionalProperties: false
+            required: [n]
+            properties:
+              n: {type: integer, minimum: 1, maximum: 2000, description: "sqrt N of the map drawn (the thesis: 40)."}
 $defs:
   acrobot_grid:
     description: Intervals per axis (theta1, theta2 over 360 deg; velocities over their domain, Table 5.3).
@@ -151,7 +158,7 @@ $defs:
     uniqueItems: true
     items: {type: integer, minimum: 1, maximum: 2000}
   baselines:
-    description: Value-function agents, tile coding, interpolation (Sec. 2.4), binary trees (Sec. 3.6.2) and peers; needs vq with vqvi and layered.
+    description: Value-function agents, tile coding, interpolation (Sec. 2.4), binary trees (Sec. 3.6.2) and peers; needs puddle.vq with vqvi and layered.
     type: object
     additionalProperties: false
     required: [in_all, value_functions, trees, peers, targets_minus_J_steps]
@@ -202,7 +209,7 @@ $defs:
             additionalProperties: false
             required: [n, n_nodes]
             properties:
-              n: {type: integer, description: "The value function of Fig. 3.16 and Table 3.2 (one of trees.maps)."}
+              n: {type: integer, description: "The value function of Fig. 3.16 and Table 3.2 (one of puddle.baselines.trees.maps)."}
               n_nodes:
                 description: Trees drawn, by N_node before the cuts (each n 10^m, at most max_nodes).
                 type: array
@@ -214,7 +221,7 @@ $defs:
         additionalProperties: false
         required: [maps, max_leaf_nodes, compressors]
         properties:
-          maps: {$ref: "#/$defs/sizes", description: "Maps the peers are made from (each in vq.maps)."}
+          maps: {$ref: "#/$defs/sizes", description: "Maps the peers are made from (each in puddle.vq.maps)."}
           max_leaf_nodes:
             description: CART trees of n 10^m leaves from 2 up to this.
             type: integer
@@ -270,7 +277,7 @@ $defs:
         required: [maps, max_sweeps, theta, fig4_7]
         properties:
           maps:
-            description: Which of vq.maps (n) to run it on; it costs about a sweep of value iteration per N_c and sweep.
+            description: Which of puddle.vq.maps (n) to run it on; it costs about a sweep of value iteration per N_c and sweep.
             type: array
             minItems: 1
             uniqueItems: true
@@ -351,7 +358,7 @@ $defs:
             properties:
               n: {type: integer}
       layered:
-        description: Multi-layered VQ (Sec. 4.3) of the VQ maps after value iteration (needs vq.vqvi).
+        description: Multi-layered VQ (Sec. 4.3) of the VQ maps after value iteration (needs puddle.vq.vqvi).
         type: object
         additionalProperties: false
         required: [n_layers, table4_3]
