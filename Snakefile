@@ -1,22 +1,41 @@
 # vqmdp workflow: every thesis table and figure is a target under results/ (results/README.md).
+# One folder of rules per task (workflow/rules/<task>/): common.smk (its config, targets and
+# paths), then one file per stage.
 configfile: "config.yaml"
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/discretise.smk"
-include: "workflow/rules/transitions.smk"
-include: "workflow/rules/value_iteration.smk"
-include: "workflow/rules/distortion.smk"
-include: "workflow/rules/cluster.smk"
-include: "workflow/rules/evaluate.smk"
-include: "workflow/rules/tabulate.smk"
-include: "workflow/rules/report.smk"
-include: "workflow/rules/value_loss.smk"
-include: "workflow/rules/blocking.smk"
-include: "workflow/rules/layered.smk"
-include: "workflow/rules/baselines.smk"
-include: "workflow/rules/acrobot.smk"
-include: "workflow/rules/ball.smk"
+
+include: "workflow/rules/puddle/common.smk"
+include: "workflow/rules/puddle/kernels.smk"
+include: "workflow/rules/puddle/discretise.smk"
+include: "workflow/rules/puddle/transitions.smk"
+include: "workflow/rules/puddle/value_iteration.smk"
+include: "workflow/rules/puddle/distortion.smk"
+include: "workflow/rules/puddle/cluster.smk"
+include: "workflow/rules/puddle/evaluate.smk"
+include: "workflow/rules/puddle/tabulate.smk"
+include: "workflow/rules/puddle/figures.smk"
+include: "workflow/rules/puddle/value_loss.smk"
+include: "workflow/rules/puddle/blocking.smk"
+include: "workflow/rules/puddle/layered.smk"
+include: "workflow/rules/puddle/baselines.smk"
+
+include: "workflow/rules/acrobot/common.smk"
+include: "workflow/rules/acrobot/transitions.smk"
+include: "workflow/rules/acrobot/value_iteration.smk"
+include: "workflow/rules/acrobot/evaluate.smk"
+include: "workflow/rules/acrobot/compress.smk"
+include: "workflow/rules/acrobot/tabulate.smk"
+include: "workflow/rules/acrobot/figures.smk"
+
+include: "workflow/rules/ball/common.smk"
+include: "workflow/rules/ball/kernels.smk"
+include: "workflow/rules/ball/tables.smk"
+include: "workflow/rules/ball/value_iteration.smk"
+include: "workflow/rules/ball/compress.smk"
+include: "workflow/rules/ball/tabulate.smk"
+include: "workflow/rules/ball/figures.smk"
 
 
 rule all:

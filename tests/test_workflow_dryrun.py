@@ -1,5 +1,6 @@
 """The Snakemake workflow plans every chapter-4 target (dry run, nothing is executed), and each
-rule's script only uses the input, output and params names that the rule declares."""
+rule's script is named after it and only uses the input, output and params names that the rule
+declares. The rules live in one folder per task, grid values in paths as name~value."""
 from __future__ import annotations
 
 import re
@@ -10,56 +11,61 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-TARGETS = ["results/puddle/fig4_1.png", "results/puddle/fig4_15.png",
-           "results/puddle/table4_3.csv", "results/puddle/fig4_11.png",
-           "results/puddle/fig4_10.png", "all"]
-RULES = ["puddle_fig4_1_3", "puddle_fig4_15", "puddle_table4_3", "puddle_tune_dlvq",
-         "puddle_fig4_11", "puddle_fig4_10", "puddle_dlvq"]
-
-
-@pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
-def test_dry_run_plans_the_chapter_4_targets(tmp_path):
-    """Run in an empty directory (-d): nothing exists yet, so every job is planned, and the
-    checkout's own results/ and .snakemake/ are left alone."""
-    cmd = ["snakemake", "-n", "--nolock", "--cores", "1", "-s", str(ROOT / "Snakefile"),
-           "--configfile", str(ROOT / "config" / "test.yaml"), "--directory", str(tmp_path),
-           *TARGETS]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, out[-4000:]
-    for rule in RULES:
-        assert re.search(rf"^rule {rule}:", out, re.M), f"{rule} not planned\n{out[-3000:]}"
-    # Table 4.3 pairs the uncompressed 10^2 map with the next finer map, 20^2
-    tune = out[out.index("rule puddle_tune_dlvq:"):]
-    tune = tune[:tune.index("wildcards:")]
-    assert "results/puddle/tuned/n10.zarr" in tune and "results/puddle/n20/mdp.zarr" in tune
-    assert "results/puddle/n10/evaluation.json" in tune
-    assert "distortion~state_value/distortion.zarr" in tune and "n~20/wx~20/wy~1" in tune
-    # one DLVQ job per map of vq.vqvi.maps (10 and 20 in config/test.yaml)
-    assert len(re.findall(r"^rule puddle_dlvq:", out, re.M)) == 2
-    assert not any(p.name == "results" and any(p.iterdir()) for p in tmp_path.iterdir()
-                   if p.is_dir()), "a dry run must not write results"
-
-
+CHAPTER4_TARGETS = ["results/puddle/fig4_1.png", "results/puddle/fig4_15.png",
+                    "results/puddle/table4_3.csv", "results/puddle/fig4_11.png",
+                    "results/puddle/fig4_10.png"]
+CHAPTER4_RULES = ["puddle_fig4_1_3", "puddle_fig4_15", "puddle_table4_3", "puddle_tune_dlvq",
+                  "puddle_fig4_11", "puddle_fig4_10", "puddle_dlvq"]
 BASELINE_TARGETS = [f"results/puddle/{name}" for name in
                     ("fig2_15.png", "fig2_17.png", "fig2_18.png", "fig3_16.png", "fig3_17.png",
                      "fig3_18.png", "table3_2.csv", "fig4_16.png", "peers.png")]
+ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
+                   ("table5_4.csv", "table5_5.csv", "table5_6.csv", "fig5_2.png", "fig5_4.png",
+                    "fig5_7.png", "fig5_15.png")]
+needs_snakemake = pytest.mark.skipif(shutil.which("snakemake") is None,
+                                     reason="snakemake is not installed")
 
 
-def _dry_run(tmp_path, targets):
-    """(output, count of planned jobs per rule) of a dry run of config/test.yaml."""
+def _dry_run(directory, targets):
+    """(output, count of planned jobs per rule) of a dry run of config/test.yaml in an empty
+    directory (-d): nothing exists yet, so every job is planned, and the checkout's own
+    results/ and .snakemake/ are left alone."""
     cmd = ["snakemake", "-n", "--nolock", "--cores", "1", "-s", str(ROOT / "Snakefile"),
-           "--configfile", str(ROOT / "config" / "test.yaml"), "--directory", str(tmp_path),
+           "--configfile", str(ROOT / "config" / "test.yaml"), "--directory", str(directory),
            *targets]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
+    assert not any(p.name == "results" and any(p.iterdir()) for p in Path(directory).iterdir()
+                   if p.is_dir()), "a dry run must not write results"
     return out, lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))
 
 
-@pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
-def test_dry_run_plans_the_baseline_targets(tmp_path):
-    out, count = _dry_run(tmp_path, BASELINE_TARGETS)
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    """One dry run of every task's targets (each job is planned once, whichever target asks)."""
+    return _dry_run(tmp_path_factory.mktemp("dry"),
+                    ["all", "ball", *CHAPTER4_TARGETS, *BASELINE_TARGETS, *ACROBOT_TARGETS])
+
+
+@needs_snakemake
+def test_dry_run_plans_the_chapter_4_targets(planned):
+    out, count = planned
+    for rule in CHAPTER4_RULES:
+        assert count(rule), f"{rule} not planned\n{out[-3000:]}"
+    # Table 4.3 pairs the uncompressed 10^2 map with the next finer map, 20^2
+    tune = out[out.index("rule puddle_tune_dlvq:"):]
+    tune = tune[:tune.index("wildcards:")]
+    assert "results/puddle/tuned/n~10.zarr" in tune and "results/puddle/n~20/mdp.zarr" in tune
+    assert "results/puddle/n~10/evaluation.json" in tune
+    assert "distortion~state_value/distortion.zarr" in tune and "n~20/wx~20/wy~1" in tune
+    # one DLVQ job per map of puddle.vq.vqvi.maps (10 and 20 in config/test.yaml)
+    assert count("puddle_dlvq") == 2
+
+
+@needs_snakemake
+def test_dry_run_plans_the_baseline_targets(planned, tmp_path):
+    out, count = planned
     # config/test.yaml: plain and interpolated 10^2, 20^2; tile coding of 10^2
     assert count("puddle_value_function_agents") == 5
     assert count("puddle_tile_values") == 1
@@ -67,26 +73,41 @@ def test_dry_run_plans_the_baseline_targets(tmp_path):
     for rule in ("puddle_fig2_15_17", "puddle_fig2_18", "puddle_fig3_16", "puddle_fig3_17_18",
                  "puddle_table3_2", "puddle_peers_compare", "compile_baseline_kernels"):
         assert count(rule) == 1, rule
-    assert "results/puddle/baselines/value_functions/tile/n~10.csv" in out
-    # not in the default target unless baselines.in_all
+    assert "results/puddle/baselines/value_functions/kind~tile/n~10.csv" in out
+    # not in the default target unless puddle.baselines.in_all
     plain, _ = _dry_run(tmp_path, ["all"])
-    assert "puddle_peers" not in plain
+    assert "puddle_peers" not in plain and "acrobot_" not in plain and "ball_" not in plain
 
 
-ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
-                   ("table5_4.csv", "table5_5.csv", "table5_6.csv", "fig5_2.png", "fig5_4.png",
-                    "fig5_7.png", "fig5_15.png")]
-
-
-@pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake is not installed")
-def test_dry_run_plans_the_acrobot_targets(tmp_path):
-    out, count = _dry_run(tmp_path, ACROBOT_TARGETS)
+@needs_snakemake
+def test_dry_run_plans_the_acrobot_targets(planned):
+    out, count = planned
     # config/test.yaml: maps normal and coarse_b, plus the 2-bit minimum map (no store)
     assert count("acrobot_transitions") == 2 and count("acrobot_value_iteration") == 2
     assert count("acrobot_evaluate") == 3
     for rule in ("acrobot_table5_4", "acrobot_compress", "acrobot_vq_tables", "acrobot_figures"):
         assert count(rule) == 1, rule
-    assert "results/acrobot/minimum/evaluation.json" in out
+    assert "results/acrobot/map~minimum/evaluation.json" in out
+    assert "results/logs/acrobot/map~normal/value_iteration.log" in out
+
+
+@needs_snakemake
+def test_dry_run_plans_the_ball_targets(planned):
+    out, count = planned
+    # config/test.yaml: the coarse grid, 20 to 200 elements per vector
+    assert count("ball_compress") == 17 and count("ball_vq_tables") == 1
+    assert "results/ball/vq/blocking~w1-1-4-3-5/labels.npz" in out
+    assert "results/logs/ball/vq/blocking~w1-1-4-3-5/compress.log" in out
+
+
+@needs_snakemake
+def test_every_planned_path_names_grid_values_one_way(planned):
+    """Grid values appear in paths as name~value only (n~40, not n40/ or a bare value)."""
+    out, _ = planned
+    paths = set(re.findall(r"results/[\w~./-]+", out))
+    assert any("/n~10/" in p for p in paths) and any("map~normal" in p for p in paths)
+    odd = sorted(p for p in paths if re.search(r"/n\d|_n\d|/w\d|/(normal|coarse_b|minimum)/", p))
+    assert not odd, odd
 
 
 # ----------------------------------------------------------------------------- rule <-> script
@@ -142,10 +163,62 @@ def test_parser_reads_a_rule_and_its_aliases():
     assert used == {("input", "a"), ("output", "x"), ("params", "p"), ("input", "b")}
 
 
+RULE_FILES = sorted((ROOT / "workflow" / "rules").rglob("*.smk"))
+
+
+def test_rules_live_in_one_folder_per_task():
+    """Only what every task shares sits beside the task folders; each folder has its common.smk
+    and the Snakefile includes every rule file, in that order."""
+    top = ROOT / "workflow" / "rules"
+    assert sorted(p.name for p in top.glob("*.smk")) == ["common.smk"]
+    tasks = sorted(p.name for p in top.iterdir() if p.is_dir())
+    assert tasks == ["acrobot", "ball", "puddle"]
+    for task in tasks:
+        assert (top / task / "common.smk").exists()
+    snakefile = (ROOT / "Snakefile").read_text()
+    included = re.findall(r'^include: "(.+)"$', snakefile, re.M)
+    assert sorted(included) == sorted(str(p.relative_to(ROOT)) for p in RULE_FILES)
+    for task in tasks:
+        mine = [i for i in included if f"/{task}/" in i]
+        assert mine[0].endswith(f"{task}/common.smk"), mine
+    # the Snakefile itself: the config file, the includes and rule all, nothing else
+    statements = [line for line in snakefile.splitlines() if line and not line[0].isspace()
+                  and not line.startswith("#")]
+    assert [s for s in statements if not s.startswith("include: ")] == [
+        'configfile: "config.yaml"', "rule all:"]
+
+
+def _all_rules():
+    """(rule file, rule name, spec) of every rule that runs a script."""
+    return [(smk, rule, spec) for smk in RULE_FILES for rule, spec in _rules(smk.read_text()).items()]
+
+
+def test_every_rule_has_its_script_log_and_benchmark():
+    rules = _all_rules()
+    assert len(rules) >= 60
+    assert len({rule for _, rule, _ in rules}) == len(rules), "a rule name used twice"
+    for smk, rule, spec in rules:
+        script = Path(spec["script"])
+        assert script.name == f"{rule}.py", f"{smk.name}:{rule} runs {script.name}"
+        assert (smk.parent / script).resolve().exists(), f"{rule}: no script {script}"
+        assert "log" in spec and "benchmark" in spec, f"{smk.name}:{rule} lacks a log or benchmark"
+    scripts = {p.name for p in (ROOT / "workflow" / "scripts").glob("*.py")}
+    assert scripts == {f"{rule}.py" for _, rule, _ in rules}, "a script no rule runs"
+
+
+def test_report_captions_exist():
+    n_captions = 0
+    for smk in RULE_FILES:
+        for caption in re.findall(r'caption="([^"]+)"', smk.read_text()):
+            n_captions += 1
+            assert (smk.parent / caption).resolve().is_file(), f"{smk}: no caption {caption}"
+    assert n_captions >= 40
+
+
 def test_scripts_use_only_declared_names():
     missing = []
     n_rules = 0
-    for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
+    for smk in RULE_FILES:
         for rule, spec in _rules(smk.read_text()).items():
             script = (smk.parent / spec["script"]).resolve()
             assert script.exists(), f"{rule}: no script {script}"

@@ -1,16 +1,16 @@
 rule puddle_transitions:
     input:
-        grid=f"{PUDDLE_DIR}/n{{n}}/grid.json",
+        grid=map_store("{n}", "grid.json"),
         kernels=rules.compile_kernels.output,
     output:
-        directory(f"{PUDDLE_DIR}/n{{n}}/mdp.zarr"),
+        directory(map_store("{n}", "mdp.zarr")),
     params:
         transitions=PUDDLE["transitions"],
         code=code_hash("vqmdp.experiments.puddle"),
     threads: 2
     log:
-        f"{LOGS}/puddle/transitions_n{{n}}.log",
+        logfile("puddle/n~{n}/transitions"),
     benchmark:
-        f"{BENCH}/puddle/transitions_n{{n}}.tsv"
+        benchfile("puddle/n~{n}/transitions")
     script:
-        "../scripts/puddle_transitions.py"
+        "../../scripts/puddle_transitions.py"

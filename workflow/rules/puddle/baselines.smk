@@ -7,9 +7,12 @@ if BASELINES:
     TREES = BASELINES["trees"]
     PEERS = BASELINES["peers"]
 
-    def value_function_csvs(kind=None):
-        kinds = [kind] if kind else ["plain", "interpolation", "tile"]
-        return [f"{BASELINES_DIR}/value_functions/{k}/n~{n}.csv" for k in kinds
+    def value_function_csv(kind, n):
+        """The agents of one value function: plain, interpolated or tile-coded, map n."""
+        return f"{BASELINES_DIR}/value_functions/kind~{kind}/n~{n}.csv"
+
+    def value_function_csvs():
+        return [value_function_csv(k, n) for k in ("plain", "interpolation", "tile")
                 for n in VALUE_FUNCTIONS[k]]
 
     rule compile_baseline_kernels:
@@ -18,41 +21,41 @@ if BASELINES:
         params:
             code=code_hash("vqmdp.experiments.warmup_baselines"),
         log:
-            f"{LOGS}/compile_baseline_kernels.log",
+            logfile("compile_baseline_kernels"),
         benchmark:
-            f"{BENCH}/compile_baseline_kernels.tsv"
+            benchfile("compile_baseline_kernels")
         script:
-            "../scripts/compile_baseline_kernels.py"
+            "../../scripts/compile_baseline_kernels.py"
 
     rule puddle_tile_values:
         input:
-            plain=f"{PUDDLE_DIR}/n{{n}}/vi.zarr",
+            plain=map_store("{n}", "vi.zarr"),
             kernels=rules.compile_kernels.output,
         output:
-            directory(f"{BASELINES_DIR}/tile/n~{{n}}.zarr"),
+            directory(baseline_store("tile", "{n}", "zarr")),
         params:
             value_iteration=PUDDLE["value_iteration"],
             transitions=PUDDLE["transitions"],
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
         log:
-            f"{LOGS}/puddle/baselines/tile_n{{n}}.log",
+            logfile("puddle/baselines/tile/n~{n}/tile_values"),
         benchmark:
-            f"{BENCH}/puddle/baselines/tile_n{{n}}.tsv"
+            benchfile("puddle/baselines/tile/n~{n}/tile_values")
         script:
-            "../scripts/puddle_tile_values.py"
+            "../../scripts/puddle_tile_values.py"
 
-    def _value_function_source(w):
+    def value_function_source(w):
         if w.kind == "tile":
-            return f"{BASELINES_DIR}/tile/n~{w.n}.zarr"
-        return f"{PUDDLE_DIR}/n{w.n}/vi.zarr"
+            return baseline_store("tile", w.n, "zarr")
+        return map_store(w.n, "vi.zarr")
 
     rule puddle_value_function_agents:
         input:
-            source=_value_function_source,
+            source=value_function_source,
             kernels=rules.compile_baseline_kernels.output,
         output:
-            f"{BASELINES_DIR}/value_functions/{{kind}}/n~{{n}}.csv",
+            value_function_csv("{kind}", "{n}"),
         wildcard_constraints:
             kind="plain|interpolation|tile",
         params:
@@ -64,29 +67,29 @@ if BASELINES:
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
         log:
-            f"{LOGS}/puddle/baselines/value_functions_{{kind}}_n{{n}}.log",
+            logfile("puddle/baselines/value_functions/kind~{kind}/n~{n}/value_function_agents"),
         benchmark:
-            f"{BENCH}/puddle/baselines/value_functions_{{kind}}_n{{n}}.tsv"
+            benchfile("puddle/baselines/value_functions/kind~{kind}/n~{n}/value_function_agents")
         script:
-            "../scripts/puddle_value_function_agents.py"
+            "../../scripts/puddle_value_function_agents.py"
 
     rule puddle_fig2_15_17:
         input:
-            tiles=[f"{BASELINES_DIR}/tile/n~{n}.zarr" for n in VALUE_FUNCTIONS["fig2_15"]],
-            vi=[f"{PUDDLE_DIR}/n{n}/vi.zarr" for n in VALUE_FUNCTIONS["fig2_17"]],
+            tiles=[baseline_store("tile", n, "zarr") for n in VALUE_FUNCTIONS["fig2_15"]],
+            vi=[map_store(n, "vi.zarr") for n in VALUE_FUNCTIONS["fig2_17"]],
         output:
-            fig2_15=report(f"{PUDDLE_DIR}/fig2_15.png", caption="../report/fig2_15.rst",
+            fig2_15=report(f"{PUDDLE_DIR}/fig2_15.png", caption="../../report/fig2_15.rst",
                            category="Puddle world baselines"),
-            fig2_17=report(f"{PUDDLE_DIR}/fig2_17.png", caption="../report/fig2_17.rst",
+            fig2_17=report(f"{PUDDLE_DIR}/fig2_17.png", caption="../../report/fig2_17.rst",
                            category="Puddle world baselines"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
         log:
-            f"{LOGS}/puddle/fig2_15_17.log",
+            logfile("puddle/fig2_15_17"),
         benchmark:
-            f"{BENCH}/puddle/fig2_15_17.tsv"
+            benchfile("puddle/fig2_15_17")
         script:
-            "../scripts/puddle_fig2_15_17.py"
+            "../../scripts/puddle_fig2_15_17.py"
 
     rule puddle_fig2_18:
         input:
@@ -94,78 +97,78 @@ if BASELINES:
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
             csv=f"{PUDDLE_DIR}/fig2_18.csv",
-            png=report(f"{PUDDLE_DIR}/fig2_18.png", caption="../report/fig2_18.rst",
+            png=report(f"{PUDDLE_DIR}/fig2_18.png", caption="../../report/fig2_18.rst",
                        category="Puddle world baselines"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
         log:
-            f"{LOGS}/puddle/fig2_18.log",
+            logfile("puddle/fig2_18"),
         benchmark:
-            f"{BENCH}/puddle/fig2_18.tsv"
+            benchfile("puddle/fig2_18")
         script:
-            "../scripts/puddle_fig2_18.py"
+            "../../scripts/puddle_fig2_18.py"
 
     rule puddle_trees:
         input:
             distortion=horizontal_state_value("{n}", "distortion.zarr"),
             kernels=rules.compile_baseline_kernels.output,
         output:
-            store=directory(f"{BASELINES_DIR}/trees/n~{{n}}.zarr"),
-            csv=f"{BASELINES_DIR}/trees/n~{{n}}.csv",
+            store=directory(baseline_store("trees", "{n}", "zarr")),
+            csv=baseline_store("trees", "{n}", "csv"),
         params:
             max_nodes=TREES["max_nodes"],
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
         log:
-            f"{LOGS}/puddle/baselines/trees_n{{n}}.log",
+            logfile("puddle/baselines/trees/n~{n}/trees"),
         benchmark:
-            f"{BENCH}/puddle/baselines/trees_n{{n}}.tsv"
+            benchfile("puddle/baselines/trees/n~{n}/trees")
         script:
-            "../scripts/puddle_trees.py"
+            "../../scripts/puddle_trees.py"
 
     rule puddle_fig3_16:
         input:
-            trees=f"{BASELINES_DIR}/trees/n~{TREES['fig3_16']['n']}.zarr",
+            trees=baseline_store("trees", TREES["fig3_16"]["n"], "zarr"),
         output:
-            report(f"{PUDDLE_DIR}/fig3_16.png", caption="../report/fig3_16.rst",
+            report(f"{PUDDLE_DIR}/fig3_16.png", caption="../../report/fig3_16.rst",
                    category="Puddle world baselines"),
         params:
             n_nodes=TREES["fig3_16"]["n_nodes"],
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
         log:
-            f"{LOGS}/puddle/fig3_16.log",
+            logfile("puddle/fig3_16"),
         benchmark:
-            f"{BENCH}/puddle/fig3_16.tsv"
+            benchfile("puddle/fig3_16")
         script:
-            "../scripts/puddle_fig3_16.py"
+            "../../scripts/puddle_fig3_16.py"
 
     rule puddle_fig3_17_18:
         input:
-            trees=[f"{BASELINES_DIR}/trees/n~{n}.csv" for n in TREES["maps"]],
+            trees=[baseline_store("trees", n, "csv") for n in TREES["maps"]],
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
             vq=f"{PUDDLE_DIR}/fig3_11.csv",
             dlvq=f"{PUDDLE_DIR}/fig4_15.csv",
         output:
             fig3_17=f"{PUDDLE_DIR}/fig3_17.csv",
-            fig3_17_png=report(f"{PUDDLE_DIR}/fig3_17.png", caption="../report/fig3_17.rst",
+            fig3_17_png=report(f"{PUDDLE_DIR}/fig3_17.png", caption="../../report/fig3_17.rst",
                                category="Puddle world baselines"),
-            fig3_18=report(f"{PUDDLE_DIR}/fig3_18.png", caption="../report/fig3_18.rst",
+            fig3_18=report(f"{PUDDLE_DIR}/fig3_18.png", caption="../../report/fig3_18.rst",
                            category="Puddle world baselines"),
-            fig4_16=report(f"{PUDDLE_DIR}/fig4_16.png", caption="../report/fig4_16.rst",
+            fig4_16=report(f"{PUDDLE_DIR}/fig4_16.png", caption="../../report/fig4_16.rst",
                            category="Puddle world baselines"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
         log:
-            f"{LOGS}/puddle/fig3_17_18.log",
+            logfile("puddle/fig3_17_18"),
         benchmark:
-            f"{BENCH}/puddle/fig3_17_18.tsv"
+            benchfile("puddle/fig3_17_18")
         script:
-            "../scripts/puddle_fig3_17_18.py"
+            "../../scripts/puddle_fig3_17_18.py"
 
     rule puddle_table3_2:
         input:
-            trees=f"{BASELINES_DIR}/trees/n~{TREES['fig3_16']['n']}.zarr",
+            trees=baseline_store("trees", TREES["fig3_16"]["n"], "zarr"),
             vq=[horizontal_state_value(n, "vqmaps.zarr") for n in sorted({10, 400} & set(VQ["maps"]))],
         output:
             f"{PUDDLE_DIR}/table3_2.csv",
@@ -174,20 +177,20 @@ if BASELINES:
             maps=PUDDLE_N,
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         log:
-            f"{LOGS}/puddle/table3_2.log",
+            logfile("puddle/table3_2"),
         benchmark:
-            f"{BENCH}/puddle/table3_2.tsv"
+            benchfile("puddle/table3_2")
         script:
-            "../scripts/puddle_table3_2.py"
+            "../../scripts/puddle_table3_2.py"
 
     rule puddle_peers:
         input:
-            vi=f"{PUDDLE_DIR}/n{{n}}/vi.zarr",
+            vi=map_store("{n}", "vi.zarr"),
             distortion=horizontal_state_value("{n}", "distortion.zarr"),
             kernels=rules.compile_kernels.output,
         output:
-            store=directory(f"{BASELINES_DIR}/peers/n~{{n}}.zarr"),
-            csv=f"{BASELINES_DIR}/peers/n~{{n}}.csv",
+            store=directory(baseline_store("peers", "{n}", "zarr")),
+            csv=baseline_store("peers", "{n}", "csv"),
         params:
             max_leaf_nodes=PEERS["max_leaf_nodes"],
             n_codewords=VQ["n_codewords"],
@@ -196,15 +199,15 @@ if BASELINES:
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
         log:
-            f"{LOGS}/puddle/baselines/peers_n{{n}}.log",
+            logfile("puddle/baselines/peers/n~{n}/peers"),
         benchmark:
-            f"{BENCH}/puddle/baselines/peers_n{{n}}.tsv"
+            benchfile("puddle/baselines/peers/n~{n}/peers")
         script:
-            "../scripts/puddle_peers.py"
+            "../../scripts/puddle_peers.py"
 
     rule puddle_peers_compare:
         input:
-            peers=[f"{BASELINES_DIR}/peers/n~{n}.csv" for n in PEERS["maps"]],
+            peers=[baseline_store("peers", n, "csv") for n in PEERS["maps"]],
             trees=f"{PUDDLE_DIR}/fig3_17.csv",
             value_functions=f"{PUDDLE_DIR}/fig2_18.csv",
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
@@ -213,14 +216,14 @@ if BASELINES:
         output:
             csv=f"{PUDDLE_DIR}/peers.csv",
             smallest=f"{PUDDLE_DIR}/peers_smallest.csv",
-            png=report(f"{PUDDLE_DIR}/peers.png", caption="../report/peers.rst",
+            png=report(f"{PUDDLE_DIR}/peers.png", caption="../../report/peers.rst",
                        category="Puddle world baselines"),
         params:
             targets=BASELINES["targets_minus_J_steps"],
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.baselines.plots"),
         log:
-            f"{LOGS}/puddle/peers.log",
+            logfile("puddle/peers"),
         benchmark:
-            f"{BENCH}/puddle/peers.tsv"
+            benchfile("puddle/peers")
         script:
-            "../scripts/puddle_peers_compare.py"
+            "../../scripts/puddle_peers_compare.py"

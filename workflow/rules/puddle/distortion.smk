@@ -2,8 +2,8 @@ if VQ:
 
     rule puddle_distortion:
         input:
-            mdp=f"{PUDDLE_DIR}/n{{n}}/mdp.zarr",
-            vi=f"{PUDDLE_DIR}/n{{n}}/vi.zarr",
+            mdp=map_store("{n}", "mdp.zarr"),
+            vi=map_store("{n}", "vi.zarr"),
             kernels=rules.compile_kernels.output,
         output:
             directory(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/distortion.zarr"),
@@ -11,8 +11,8 @@ if VQ:
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
         log:
-            f"{LOGS}/puddle/vq/{VQ_SPACE.wildcard_pattern}/distortion.log",
+            logfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/distortion"),
         benchmark:
-            f"{BENCH}/puddle/vq/{VQ_SPACE.wildcard_pattern}/distortion.tsv"
+            benchfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/distortion")
         script:
-            "../scripts/puddle_distortion.py"
+            "../../scripts/puddle_distortion.py"

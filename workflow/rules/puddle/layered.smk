@@ -3,6 +3,10 @@
 
 if LAYERED:
 
+    def tuned_store(n, suffix):
+        """Table 4.3's search against map n: its store (zarr) or its table (csv)."""
+        return f"{PUDDLE_DIR}/tuned/n~{n}.{suffix}"
+
     rule puddle_dlvq:
         input:
             vq=horizontal_state_value("{n}", "vqmaps.zarr"),
@@ -15,11 +19,11 @@ if LAYERED:
             n_layers=LAYERED["n_layers"],
             code=code_hash("vqmdp.experiments.puddle_layered"),
         log:
-            f"{LOGS}/puddle/dlvq_n{{n}}.log",
+            logfile(horizontal_state_value("{n}", "dlvq")),
         benchmark:
-            f"{BENCH}/puddle/dlvq_n{{n}}.tsv"
+            benchfile(horizontal_state_value("{n}", "dlvq"))
         script:
-            "../scripts/puddle_dlvq.py"
+            "../../scripts/puddle_dlvq.py"
 
     rule puddle_fig4_15:
         input:
@@ -28,27 +32,27 @@ if LAYERED:
         output:
             fig4_15=f"{PUDDLE_DIR}/fig4_15.csv",
             table4_2=f"{PUDDLE_DIR}/table4_2.csv",
-            png=report(f"{PUDDLE_DIR}/fig4_15.png", caption="../report/fig4_15.rst",
+            png=report(f"{PUDDLE_DIR}/fig4_15.png", caption="../../report/fig4_15.rst",
                        category="Puddle world VQ"),
         params:
             code=code_hash("vqmdp.experiments.puddle_layered", "vqmdp.plots"),
         log:
-            f"{LOGS}/puddle/fig4_15.log",
+            logfile("puddle/fig4_15"),
         benchmark:
-            f"{BENCH}/puddle/fig4_15.tsv"
+            benchfile("puddle/fig4_15")
         script:
-            "../scripts/puddle_fig4_15.py"
+            "../../scripts/puddle_fig4_15.py"
 
     rule puddle_tune_dlvq:
         input:
-            mdp=lambda w: f"{PUDDLE_DIR}/n{finer_map(w.n)}/mdp.zarr",
-            vi=lambda w: f"{PUDDLE_DIR}/n{finer_map(w.n)}/vi.zarr",
+            mdp=lambda w: map_store(finer_map(w.n), "mdp.zarr"),
+            vi=lambda w: map_store(finer_map(w.n), "vi.zarr"),
             distortion=lambda w: horizontal_state_value(finer_map(w.n), "distortion.zarr"),
-            target=f"{PUDDLE_DIR}/n{{n}}/evaluation.json",
+            target=map_store("{n}", "evaluation.json"),
             kernels=rules.compile_kernels.output,
         output:
-            store=directory(f"{PUDDLE_DIR}/tuned/n{{n}}.zarr"),
-            csv=f"{PUDDLE_DIR}/tuned/n{{n}}.csv",
+            store=directory(tuned_store("{n}", "zarr")),
+            csv=tuned_store("{n}", "csv"),
         params:
             n_codewords=LAYERED["table4_3"]["n_codewords"],
             lloyd_max_iterations=VQ["lloyd_max_iterations"],
@@ -59,23 +63,23 @@ if LAYERED:
             code=code_hash("vqmdp.experiments.puddle_layered"),
         threads: 2
         log:
-            f"{LOGS}/puddle/tune_dlvq_n{{n}}.log",
+            logfile("puddle/tuned/n~{n}/tune_dlvq"),
         benchmark:
-            f"{BENCH}/puddle/tune_dlvq_n{{n}}.tsv"
+            benchfile("puddle/tuned/n~{n}/tune_dlvq")
         script:
-            "../scripts/puddle_tune_dlvq.py"
+            "../../scripts/puddle_tune_dlvq.py"
 
     rule puddle_table4_3:
         input:
-            tuned=[f"{PUDDLE_DIR}/tuned/n{n}.csv" for n in LAYERED["table4_3"]["maps"]],
+            tuned=[tuned_store(n, "csv") for n in LAYERED["table4_3"]["maps"]],
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
             f"{PUDDLE_DIR}/table4_3.csv",
         params:
             code=code_hash("vqmdp.experiments.puddle_layered"),
         log:
-            f"{LOGS}/puddle/table4_3.log",
+            logfile("puddle/table4_3"),
         benchmark:
-            f"{BENCH}/puddle/table4_3.tsv"
+            benchfile("puddle/table4_3")
         script:
-            "../scripts/puddle_table4_3.py"
+            "../../scripts/puddle_table4_3.py"

@@ -1,19 +1,19 @@
 rule puddle_evaluate:
     input:
-        vi=f"{PUDDLE_DIR}/n{{n}}/vi.zarr",
+        vi=map_store("{n}", "vi.zarr"),
         kernels=rules.compile_kernels.output,
     output:
-        f"{PUDDLE_DIR}/n{{n}}/evaluation.json",
+        map_store("{n}", "evaluation.json"),
     params:
         evaluation=PUDDLE["evaluation"],
         code=code_hash("vqmdp.experiments.puddle"),
     threads: 2
     log:
-        f"{LOGS}/puddle/evaluate_n{{n}}.log",
+        logfile("puddle/n~{n}/evaluate"),
     benchmark:
-        f"{BENCH}/puddle/evaluate_n{{n}}.tsv"
+        benchfile("puddle/n~{n}/evaluate")
     script:
-        "../scripts/puddle_evaluate.py"
+        "../../scripts/puddle_evaluate.py"
 
 
 if VQ:
@@ -29,29 +29,29 @@ if VQ:
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
         log:
-            f"{LOGS}/puddle/vq/{VQ_SPACE.wildcard_pattern}/evaluate.log",
+            logfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/evaluate"),
         benchmark:
-            f"{BENCH}/puddle/vq/{VQ_SPACE.wildcard_pattern}/evaluate.tsv"
+            benchfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/evaluate")
         script:
-            "../scripts/puddle_evaluate_vq.py"
+            "../../scripts/puddle_evaluate_vq.py"
 
 
 if VQVI:
 
     rule puddle_evaluate_vqvi:
         input:
-            vq=f"{VQ_DIR}/n~{{n}}/wx~{{n}}/wy~1/distortion~state_value/vqmaps.zarr",
-            vqvi=f"{VQ_DIR}/n~{{n}}/wx~{{n}}/wy~1/distortion~state_value/vqvi.zarr",
+            vq=horizontal_state_value("{n}", "vqmaps.zarr"),
+            vqvi=horizontal_state_value("{n}", "vqvi.zarr"),
             kernels=rules.compile_kernels.output,
         output:
-            f"{VQ_DIR}/n~{{n}}/wx~{{n}}/wy~1/distortion~state_value/vqvi_evaluation.csv",
+            horizontal_state_value("{n}", "vqvi_evaluation.csv"),
         params:
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_vqvi"),
         threads: 2
         log:
-            f"{LOGS}/puddle/evaluate_vqvi_n{{n}}.log",
+            logfile(horizontal_state_value("{n}", "evaluate_vqvi")),
         benchmark:
-            f"{BENCH}/puddle/evaluate_vqvi_n{{n}}.tsv"
+            benchfile(horizontal_state_value("{n}", "evaluate_vqvi"))
         script:
-            "../scripts/puddle_evaluate_vqvi.py"
+            "../../scripts/puddle_evaluate_vqvi.py"

@@ -13,8 +13,8 @@ if VQ:
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
         log:
-            f"{LOGS}/puddle/vq/{VQ_SPACE.wildcard_pattern}/cluster.log",
+            logfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/cluster"),
         benchmark:
-            f"{BENCH}/puddle/vq/{VQ_SPACE.wildcard_pattern}/cluster.tsv"
+            benchfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/cluster")
         script:
-            "../scripts/puddle_cluster.py"
+            "../../scripts/puddle_cluster.py"

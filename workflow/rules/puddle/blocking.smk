@@ -6,39 +6,39 @@ if BLOCKING:
 
     rule puddle_fig4_10:
         input:
-            vq=[f"{VQ_DIR}/n~{n}/wx~{wx}/wy~{wy}/distortion~state_value/evaluation.csv"
+            vq=[vq_store_of(n, wx, wy, "state_value", "evaluation.csv")
                 for n in BLOCKING["fig4_10"]["maps"] for wx, wy in ((n, 1), (1, n))],
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
             csv=f"{PUDDLE_DIR}/fig4_10.csv",
-            png=report(f"{PUDDLE_DIR}/fig4_10.png", caption="../report/fig4_10.rst",
+            png=report(f"{PUDDLE_DIR}/fig4_10.png", caption="../../report/fig4_10.rst",
                        category="Puddle world VQ"),
         params:
             code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
         log:
-            f"{LOGS}/puddle/fig4_10.log",
+            logfile("puddle/fig4_10"),
         benchmark:
-            f"{BENCH}/puddle/fig4_10.tsv"
+            benchfile("puddle/fig4_10")
         script:
-            "../scripts/puddle_fig4_10.py"
+            "../../scripts/puddle_fig4_10.py"
 
     rule puddle_fig4_11:
         input:
-            vq=[f"{VQ_DIR}/n~{BLOCKING_N}/wx~{wx}/wy~{wy}/distortion~state_value/evaluation.csv"
+            vq=[vq_store_of(BLOCKING_N, wx, wy, "state_value", "evaluation.csv")
                 for wx in divisors(BLOCKING_N) for wy in divisors(BLOCKING_N)],
-            vi=f"{PUDDLE_DIR}/n{BLOCKING_N}/vi.zarr",
-            plain=f"{PUDDLE_DIR}/n{BLOCKING_N}/evaluation.json",
+            vi=map_store(BLOCKING_N, "vi.zarr"),
+            plain=map_store(BLOCKING_N, "evaluation.json"),
         output:
             csv=f"{PUDDLE_DIR}/fig4_11.csv",
-            png=report(f"{PUDDLE_DIR}/fig4_11.png", caption="../report/fig4_11.rst",
+            png=report(f"{PUDDLE_DIR}/fig4_11.png", caption="../../report/fig4_11.rst",
                        category="Puddle world VQ"),
         params:
             minus_J_steps=BLOCKING["fig4_11"]["minus_J_steps"],
             above_uncompressed=BLOCKING["fig4_11"]["above_uncompressed"],
             code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots"),
         log:
-            f"{LOGS}/puddle/fig4_11.log",
+            logfile("puddle/fig4_11"),
         benchmark:
-            f"{BENCH}/puddle/fig4_11.tsv"
+            benchfile("puddle/fig4_11")
         script:
-            "../scripts/puddle_fig4_11.py"
+            "../../scripts/puddle_fig4_11.py"

@@ -1,0 +1,60 @@
+# Tables of the Acrobot (Tables 5.4-5.6, 7.5) and the figures drawn from the same data.
+
+if ACROBOT:
+
+    rule acrobot_table5_4:
+        input:
+            [acrobot_map(m, "evaluation.json") for m in list(ACROBOT["maps"]) + ["minimum"]],
+        output:
+            f"{ACROBOT_DIR}/table5_4.csv",
+        params:
+            code=code_hash("vqmdp.experiments.acrobot"),
+        log:
+            logfile("acrobot/table5_4"),
+        benchmark:
+            benchfile("acrobot/table5_4")
+        script:
+            "../../scripts/acrobot_table5_4.py"
+
+    rule acrobot_vq_tables:
+        input:
+            vq=acrobot_vq("vqmaps.zarr"),
+            evaluation=acrobot_vq("evaluation.csv"),
+            times=acrobot_vq("times.csv"),
+            table5_4=f"{ACROBOT_DIR}/table5_4.csv",
+        output:
+            table5_5=f"{ACROBOT_DIR}/table5_5.csv",
+            table5_6=f"{ACROBOT_DIR}/table5_6.csv",
+            fig5_15=report(f"{ACROBOT_DIR}/fig5_15.png", caption="../../report/acrobot.rst",
+                           category="Acrobot"),
+            **{name: report(f"{ACROBOT_DIR}/{name}.png", caption="../../report/acrobot.rst",
+                            category="Acrobot") for name in ACROBOT_VQ_FIGURES},
+        params:
+            figures=ACROBOT_VQ_FIGURES,
+            code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
+        log:
+            logfile("acrobot/vq_tables"),
+        benchmark:
+            benchfile("acrobot/vq_tables")
+        script:
+            "../../scripts/acrobot_vq_tables.py"
+
+    rule acrobot_measures:
+        input:
+            vq=[acrobot_vq("vqmaps.zarr", m) for m in ACROBOT_MEASURES],
+            evaluation=[acrobot_vq("evaluation.csv", m) for m in ACROBOT_MEASURES],
+        output:
+            table7_5=f"{ACROBOT_DIR}/table7_5.csv",
+            fig7_3=report(f"{ACROBOT_DIR}/fig7_3.png", caption="../../report/acrobot.rst",
+                          category="Acrobot"),
+            fig7_4=report(f"{ACROBOT_DIR}/fig7_4.png", caption="../../report/acrobot.rst",
+                          category="Acrobot"),
+        params:
+            measures=ACROBOT_MEASURES,
+            code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
+        log:
+            logfile("acrobot/measures"),
+        benchmark:
+            benchfile("acrobot/measures")
+        script:
+            "../../scripts/acrobot_measures.py"

@@ -1,0 +1,16 @@
+if ACROBOT:
+
+    rule acrobot_transitions:
+        output:
+            directory(acrobot_map("{map}", "mdp.zarr")),
+        params:
+            grid=lambda w: ACROBOT["maps"][w.map],
+            substeps=ACROBOT["substeps"],
+            code=code_hash("vqmdp.experiments.acrobot"),
+        threads: 2
+        log:
+            logfile("acrobot/map~{map}/transitions"),
+        benchmark:
+            benchfile("acrobot/map~{map}/transitions")
+        script:
+            "../../scripts/acrobot_transitions.py"

@@ -1,0 +1,37 @@
+# RoboCup going to ball (thesis Sec. 6.2): its config section, targets and store paths.
+# One VQ job per blocking of Eq. 6.14: results/ball/vq/blocking~{blocking}/ (w1-3-6-9-15:
+# the widths along x, y, theta, r, phi, as tasks.ball_blockings.blocking_name writes them).
+
+BALL = config.get("ball")
+BALL_DIR = "results/ball"
+
+wildcard_constraints:
+    blocking=r"w\d+-\d+-\d+-\d+-\d+",
+
+
+def ball_blocking_store(blocking, kind):
+    """What one blocking's compress job writes: maps.csv or labels.npz."""
+    return f"{BALL_DIR}/vq/blocking~{blocking}/{kind}"
+
+
+if BALL:
+    from vqmdp.tasks.ball_blockings import blocking_name, blockings, grid_from, xy_blocking
+
+    BALL_GRID = grid_from(BALL["grid"], BALL["final_rule"]).to_dict()
+    BALL_BLOCKINGS = [blocking_name(w) for w in blockings(
+        grid_from(BALL["grid"]), BALL["vq"]["n_parts"], BALL["vq"]["min_elements"],
+        BALL["vq"]["max_elements"])]
+    BALL_XY_BLOCKING = blocking_name(xy_blocking(grid_from(BALL["grid"]), BALL["vq"]["n_parts"]))
+    BALL_TARGETS = [f"{BALL_DIR}/{name}" for name in
+                    ["table6_3a.csv", "table6_3b.csv", "fig6_10.csv", "fig6_10.png",
+                     "table6_4.csv", "fig6_11.png", "fig6_12.png", "fig6_13.png",
+                     "evaluation.json", "table6_5.csv", "fig6_14.csv", "fig6_14.png",
+                     "table6_6.csv", "table6_7.csv", "table6_8.csv", "fig6_15.csv",
+                     "fig6_15.png", "fig6_16.png", "fig6_17.png", "chosen.json",
+                     "table6_9.csv"]]
+    if BALL["in_all"]:
+        ALL_TARGETS += BALL_TARGETS
+
+    rule ball:
+        input:
+            BALL_TARGETS,

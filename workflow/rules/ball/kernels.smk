@@ -1,0 +1,13 @@
+if BALL:
+
+    rule compile_ball_kernels:
+        output:
+            "results/.ball_kernels.txt",
+        params:
+            code=code_hash("vqmdp.experiments.warmup_ball"),
+        log:
+            logfile("compile_ball_kernels"),
+        benchmark:
+            benchfile("compile_ball_kernels")
+        script:
+            "../../scripts/compile_ball_kernels.py"

@@ -1,0 +1,19 @@
+# The factored Monte Carlo tables P_robot, P_ball (Eq. 6.9-6.11): the MDP of the ball task.
+
+if BALL:
+
+    rule ball_tables:
+        output:
+            store=directory(f"{BALL_DIR}/tables.zarr"),
+            robot=f"{BALL_DIR}/table6_3a.csv",
+            ball=f"{BALL_DIR}/table6_3b.csv",
+        params:
+            grid=BALL_GRID,
+            tables=BALL["tables"],
+            code=code_hash("vqmdp.experiments.ball"),
+        log:
+            logfile("ball/tables"),
+        benchmark:
+            benchfile("ball/tables")
+        script:
+            "../../scripts/ball_tables.py"

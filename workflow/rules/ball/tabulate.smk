@@ -1,0 +1,48 @@
+# Tables over the VQ grid (Tables 6.6-6.8, Fig. 6.14, 6.15) and conditions I-III (Table 6.9).
+
+if BALL:
+
+    rule ball_vq_tables:
+        input:
+            maps=[ball_blocking_store(b, "maps.csv") for b in BALL_BLOCKINGS],
+            tables=f"{BALL_DIR}/tables.zarr",
+            vi=f"{BALL_DIR}/vi.zarr",
+        output:
+            grid=f"{BALL_DIR}/vq_grid.csv",
+            fig6_14_csv=f"{BALL_DIR}/fig6_14.csv",
+            fig6_14=report(f"{BALL_DIR}/fig6_14.png", caption="../../report/ball.rst", category="Ball"),
+            table6_6=f"{BALL_DIR}/table6_6.csv",
+            table6_7=f"{BALL_DIR}/table6_7.csv",
+            table6_8=f"{BALL_DIR}/table6_8.csv",
+            fig6_15_csv=f"{BALL_DIR}/fig6_15.csv",
+            fig6_15=report(f"{BALL_DIR}/fig6_15.png", caption="../../report/ball.rst", category="Ball"),
+            chosen=f"{BALL_DIR}/chosen.json",
+        params:
+            n_parts=BALL["vq"]["n_parts"],
+            ratios=BALL["vq"]["ratios"],
+            code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots_ball"),
+        log:
+            logfile("ball/vq_tables"),
+        benchmark:
+            benchfile("ball/vq_tables")
+        script:
+            "../../scripts/ball_vq_tables.py"
+
+    rule ball_table6_9:
+        input:
+            tables=f"{BALL_DIR}/tables.zarr",
+            vi=f"{BALL_DIR}/vi.zarr",
+            chosen=f"{BALL_DIR}/chosen.json",
+        output:
+            f"{BALL_DIR}/table6_9.csv",
+        params:
+            n_parts=BALL["vq"]["n_parts"],
+            conditions=BALL["conditions"],
+            max_steps=BALL["evaluation"]["max_steps"],
+            code=code_hash("vqmdp.experiments.ball_vq"),
+        log:
+            logfile("ball/table6_9"),
+        benchmark:
+            benchfile("ball/table6_9")
+        script:
+            "../../scripts/ball_table6_9.py"

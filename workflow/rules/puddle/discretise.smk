@@ -1,0 +1,11 @@
+rule puddle_discretise:
+    output:
+        map_store("{n}", "grid.json"),
+    params:
+        code=code_hash("vqmdp.experiments.puddle"),
+    log:
+        logfile("puddle/n~{n}/discretise"),
+    benchmark:
+        benchfile("puddle/n~{n}/discretise")
+    script:
+        "../../scripts/puddle_discretise.py"

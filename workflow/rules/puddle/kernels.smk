@@ -1,0 +1,11 @@
+rule compile_kernels:
+    output:
+        "results/.kernels.txt",
+    params:
+        code=code_hash("vqmdp.experiments.warmup"),
+    log:
+        logfile("compile_kernels"),
+    benchmark:
+        benchfile("compile_kernels")
+    script:
+        "../../scripts/compile_kernels.py"

@@ -1,0 +1,29 @@
+# Why compression breaks maps (thesis Sec. 4.1.1): value lost when actions change (Fig. 4.1-4.3).
+
+if VALUE_LOSS:
+
+    rule puddle_fig4_1_3:
+        input:
+            mdp1=map_store(VALUE_LOSS["fig4_1"]["n"], "mdp.zarr"),
+            vi1=map_store(VALUE_LOSS["fig4_1"]["n"], "vi.zarr"),
+            mdp2=map_store(VALUE_LOSS["fig4_2"]["n"], "mdp.zarr"),
+            vi2=map_store(VALUE_LOSS["fig4_2"]["n"], "vi.zarr"),
+            mdp3=map_store(VALUE_LOSS["fig4_3"]["n"], "mdp.zarr"),
+            vi3=map_store(VALUE_LOSS["fig4_3"]["n"], "vi.zarr"),
+        output:
+            csv=f"{PUDDLE_DIR}/fig4_1_3.csv",
+            fig4_1=report(f"{PUDDLE_DIR}/fig4_1.png", caption="../../report/fig4_1.rst",
+                          category="Puddle world VQ"),
+            fig4_2=report(f"{PUDDLE_DIR}/fig4_2.png", caption="../../report/fig4_2.rst",
+                          category="Puddle world VQ"),
+            fig4_3=report(f"{PUDDLE_DIR}/fig4_3.png", caption="../../report/fig4_3.rst",
+                          category="Puddle world VQ"),
+        params:
+            change=VALUE_LOSS["fig4_1"]["change"],
+            code=code_hash("vqmdp.experiments.puddle_loss", "vqmdp.plots"),
+        log:
+            logfile("puddle/fig4_1_3"),
+        benchmark:
+            benchfile("puddle/fig4_1_3")
+        script:
+            "../../scripts/puddle_fig4_1_3.py"
