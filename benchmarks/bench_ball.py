@@ -26,8 +26,9 @@ def main():
     tables = store.read_attrs(ROOT / "results/ball/tables.zarr")
     vi = store.read_attrs(ROOT / "results/ball/vi.zarr")
     grid = set(pd.read_csv(ROOT / "results/ball/vq_grid.csv")["blocking"])
-    compress = [p for p in sorted(BENCH.glob("compress_*.tsv"))
-                if p.stem.removeprefix("compress_") in grid]
+    # one benchmark per blocking: results/benchmarks/ball/vq/blocking~{name}/compress.tsv
+    compress = [p for p in sorted(BENCH.glob("vq/blocking~*/compress.tsv"))
+                if p.parent.name.removeprefix("blocking~") in grid]
     per = pd.DataFrame([pd.read_csv(p, sep="\t").iloc[0] for p in compress])
     rows = [
         ("tables (both, Monte Carlo)", tables["robot_seconds"] + tables["ball_seconds"], 30.0,
