@@ -11,6 +11,7 @@ from vqmdp.experiments import ball as eb
 from vqmdp.experiments import ball_vq as ev
 from vqmdp.sim import ball as sim
 from vqmdp.tasks import ball as tb
+from vqmdp.tasks.ball_blockings import grid_from, xy_blocking
 from vqmdp.vq.blocking import Blocking
 from vqmdp.vq.entropy import normalised_entropy
 from vqmdp.vq.partition import Partition
@@ -19,7 +20,7 @@ from vqmdp.vq.partition import Partition
 @pytest.fixture(scope="module")
 def chain(tmp_path_factory):
     d = tmp_path_factory.mktemp("ball")
-    grid = eb.grid_from("coarse")
+    grid = grid_from("coarse")
     eb.build_tables(grid.to_dict(), d / "tables.zarr", d / "a.csv", d / "b.csv", 3000, 1500,
                     0.01, 0)
     eb.value_iterate(d / "tables.zarr", d / "vi.zarr", "zero", 3000)
@@ -80,7 +81,7 @@ def test_entropy_of_constant_map_is_zero():
 
 def test_compress_blocking_maps_equal_their_policies(chain, tmp_path):
     d, grid = chain
-    widths = ev.xy_blocking(grid, 3)
+    widths = xy_blocking(grid, 3)
     df = ev.compress_blocking(d / "tables.zarr", d / "vi.zarr", widths, tmp_path / "m.csv",
                               tmp_path / "l.npz", 3, 200, 100, 0, "cells")
     n_vectors = int(df["n_vectors"].iloc[0])

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import copy
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -57,6 +59,18 @@ def test_chapter4_overlay_passes_and_changes_only_puddle_vq():
     assert merged["puddle"]["vq"]["vqvi"]["maps"] == [10, 20, 40, 100, 200]
     assert merged["puddle"]["vq"]["blocking_study"]["in_all"] is True
     assert merged["puddle"]["vq"]["n_codewords"] == default["puddle"]["vq"]["n_codewords"]
+
+
+def test_a_config_check_loads_no_experiment():
+    """Validating every section (the ball's blockings included) stays below the experiments."""
+    code = ("import sys\nfrom vqmdp.config import load_config\n"
+            f"load_config({str(ROOT / 'config.yaml')!r})\n"
+            "print(sorted(m for m in sys.modules if m.startswith('vqmdp.')))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "vqmdp.tasks.ball_blockings" in proc.stdout
+    assert "vqmdp.experiments" not in proc.stdout, proc.stdout
 
 
 def test_default_schema_ships_inside_the_package():
