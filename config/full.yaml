@@ -96,6 +96,8 @@ acrobot:                         # the height task, thesis ch. 5: made on demand
     map: normal
     n_codewords: [1, 2, 4, 8, 16, 32, 64, 128, 256]
     lloyd_max_iterations: 100
+  figures:                       # Fig. 5.14 draws the map beside its VQ map of this N_c
+    fig5_14: {n_codewords: 1}
 ball:                              # going to ball, thesis Sec. 6.2: made on demand
   in_all: true
   grid: thesis                     # Table 6.1 (765,450 states); 'coarse' for tests

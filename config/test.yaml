@@ -75,6 +75,7 @@ acrobot:                         # a coarse-velocity grid: the whole chain in se
     map: normal
     n_codewords: [1, 2, 4, 8, 16, 32, 64, 128]
     lloyd_max_iterations: 20
+  figures: {fig5_14: {n_codewords: 1}}
 ball:                              # the coarse grid (6,300 states): the whole chain in seconds
   in_all: false
   grid: coarse

@@ -197,3 +197,6 @@ acrobot:
     - 1
     - 1000
     lloyd_max_iterations: 20
+  figures:
+    fig5_14:
+      n_codewords: 1

@@ -203,6 +203,9 @@ acrobot:
     - 64
     - 128
     lloyd_max_iterations: 20
+  figures:
+    fig5_14:
+      n_codewords: 1
 ball:
   in_all: false
   grid: coarse

@@ -30,3 +30,6 @@ acrobot:
     - 64
     - 128
     lloyd_max_iterations: 20
+  figures:
+    fig5_14:
+      n_codewords: 1

@@ -121,7 +121,7 @@ $defs:
     description: Acrobot height task, thesis ch. 5.
     type: object
     additionalProperties: false
-    required: [in_all, maps, substeps, theta, max_sweeps, max_time_s, vq]
+    required: [in_all, maps, substeps, theta, max_sweeps, max_time_s, vq, figures]
     properties:
       in_all:
         description: Whether the default target builds the Acrobot tables and figures.
@@ -152,6 +152,18 @@ $defs:
             uniqueItems: true
             items: {type: integer, minimum: 1}
           lloyd_max_iterations: {type: integer, minimum: 1}
+      figures:
+        type: object
+        additionalProperties: false
+        required: [fig5_14]
+        properties:
+          fig5_14:
+            description: The torque and y2 records of the map and of one of its VQ maps.
+            type: object
+            additionalProperties: false
+            required: [n_codewords]
+            properties:
+              n_codewords: {type: integer, minimum: 1, description: "N_c of the VQ map drawn (one of acrobot.vq.n_codewords; the thesis: 1)."}
   sizes:
     type: array
     minItems: 1

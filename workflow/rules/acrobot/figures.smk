@@ -18,7 +18,7 @@ if ACROBOT:
             fig5_14=report(f"{ACROBOT_DIR}/fig5_14.png", caption="../../report/acrobot.rst",
                            category="Acrobot"),
         params:
-            motion_n_codewords=1,
+            motion_n_codewords=ACROBOT["figures"]["fig5_14"]["n_codewords"],
             code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots_acrobot"),
         log:
             logfile("acrobot/figures"),
