@@ -4,8 +4,6 @@
 # (Paramspace's style: n~40, map~normal, blocking~w1-3-6-9-15).
 import os
 
-from snakemake.utils import Paramspace
-
 from vqmdp.codehash import code_hash
 from vqmdp.config import validate_config
 

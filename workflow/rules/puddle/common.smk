@@ -1,5 +1,6 @@
 # Puddle world (thesis ch. 2-4): its config sections, default targets and store paths.
 import pandas as pd
+from snakemake.utils import Paramspace
 
 PUDDLE = config["puddle"]
 PUDDLE_N = PUDDLE["n"]
