@@ -223,3 +223,20 @@ def test_ascending_sweeps_equal_plain_sweeps(coarse_tables):
     warm = bd.value_iteration(bd.FactoredMDP(coarse_tables, op.terminal), "zero", C0=below)
     assert warm.converged and len(warm.deltas) < len(res.deltas)
     assert_array_equal(warm.costs, res.costs)
+
+
+def test_action_tables_share_one_format():
+    """Table 6.2's walks and Table 6.11's walks and kicks in the one ActionTable format."""
+    walks = [("Stay", 0.0, 0.0, 0.0), ("Forward", 0.0, 113.0, 0.0)]
+    kicks = [("KickForward", 2000.0, 0.0), ("KickRight", 2000.0, -75.0)]
+    table = robocup.ActionTable.from_rows(walks, kicks)
+    assert table.names == ("Stay", "Forward", "KickForward", "KickRight")
+    assert_array_equal(table.is_kick, [False, False, True, True])
+    assert_array_equal(table.displacements[3], [0.0, 0.0, 0.0])      # a kick leaves the pose
+    assert_array_equal(table.kick_targets[3], [2000.0, -75.0])
+    sub = table.subset(["KickRight", "Forward"])
+    assert_array_equal(sub.displacements, [[0, 0, 0], [0, 113, 0]])
+    assert sub.index("Forward") == 1 and not b.ACTION_TABLE.is_kick.any()
+    assert b.ACTION_TABLE.n_actions == 38 and b.ACTION_TABLE.index("TurnLeft") == 2
+    with pytest.raises(ValueError, match="distinct"):
+        robocup.ActionTable.from_rows(walks + [("Stay", 1.0, 0.0, 0.0)])

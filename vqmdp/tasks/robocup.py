@@ -36,29 +36,49 @@ OWN_GOAL = (-2100.0, 0.0)     # the yellow goal's centre
 
 @dataclass(frozen=True)
 class ActionTable:
-    """A task's actions as data, the format of Tables 6.2, 6.11 and C.3: names and
-    displacements (delta_x [mm] to the right, delta_y [mm] forward, delta_theta [deg] to the
-    left) in the robot's frame. The row order is the action index (it decides ties)."""
+    """A task's actions as data, the format of Tables 6.2, 6.11 and C.3: names, displacements
+    (delta_x [mm] to the right, delta_y [mm] forward, delta_theta [deg] to the left) in the
+    robot's frame, and for kicks (Table 6.11(b)) the ball's (r_after [mm], phi_after [deg])
+    seen from the robot, whose pose a kick leaves unchanged (NaN for walks). The row order is
+    the action index (it decides ties)."""
 
     names: tuple
     displacements: np.ndarray  # (M, 3) float64
+    kick_targets: np.ndarray   # (M, 2) float64, NaN for walks
 
     @classmethod
-    def from_rows(cls, rows) -> ActionTable:
-        """From (name, delta_x, delta_y, delta_theta) rows."""
-        names = tuple(str(r[0]) for r in rows)
+    def from_rows(cls, walks, kicks=()) -> ActionTable:
+        """From (name, delta_x, delta_y, delta_theta) walks, then (name, r_after, phi_after)
+        kicks."""
+        names = tuple(str(r[0]) for r in walks) + tuple(str(r[0]) for r in kicks)
         if len(set(names)) != len(names):
             raise ValueError("action names must be distinct")
-        disp = np.array([r[1:] for r in rows], dtype=np.float64).reshape(len(rows), 3)
-        disp.setflags(write=False)
-        return cls(names, disp)
+        disp = np.zeros((len(names), 3))
+        disp[:len(walks)] = np.array([r[1:] for r in walks], dtype=np.float64).reshape(-1, 3)
+        targets = np.full((len(names), 2), np.nan)
+        targets[len(walks):] = np.array([r[1:] for r in kicks], dtype=np.float64).reshape(-1, 2)
+        for a in (disp, targets):
+            a.setflags(write=False)
+        return cls(names, disp, targets)
 
     @property
     def n_actions(self) -> int:
         return len(self.names)
 
+    @property
+    def is_kick(self) -> np.ndarray:
+        return ~np.isnan(self.kick_targets[:, 0])
+
     def index(self, name: str) -> int:
         return self.names.index(name)
+
+    def subset(self, names) -> ActionTable:
+        """The actions of ``names``, in that order (a robot's own set, Table 6.11)."""
+        rows = [self.index(n) for n in names]
+        disp, targets = self.displacements[rows].copy(), self.kick_targets[rows].copy()
+        for a in (disp, targets):
+            a.setflags(write=False)
+        return ActionTable(tuple(names), disp, targets)
 
 
 # ----------------------------------------------------------------------------- motion
