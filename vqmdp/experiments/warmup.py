@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import dp
+from ..checkpoint import count_and_copy
 from ..sim import puddle as sim
 from ..tasks import puddle
 from ..vq.lloyd import lloyd
@@ -25,6 +26,7 @@ def compile_kernels(path=None) -> float:
         result = dp.value_iteration(mdp, theta=1e-3)
         dp.policy_evaluation(mdp, result.policy, theta=1e-3)
         dp.q_values(mdp, result.V)
+    count_and_copy(result.V, np.zeros_like(result.V))   # the sweep log's change count
     sim.evaluate(result.policy, 10, np.array([[0.5, 0.5]]), max_steps=5)
     sim.visit_counts(result.policy, 10, np.array([[0.5, 0.5]]), max_steps=5)
     table = np.random.default_rng(0).random((6, 3, 4))
