@@ -240,3 +240,12 @@ def test_action_tables_share_one_format():
     assert b.ACTION_TABLE.n_actions == 38 and b.ACTION_TABLE.index("TurnLeft") == 2
     with pytest.raises(ValueError, match="distinct"):
         robocup.ActionTable.from_rows(walks + [("Stay", 1.0, 0.0, 0.0)])
+
+
+def test_walls_cut_the_corners_and_open_the_goals():
+    x = np.array([0.0, 2100.0, 2000.0, 1900.0, 2250.0, 2250.0, 2401.0, -2250.0])
+    y = np.array([0.0, 1350.0, 1200.0, 1200.0, 299.0, 301.0, 0.0, -100.0])
+    # centre; corner point; 250 mm from the corner (behind the wall, legs 300 mm); 350 mm
+    # from it; inside the sky-blue goal; beside it; behind its back wall; the yellow goal
+    assert_array_equal(robocup.inside_walls(x, y),
+                       [True, False, False, True, True, False, False, True])

@@ -32,6 +32,17 @@ GOAL_WIDTH = 600.0
 GOAL_DEPTH = 300.0
 GOAL = (2100.0, 0.0)          # the sky-blue goal's centre, the point phi_G aims at (Eq. 6.5)
 OWN_GOAL = (-2100.0, 0.0)     # the yellow goal's centre
+CORNER_LEG = 300.0            # each corner is cut by an isosceles triangle wall of this leg
+
+
+def inside_walls(x, y):
+    """Whether field points lie inside the walls: on the carpet but for the four corner
+    triangles, or inside a goal (600 mm across, 300 mm deep). Vectorised."""
+    x, y = np.abs(np.asarray(x, dtype=np.float64)), np.abs(np.asarray(y, dtype=np.float64))
+    carpet = (x <= FIELD_X[1]) & (y <= FIELD_Y[1])
+    corner = (FIELD_X[1] - x) + (FIELD_Y[1] - y) < CORNER_LEG
+    goal = (x > FIELD_X[1]) & (x <= FIELD_X[1] + GOAL_DEPTH) & (y <= GOAL_WIDTH / 2)
+    return (carpet & ~corner) | goal
 
 
 @dataclass(frozen=True)
