@@ -43,9 +43,15 @@ def test_value_iteration_store(chain):
     attrs = store.read_attrs(d / "vi.zarr")
     deltas = store.read_array(d / "vi.zarr", "deltas")
     assert deltas[-1] == 0 and attrs["sweeps"] == deltas.size
-    df = eb.fig6_10(d / "vi.zarr", d / "fig6_10.csv")
+    df = eb.fig6_10(d / "vi.zarr", d / "fig6_10.csv", d / "fig6_10_times.csv")
     assert len(df) == deltas.size
-    t = eb.table6_4(d / "tables.zarr", d / "vi.zarr", d / "table6_4.csv")
+    # the result table holds no wall-clock column; the times table holds them, sweep by sweep
+    assert list(pd.read_csv(d / "fig6_10.csv").columns) == ["sweep", "delta_steps"]
+    times = pd.read_csv(d / "fig6_10_times.csv")
+    assert list(times["sweep"]) == list(df["sweep"]) and (times["seconds"] > 0).all()
+    assert_allclose(times["elapsed_s"], np.cumsum(store.read_array(d / "vi.zarr", "seconds")),
+                    rtol=1e-5)
+    t = eb.table6_4(d / "tables.zarr", d / "vi.zarr", d / "table6_4_times.csv")
     assert (t["time_s"] > 0).all()
 
 

@@ -20,7 +20,7 @@ BASELINE_TARGETS = [f"results/puddle/{name}" for name in
                     ("fig2_15.png", "fig2_17.png", "fig2_18.png", "fig3_16.png", "fig3_17.png",
                      "fig3_18.png", "table3_2.csv", "fig4_16.png", "peers.png")]
 ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
-                   ("table5_4.csv", "table5_5.csv", "table5_6.csv", "fig5_2.png", "fig5_4.png",
+                   ("table5_4.csv", "table5_5_times.csv", "table5_6.csv", "fig5_2.png", "fig5_4.png",
                     "fig5_7.png", "fig5_15.png")]
 needs_snakemake = pytest.mark.skipif(shutil.which("snakemake") is None,
                                      reason="snakemake is not installed")

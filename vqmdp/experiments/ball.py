@@ -114,12 +114,16 @@ def load_policy(vi_path):
         np.int64)
 
 
-def fig6_10(vi_path, csv_path) -> pd.DataFrame:
+def fig6_10(vi_path, csv_path, times_path) -> pd.DataFrame:
+    """Delta per sweep (``csv_path``, the same on every run) and the wall-clock time of each
+    sweep (``times_path``, which differs from run to run and machine to machine)."""
     deltas = store.read_array(vi_path, "deltas")
     seconds = store.read_array(vi_path, "seconds")
-    df = pd.DataFrame({"sweep": np.arange(1, deltas.size + 1), "delta_steps": deltas,
-                       "seconds": seconds, "elapsed_s": np.cumsum(seconds)})
+    sweep = np.arange(1, deltas.size + 1)
+    df = pd.DataFrame({"sweep": sweep, "delta_steps": deltas})
     df.to_csv(csv_path, index=False, float_format="%.6g")
+    pd.DataFrame({"sweep": sweep, "seconds": seconds, "elapsed_s": np.cumsum(seconds)}).to_csv(
+        times_path, index=False, float_format="%.6g")
     return df
 
 

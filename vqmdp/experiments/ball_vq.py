@@ -115,7 +115,6 @@ def compress_blocking(tables_path, vi_path, widths, csv_path, labels_path, n_par
                      "changed_actions": int((vq_policy != policy).sum()),
                      "distortion_total": float(sum(cl[c].total for _, cl in per_part))})
     df = pd.DataFrame(rows)
-    df["pnn_seconds"] = pnn_seconds
     df.to_csv(csv_path, index=False, float_format="%.6g")
     np.savez_compressed(labels_path, **labels)
     log.info("%s: PNN %.1f s, %d maps", blocking_name(widths), pnn_seconds, len(rows))

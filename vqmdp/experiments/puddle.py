@@ -99,8 +99,7 @@ def evaluate(vi_path, path, starts_per_axis: int, seed: int, max_steps: int) -> 
     policy = store.read_array(vi_path, "policy").astype(np.int64)
     ev = sim.evaluate(policy, n, sim.start_points(starts_per_axis), seed=seed, max_steps=max_steps)
     out = {"n": n, "N": n * n, "size_bits": int(attrs["size_bits"]), **ev.summary(),
-           "seed": seed, "max_steps": max_steps, "sweeps": int(attrs["sweeps"]),
-           "value_iteration_s": float(attrs["seconds"])}
+           "seed": seed, "max_steps": max_steps, "sweeps": int(attrs["sweeps"])}
     Path(path).write_text(json.dumps(out, indent=1))
     log.info("n=%d: -J = %.3f +- %.3f, %d capped", n, out["minus_J_steps"],
              out["minus_J_stderr"], out["capped_runs"])
@@ -114,7 +113,7 @@ def size_efficiency_table(evaluation_paths, path) -> pd.DataFrame:
     df["thesis_minus_J_steps"] = [THESIS_MINUS_J.get(n, np.nan) for n in df["n"]]
     cols = ["N", "size_bits", "minus_J_steps", "minus_J_stderr", "capped_runs",
             "thesis_minus_J_steps", "minus_J_steps_penalty_left", "minus_J_steps_outside_goal",
-            "mean_steps", "n_runs", "starts_in_goal", "sweeps", "value_iteration_s"]
+            "mean_steps", "n_runs", "starts_in_goal", "sweeps"]
     df = df[cols]
     df.to_csv(path, index=False, float_format="%.6g")
     return df

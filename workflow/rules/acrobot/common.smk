@@ -27,7 +27,7 @@ if ACROBOT:
     ACROBOT_VQ_FIGURES = {k: c for k, c in ACROBOT_VQ_FIGURES.items()
                           if c in ACROBOT["vq"]["n_codewords"]}
     ACROBOT_TARGETS = [f"{ACROBOT_DIR}/{name}" for name in
-                       ["table5_4.csv", "table5_5.csv", "table5_6.csv", "fig5_2.png", "fig5_3.png",
+                       ["table5_4.csv", "table5_5_times.csv", "table5_6.csv", "fig5_2.png", "fig5_3.png",
                         "fig5_4.png", "fig5_5.png", "fig5_14.png", "fig5_15.png", "table7_5.csv",
                         "fig7_3.png", "fig7_4.png", "tableA_1.csv", "tableA_2.csv",
                         "tableA_3.csv"]

@@ -23,7 +23,7 @@ if ACROBOT:
             times=acrobot_vq("times.csv"),
             table5_4=f"{ACROBOT_DIR}/table5_4.csv",
         output:
-            table5_5=f"{ACROBOT_DIR}/table5_5.csv",
+            table5_5_times=f"{ACROBOT_DIR}/table5_5_times.csv",
             table5_6=f"{ACROBOT_DIR}/table5_6.csv",
             fig5_15=report(f"{ACROBOT_DIR}/fig5_15.png", caption="../../report/acrobot.rst",
                            category="Acrobot"),

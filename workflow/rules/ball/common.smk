@@ -23,8 +23,8 @@ if BALL:
         BALL["vq"]["max_elements"])]
     BALL_XY_BLOCKING = blocking_name(xy_blocking(grid_from(BALL["grid"]), BALL["vq"]["n_parts"]))
     BALL_TARGETS = [f"{BALL_DIR}/{name}" for name in
-                    ["table6_3a.csv", "table6_3b.csv", "fig6_10.csv", "fig6_10.png",
-                     "table6_4.csv", "fig6_11.png", "fig6_12.png", "fig6_13.png",
+                    ["table6_3a.csv", "table6_3b.csv", "fig6_10.csv", "fig6_10_times.csv",
+                     "fig6_10.png", "table6_4_times.csv", "fig6_11.png", "fig6_12.png", "fig6_13.png",
                      "evaluation.json", "table6_5.csv", "fig6_14.csv", "fig6_14.png",
                      "table6_6.csv", "table6_7.csv", "table6_8.csv", "fig6_15.csv",
                      "fig6_15.png", "fig6_16.png", "fig6_17.png", "chosen.json",

@@ -9,8 +9,9 @@ if BALL:
             vi=f"{BALL_DIR}/vi.zarr",
         output:
             fig6_10_csv=f"{BALL_DIR}/fig6_10.csv",
+            fig6_10_times=f"{BALL_DIR}/fig6_10_times.csv",  # wall-clock, apart from the results
             fig6_10=report(f"{BALL_DIR}/fig6_10.png", caption="../../report/ball.rst", category="Ball"),
-            table6_4=f"{BALL_DIR}/table6_4.csv",
+            table6_4_times=f"{BALL_DIR}/table6_4_times.csv",
             fig6_11=report(f"{BALL_DIR}/fig6_11.png", caption="../../report/ball.rst", category="Ball"),
             fig6_12=report(f"{BALL_DIR}/fig6_12.png", caption="../../report/ball.rst", category="Ball"),
             fig6_13=report(f"{BALL_DIR}/fig6_13.png", caption="../../report/ball.rst", category="Ball"),
