@@ -22,7 +22,7 @@ LAYERS = (
     {"baselines"},               # what VQ maps are compared with
     {"plots"},                   # figures
     {"experiments"},             # store-to-store steps of the workflow
-    {"config"},                  # config checks
+    {"config", "rerun"},         # config checks; running the workflow after a kill
     {"cli"},                     # the command line
 )
 LAYER = {part: k for k, parts in enumerate(LAYERS) for part in parts}

@@ -1,8 +1,9 @@
-"""Command line: ``vqmdp validate``, ``vqmdp inspect``, ``vqmdp puddle``."""
+"""Command line: ``vqmdp run``, ``vqmdp validate``, ``vqmdp inspect``, ``vqmdp puddle``."""
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
@@ -76,9 +77,27 @@ def _puddle(args) -> int:
     return 0
 
 
+def _run(args) -> int:
+    from . import rerun
+
+    try:
+        command = rerun.prepare(args.snakemake_args)
+    except rerun.Busy as err:
+        print(f"vqmdp run: {err}", file=sys.stderr)
+        return 3
+    sys.stdout.flush()
+    # Snakemake takes this process's place, so Ctrl-C reaches it as if it had been started
+    # directly (a parent that waited would kill it and leave the locks behind)
+    os.execv(command[0], command)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="vqmdp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", aliases=["resume"],
+                       help="run Snakemake with these arguments; after a kill, the same command "
+                            "resumes (stale locks removed, --rerun-incomplete)")
+    p.set_defaults(func=_run)
     p = sub.add_parser("validate", help="check a workflow config against the schema")
     p.add_argument("config")
     p.set_defaults(func=_validate)
@@ -94,7 +113,12 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-steps", type=int, default=1000)
     p.set_defaults(func=_puddle)
-    args = parser.parse_args(argv)
+    # every argument that vqmdp does not know goes to Snakemake, in its order
+    args, extra = parser.parse_known_args(argv)
+    if args.func is _run:
+        args.snakemake_args = extra
+    elif extra:
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         return args.func(args)
     except (ValueError, OSError) as err:
