@@ -1,0 +1,199 @@
+"""Black box: the workflow on config/test.yaml, its whole process group killed by SIGKILL (as a
+power cut or the out-of-memory killer does), then the README's recipe followed literally (the
+same ``vqmdp run`` command again) finishes the run, and every result table (CSV, and the JSON
+summaries beside them) is byte for byte that of an uninterrupted run.
+
+The fast version kills five runs of the smallest targets, each while a job of a chosen stage
+runs (value iteration, clustering, evaluation of a map or of a VQ map), at a random moment of
+that job; the slow one kills runs of the whole test config at random wall-clock moments."""
+from __future__ import annotations
+
+import importlib.util
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+from vqmdp import rerun
+
+ROOT = Path(__file__).resolve().parent.parent
+SMALL_TARGETS = ["results/puddle/fig2_13.csv",
+                 "results/puddle/vq/n~10/wx~10/wy~1/distortion~state_value/evaluation.csv"]
+# stage of each fast seed: its rule and how many of its jobs the small targets hold
+STAGES = [("puddle_value_iteration", 2), ("puddle_cluster", 1), ("puddle_evaluate_vq", 1),
+          ("puddle_evaluate", 2), ("puddle_value_iteration", 2)]
+JOB_START = re.compile(r"^(?:local)?rule (\w+):", re.M)
+RUN_TIMEOUT_S = 600
+needs_snakemake = pytest.mark.skipif(importlib.util.find_spec("snakemake") is None,
+                                     reason="snakemake is not installed")
+
+
+def recipe(targets):
+    """The README's command (run from the workflow's directory); the same after a kill."""
+    return [sys.executable, "-m", "vqmdp.cli", "run", "--cores", "2", "-s",
+            str(ROOT / "Snakefile"), *targets, "--configfile", str(ROOT / "config" / "test.yaml")]
+
+
+def finish(directory, targets) -> str:
+    done = subprocess.run(recipe(targets), cwd=directory, capture_output=True, text=True,
+                          timeout=RUN_TIMEOUT_S)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-4000:]
+    return done.stdout + done.stderr
+
+
+def result_tables(directory) -> dict[str, bytes]:
+    """Every result table under results/: not the logs, not the benchmarks' timings, and not
+    the stores' metadata (``zarr.json`` records when and how fast the store was made)."""
+    results = Path(directory) / "results"
+    return {str(p.relative_to(results)): p.read_bytes() for p in sorted(results.rglob("*"))
+            if p.suffix in (".csv", ".json") and p.relative_to(results).parts[0]
+            not in ("logs", "benchmarks") and not any(d.endswith(".zarr") for d in p.parts)}
+
+
+def wait_until_gone(pgid, timeout_s=30.0):
+    """Until no live (non-zombie) process is left in the killed process group."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        alive = []
+        for p in psutil.process_iter(["pid", "status"]):
+            try:
+                if os.getpgid(p.pid) == pgid and p.info["status"] != psutil.STATUS_ZOMBIE:
+                    alive.append(p.pid)
+            except (ProcessLookupError, psutil.Error):
+                pass
+        if not alive:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"processes {alive} of group {pgid} outlived SIGKILL")
+
+
+def killed_run(directory, targets, when) -> str:
+    """Start the recipe in its own process group and SIGKILL the whole group at the moment
+    ``when(output_so_far, seconds_since_start)`` first returns a delay (seconds from then);
+    returns the output up to the kill."""
+    proc = subprocess.Popen(recipe(targets), cwd=directory, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    t0, out, timer = time.monotonic(), [], None
+
+    def kill():
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+    # the clock also ticks while Snakemake prints nothing
+    ticker_stop = threading.Event()
+
+    def tick():
+        while not ticker_stop.wait(0.1):
+            check()
+
+    lock = threading.Lock()
+
+    def check():
+        nonlocal timer
+        with lock:
+            if timer is None:
+                delay = when("".join(out), time.monotonic() - t0)
+                if delay is not None:
+                    timer = threading.Timer(delay, kill)
+                    timer.start()
+
+    ticker = threading.Thread(target=tick, daemon=True)
+    ticker.start()
+    try:
+        for line in proc.stdout:
+            out.append(line)
+            check()
+        proc.wait(timeout=RUN_TIMEOUT_S)
+    finally:
+        ticker_stop.set()
+        if proc.poll() is None:
+            kill()
+    text = "".join(out)
+    assert proc.returncode == -signal.SIGKILL, f"the run ended before the kill:\n{text[-3000:]}"
+    wait_until_gone(proc.pid)
+    return text
+
+
+def at_job(rule, occurrence, delay_s):
+    """Kill ``delay_s`` after the ``occurrence``-th job of ``rule`` starts."""
+    def when(out, _elapsed):
+        return delay_s if len([r for r in JOB_START.findall(out) if r == rule]) >= occurrence \
+            else None
+    return when
+
+
+def at_second(moment_s):
+    def when(_out, elapsed):
+        return 0.0 if elapsed >= moment_s else None
+    return when
+
+
+def check_resume(directory, targets, when, reference):
+    text = killed_run(directory, targets, when)
+    # the scenario of the issue: Snakemake's lock is left behind by the kill
+    assert rerun.lock_files(directory), "SIGKILL left no lock: nothing was tested"
+    finish(directory, targets)
+    got = result_tables(directory)
+    assert sorted(got) == sorted(reference)
+    differ = [name for name in reference if got[name] != reference[name]]
+    assert not differ, f"differ from the uninterrupted run: {differ}\n{text[-2000:]}"
+    return text
+
+
+@pytest.fixture(scope="module")
+def small_reference(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("reference")
+    finish(directory, SMALL_TARGETS)
+    tables = result_tables(directory)
+    assert "puddle/fig2_13.csv" in tables and len(tables) == 6  # 2 CSVs, 4 JSON
+    return tables
+
+
+@needs_snakemake
+@pytest.mark.parametrize("seed", range(len(STAGES)))
+def test_recipe_resumes_after_sigkill_during_a_stage(seed, small_reference, tmp_path):
+    rule, jobs = STAGES[seed]
+    rng = random.Random(seed)
+    occurrence, delay_s = rng.randint(1, jobs), rng.uniform(0.0, 1.0)
+    text = check_resume(tmp_path, SMALL_TARGETS, at_job(rule, occurrence, delay_s),
+                        small_reference)
+    assert JOB_START.findall(text).count(rule) >= occurrence
+
+
+def test_no_wall_clock_column_in_the_result_tables(small_reference):
+    """A rerun writes the same tables only if none holds a time of the run itself."""
+    from io import StringIO
+
+    import pandas as pd
+
+    for name, data in small_reference.items():
+        if name.endswith(".csv"):
+            columns = pd.read_csv(StringIO(data.decode())).columns
+            assert not [c for c in columns if re.search(r"_s$|seconds|elapsed", c)], name
+
+
+@pytest.fixture(scope="module")
+def full_reference(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("reference_all")
+    t0 = time.monotonic()
+    finish(directory, ["all"])
+    return result_tables(directory), time.monotonic() - t0
+
+
+@pytest.mark.slow
+@needs_snakemake
+@pytest.mark.parametrize("seed", range(10, 18))
+def test_recipe_resumes_after_sigkill_at_random_moments(seed, full_reference, tmp_path):
+    tables, seconds = full_reference
+    moment_s = random.Random(seed).uniform(2.0, 0.9 * seconds)
+    check_resume(tmp_path, ["all"], at_second(moment_s), tables)
