@@ -111,10 +111,10 @@ def evaluate(vi_path, path, max_time: float, name: str = "") -> dict:
     else:
         grid, policy = load_policy(vi_path)
         size = StateActionMap(policy.astype(np.int64), len(TORQUES)).size_bits
-    t0 = time.perf_counter()
+    # no wall-clock time in the result (the job's benchmark has it), so reruns write the same
     ev = sim.evaluate(grid, policy, max_time=max_time)
     out = {"map": name, **grid.to_dict(), "size_bits": size, **ev.summary(),
-           "max_time_s": max_time, "seconds": round(time.perf_counter() - t0, 3)}
+           "max_time_s": max_time}
     Path(path).write_text(json.dumps(out, indent=1))
     log.info("%s: %d / %d succeed, avg %.2f s, worst %.2f s", name, out["successes"],
              out["trials"], out["avg_time_s"], out["worst_time_s"])
