@@ -105,3 +105,17 @@ def test_only_run_passes_unknown_arguments_on(capsys):
     with pytest.raises(SystemExit) as exit_:
         cli.main(["validate", "config.yaml", "--cores", "2"])
     assert exit_.value.code == 2 and "unrecognized arguments: --cores 2" in capsys.readouterr().err
+
+
+def test_two_runs_take_turns(tmp_path):
+    """While one ``vqmdp run`` checks and unlocks, a second one waits for its turn."""
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time\nfrom vqmdp import rerun\n"
+         "with rerun.one_at_a_time(sys.argv[1]):\n    print('held', flush=True)\n"
+         "    time.sleep(1.0)\n", str(tmp_path)], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline() == "held\n"
+    t0 = time.monotonic()
+    with rerun.one_at_a_time(tmp_path):
+        waited = time.monotonic() - t0
+    holder.wait()
+    assert waited > 0.5, "both held the lock at once"

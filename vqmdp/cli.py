@@ -80,15 +80,16 @@ def _puddle(args) -> int:
 def _run(args) -> int:
     from . import rerun
 
-    try:
-        command = rerun.prepare(args.snakemake_args)
-    except rerun.Busy as err:
-        print(f"vqmdp run: {err}", file=sys.stderr)
-        return 3
-    sys.stdout.flush()
-    # Snakemake takes this process's place, so Ctrl-C reaches it as if it had been started
-    # directly (a parent that waited would kill it and leave the locks behind)
-    os.execv(command[0], command)
+    with rerun.one_at_a_time(rerun.workflow_directory(args.snakemake_args)):
+        try:
+            command = rerun.prepare(args.snakemake_args)
+        except rerun.Busy as err:
+            print(f"vqmdp run: {err}", file=sys.stderr)
+            return 3
+        sys.stdout.flush()
+        # Snakemake takes this process's place, so Ctrl-C reaches it as if it had been started
+        # directly (a parent that waited would kill it and leave the locks behind)
+        os.execv(command[0], command)
 
 
 def main(argv=None) -> int:

@@ -18,9 +18,14 @@ When such a process is alive and the locks are there, :func:`prepare` refuses (:
 Otherwise it removes stale locks with ``snakemake --unlock`` (the same arguments, so the same
 workflow and config) and returns the command to run: the arguments with ``--rerun-incomplete``,
 which reruns the jobs the kill cut short; they resume from their checkpoints.
+
+Two ``vqmdp run`` started at once take turns (:func:`one_at_a_time`) from the check to the
+moment Snakemake replaces them, so one cannot remove the lock of the run the other started.
 """
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 import subprocess
 import sys
@@ -84,6 +89,18 @@ def live_snakemake(directory) -> list[tuple[int, str]]:
         if cwd == directory or directory in cwd.parents:
             found.append((info["pid"], " ".join(info["cmdline"])))
     return found
+
+
+@contextlib.contextmanager
+def one_at_a_time(directory):
+    """Hold an exclusive lock on ``.snakemake/vqmdp_run.flock`` of ``directory``. The file is
+    opened close-on-exec, so an ``exec`` of Snakemake inside the block releases it: by then
+    the process is Snakemake and :func:`live_snakemake` sees it."""
+    path = Path(directory) / ".snakemake" / "vqmdp_run.flock"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
 
 
 def prepare(args, snakemake=None) -> list[str]:
