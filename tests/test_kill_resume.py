@@ -81,7 +81,7 @@ def killed_run(directory, targets, when) -> str:
     returns the output up to the kill."""
     proc = subprocess.Popen(recipe(targets), cwd=directory, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
-    t0, out, timer = time.monotonic(), [], None
+    t0, out, stop, timers = time.monotonic(), [], threading.Event(), []
 
     def kill():
         try:
@@ -89,33 +89,25 @@ def killed_run(directory, targets, when) -> str:
         except ProcessLookupError:
             pass
 
-    # the clock also ticks while Snakemake prints nothing
-    ticker_stop = threading.Event()
+    def watch():
+        # a clock of its own: the moment may come while Snakemake prints nothing
+        while not stop.wait(0.05):
+            delay = when("".join(out), time.monotonic() - t0)
+            if delay is not None:
+                timers.append(threading.Timer(delay, kill))
+                timers[0].start()
+                return
 
-    def tick():
-        while not ticker_stop.wait(0.1):
-            check()
-
-    lock = threading.Lock()
-
-    def check():
-        nonlocal timer
-        with lock:
-            if timer is None:
-                delay = when("".join(out), time.monotonic() - t0)
-                if delay is not None:
-                    timer = threading.Timer(delay, kill)
-                    timer.start()
-
-    ticker = threading.Thread(target=tick, daemon=True)
-    ticker.start()
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
     try:
         for line in proc.stdout:
             out.append(line)
-            check()
         proc.wait(timeout=RUN_TIMEOUT_S)
     finally:
-        ticker_stop.set()
+        stop.set()
+        for timer in timers:
+            timer.cancel()
         if proc.poll() is None:
             kill()
     text = "".join(out)
