@@ -125,8 +125,10 @@ def at_job(rule, occurrence, delay_s):
 
 
 def at_second(moment_s):
-    def when(_out, elapsed):
-        return 0.0 if elapsed >= moment_s else None
+    """Kill ``moment_s`` into the run, or at its first job if that is later (Snakemake locks
+    the directory just before it starts jobs: a kill before has nothing to resume)."""
+    def when(out, elapsed):
+        return 0.0 if elapsed >= moment_s and JOB_START.search(out) else None
     return when
 
 
