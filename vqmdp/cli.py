@@ -86,6 +86,9 @@ def _run(args) -> int:
         except rerun.Busy as err:
             print(f"vqmdp run: {err}", file=sys.stderr)
             return 3
+        except RuntimeError as err:  # snakemake --unlock failed: its own message says why
+            print(f"vqmdp run: {err}", file=sys.stderr)
+            return 2
         sys.stdout.flush()
         # Snakemake takes this process's place, so Ctrl-C reaches it as if it had been started
         # directly (a parent that waited would kill it and leave the locks behind)
