@@ -177,17 +177,27 @@ def test_no_wall_clock_column_in_the_result_tables(small_reference):
 
 
 @pytest.fixture(scope="module")
-def full_reference(tmp_path_factory):
-    directory = tmp_path_factory.mktemp("reference_all")
-    t0 = time.monotonic()
-    finish(directory, ["all"])
-    return result_tables(directory), time.monotonic() - t0
+def full_references(tmp_path_factory):
+    """(tables, seconds) of an uninterrupted run of each target, made when first asked for."""
+    made = {}
+
+    def reference(target):
+        if target not in made:
+            directory = tmp_path_factory.mktemp(f"reference_{target}")
+            t0 = time.monotonic()
+            finish(directory, [target])
+            made[target] = result_tables(directory), time.monotonic() - t0
+        return made[target]
+    return reference
 
 
 @pytest.mark.slow
 @needs_snakemake
-@pytest.mark.parametrize("seed", range(10, 18))
-def test_recipe_resumes_after_sigkill_at_random_moments(seed, full_reference, tmp_path):
-    tables, seconds = full_reference
+@pytest.mark.parametrize("target,seed", [("all", s) for s in range(10, 18)]
+                         + [("ball", s) for s in range(20, 23)])
+def test_recipe_resumes_after_sigkill_at_random_moments(target, seed, full_references,
+                                                        tmp_path):
+    """The whole test config (``all``; ``ball``, not in it) killed at random moments."""
+    tables, seconds = full_references(target)
     moment_s = random.Random(seed).uniform(2.0, 0.9 * seconds)
-    check_resume(tmp_path, ["all"], at_second(moment_s), tables)
+    check_resume(tmp_path, [target], at_second(moment_s), tables)
