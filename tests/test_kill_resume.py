@@ -51,9 +51,11 @@ def finish(directory, targets) -> str:
 
 def result_tables(directory) -> dict[str, bytes]:
     """Every result table under results/: not the logs, not the benchmarks' timings, and not
-    the stores' metadata (``zarr.json`` records when and how fast the store was made)."""
+    the stores' metadata (``zarr.json`` records when and how fast the store was made). Tables
+    of times (``*times.csv``) are there by name only: their content is the run's own."""
     results = Path(directory) / "results"
-    return {str(p.relative_to(results)): p.read_bytes() for p in sorted(results.rglob("*"))
+    return {str(p.relative_to(results)): b"" if p.name.endswith("times.csv") else p.read_bytes()
+            for p in sorted(results.rglob("*"))
             if p.suffix in (".csv", ".json") and p.relative_to(results).parts[0]
             not in ("logs", "benchmarks") and not any(d.endswith(".zarr") for d in p.parts)}
 
