@@ -414,13 +414,11 @@ class ProductMDP:
         self._axes = np.full((F, width), -1, dtype=np.int64)
         self._shift = np.zeros((F, width), dtype=np.bool_)
         self._keys = np.full((F, width), -1, dtype=np.int64)
-        self._key_size = np.ones(F, dtype=np.int64)
         ptrs, values, ps, ptr_base, row_base = [], [], [], [0], [0]
         for k, f in enumerate(self.factors):
             self._axes[k, :len(f.axes)] = f.axes
             self._shift[k, :len(f.shift)] = f.shift
             self._keys[k, :len(f.key_axes)] = f.key_axes
-            self._key_size[k] = int(np.prod([self.shape[a] for a in f.key_axes]))
             pad = np.zeros((f.values.shape[0], width), dtype=np.int64)
             pad[:, :len(f.axes)] = f.values
             ptrs.append(f.ptr + row_base[-1])
@@ -446,12 +444,12 @@ class ProductMDP:
 
     def _args(self):
         return (np.array(self.shape, dtype=np.int64), self.strides, self.action_map,
-                self._axes, self._shift, self._keys, self._key_size, self._ptr, self._ptr_base,
+                self._axes, self._shift, self._keys, self._ptr, self._ptr_base,
                 self._values, self._p, self.terminal, float(self.step_cost))
 
 
 @numba.njit(cache=True)
-def _product_q(s, a, C, shape, strides, action_map, axes, shift, keys, key_size, ptr,
+def _product_q(s, a, C, shape, strides, action_map, axes, shift, keys, ptr,
                ptr_base, values, p, terminal, step_cost, lo, hi, pos):
     """Expected cost of action a in state s (inf: not allowed), C[successor] summed over the
     product of the factors' rows; lo, hi, pos are scratch of one entry per factor."""
@@ -473,9 +471,7 @@ def _product_q(s, a, C, shape, strides, action_map, axes, shift, keys, key_size,
                 v = values[r, e]
                 if shift[f, e]:
                     v += (s // strides[ax]) % shape[ax]
-                elif v < 0:
-                    return np.inf
-                if v < 0 or v >= shape[ax]:
+                if v < 0 or v >= shape[ax]:   # off the grid, or OUT
                     return np.inf
         if hi[f] == lo[f]:
             return np.inf
@@ -505,7 +501,7 @@ def _product_q(s, a, C, shape, strides, action_map, axes, shift, keys, key_size,
 
 
 @numba.njit(cache=True)
-def _product_sweep(C, shape, strides, action_map, axes, shift, keys, key_size, ptr, ptr_base,
+def _product_sweep(C, shape, strides, action_map, axes, shift, keys, ptr, ptr_base,
                    values, p, terminal, step_cost, saturated, Q):
     """A Gauss-Seidel sweep in state order (or, with a non-empty Q, Q of every state and C
     untouched); returns the largest change."""
@@ -521,7 +517,7 @@ def _product_sweep(C, shape, strides, action_map, axes, shift, keys, key_size, p
             continue
         best = np.inf
         for a in range(action_map.shape[0]):
-            q = _product_q(s, a, C, shape, strides, action_map, axes, shift, keys, key_size,
+            q = _product_q(s, a, C, shape, strides, action_map, axes, shift, keys,
                            ptr, ptr_base, values, p, terminal, step_cost, lo, hi, pos)
             if fill_q:
                 Q[s, a] = q

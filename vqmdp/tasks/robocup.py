@@ -68,9 +68,11 @@ class ActionTable:
         disp[:len(walks)] = np.array([r[1:] for r in walks], dtype=np.float64).reshape(-1, 3)
         targets = np.full((len(names), 2), np.nan)
         targets[len(walks):] = np.array([r[1:] for r in kicks], dtype=np.float64).reshape(-1, 2)
-        for a in (disp, targets):
-            a.setflags(write=False)
         return cls(names, disp, targets)
+
+    def __post_init__(self):
+        for a in (self.displacements, self.kick_targets):
+            a.setflags(write=False)
 
     @property
     def n_actions(self) -> int:
@@ -86,10 +88,7 @@ class ActionTable:
     def subset(self, names) -> ActionTable:
         """The actions of ``names``, in that order (a robot's own set, Table 6.11)."""
         rows = [self.index(n) for n in names]
-        disp, targets = self.displacements[rows].copy(), self.kick_targets[rows].copy()
-        for a in (disp, targets):
-            a.setflags(write=False)
-        return ActionTable(tuple(names), disp, targets)
+        return ActionTable(tuple(names), self.displacements[rows], self.kick_targets[rows])
 
 
 # ----------------------------------------------------------------------------- motion
