@@ -15,12 +15,12 @@ import numpy as np
 import pandas as pd
 
 from .. import store
-from ..checkpoint import ResumableSweeps, fingerprint
+from ..checkpoint import fingerprint
 from ..mdp import factored as fm
-from ..samap import StateActionMap
 from ..sim import ball as sim
 from ..tasks import ball as tb
 from ..tasks.ball_blockings import grid_from
+from .factored_vi import factored_value_iterate
 
 log = logging.getLogger(__name__)
 
@@ -73,39 +73,10 @@ def value_iterate(tables_path, path, initial: str, max_sweeps: int,
     """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta and time
     per sweep."""
     grid, op = load_operator(tables_path)
-    sweeps = ResumableSweeps(path, fingerprint(tables=store.read_attrs(tables_path),
-                                               initial=initial, code=code),
-                             every_seconds=checkpoint_every_seconds, logger=log)
-    C0, deltas0, seconds0 = None, [], []
-    if sweeps.saved is not None:
-        C0, deltas0 = sweeps.saved["costs"], list(sweeps.saved["deltas"])
-        seconds0, op.hint[:] = list(sweeps.saved["seconds"]), sweeps.saved["hint"]
-    sweeps.start(fm.initial_costs(op, initial) if C0 is None else C0, len(deltas0))
-
-    def progress(n, C, deltas, seconds):
-        sweeps.record(len(deltas0) + n, deltas[-1], C,
-                      lambda: {"costs": C, "hint": op.hint,
-                               "deltas": np.array(deltas0 + list(deltas)),
-                               "seconds": np.array(seconds0 + list(seconds))})
-
-    res = fm.value_iteration(op, initial, max_sweeps - len(deltas0), C0=C0, callback=progress)
-    if not res.converged:
-        raise RuntimeError(f"values still change after {max_sweeps} sweeps")
-    t0 = time.perf_counter()
-    Q = fm.q_costs(op, res.costs)
-    policy = fm.greedy(Q, op.terminal)
-    deltas = np.concatenate([deltas0, res.deltas])
-    seconds = np.concatenate([seconds0, res.seconds])
-    store.write_store(path, {"costs": res.costs, "policy": policy.astype(np.int8),
-                             "deltas": deltas, "seconds": seconds},
-                      store.provenance(__name__, kind="value_iteration", task="ball",
-                                       grid=grid.to_dict(), initial=initial,
-                                       sweeps=int(deltas.size), total_seconds=float(seconds.sum()),
-                                       greedy_seconds=round(time.perf_counter() - t0, 3),
-                                       saturated=int((res.costs == fm.SATURATED).sum()),
-                                       size_bits=StateActionMap(policy, op.n_actions).size_bits))
-    sweeps.finish()
-    return res
+    return factored_value_iterate(op, path, fingerprint(tables=store.read_attrs(tables_path),
+                                                        initial=initial, code=code),
+                                  initial, max_sweeps, checkpoint_every_seconds,
+                                  attrs={"task": "ball", "grid": grid.to_dict()})
 
 
 def load_policy(vi_path):

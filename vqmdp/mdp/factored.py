@@ -80,8 +80,9 @@ class FactorTables:
                              "phi_index_next": self.ball_l, "p_ball": self.ball_p})
 
     def ball_allowed(self) -> np.ndarray:
-        """(M, n_r, n_phi): no "out" row survived the cut."""
-        out = np.zeros(self.ball_ptr.size - 1, dtype=bool)
+        """(M, n_r, n_phi): the block has rows and no "out" row survived the cut (an empty
+        block is an action the task does not offer there, as the scoring kick zone)."""
+        out = np.diff(self.ball_ptr) == 0
         key = np.repeat(np.arange(self.ball_ptr.size - 1), np.diff(self.ball_ptr))
         out[key[self.ball_h == OUT]] = True
         return ~out.reshape(self.n_actions, self.shape[3], self.shape[4])
@@ -94,10 +95,13 @@ INITIAL_VALUES = ("zero", "saturated")
 
 @dataclass
 class FactoredMDP:
-    """The factored Bellman operator: tables plus the final-state mask."""
+    """The factored Bellman operator: tables plus the final-state mask, and optionally the
+    virtual "teleport" states of the scoring task (Sec. 6.4.4): ``teleport[s] = h' >= 0``
+    makes state (i, j, k, h, l) take the value of (i, j, k, h', l) at no cost (-1: none)."""
 
     tables: FactorTables
     terminal: np.ndarray  # (N,) bool
+    teleport: np.ndarray | None = None  # (N,) int8
 
     def __post_init__(self):
         t = self.tables
@@ -105,6 +109,13 @@ class FactoredMDP:
         self.n_states = int(np.prod(self.shape))
         if self.terminal.shape != (self.n_states,):
             raise ValueError(f"terminal mask must have {self.n_states} entries")
+        if self.teleport is None:
+            self.teleport = np.full(self.n_states, -1, dtype=np.int8)
+        self.teleport = np.ascontiguousarray(self.teleport, dtype=np.int8)
+        if self.teleport.shape != (self.n_states,):
+            raise ValueError(f"teleport must have {self.n_states} entries")
+        if np.any(self.teleport >= self.shape[3]):
+            raise ValueError("teleport targets must be r intervals of the grid")
         self.n_actions = t.n_actions
         M, nt = self.n_actions, self.shape[2]
         keys = np.repeat(np.arange(M * nt), np.diff(t.robot_ptr))
@@ -148,7 +159,7 @@ def _group(ufunc, values, keys, n, init):
 
 
 @numba.njit(cache=True)
-def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min, di_max,
+def _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min, di_max,
           dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
           eval_stamp, change_stamp, q_bound):
     """Back up every state of the x-slab i in index order. With an empty ``Q`` the new costs
@@ -169,7 +180,8 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
             if not fill_q:
                 # skip a robot block none of whose successor blocks changed since its last
                 # backup: every value would come out as it is (exact, not an approximation)
-                stale = eval_stamp[blk] < 0
+                # the block's own states count too: a teleport reads one of them
+                stale = eval_stamp[blk] < 0 or change_stamp[blk] >= eval_stamp[blk]
                 for e in range(nbr_ptr[k], nbr_ptr[k + 1]):
                     i2, j2 = i + nbr_off[e, 0], j + nbr_off[e, 1]
                     if 0 <= i2 < nx and 0 <= j2 < ny:
@@ -185,6 +197,18 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
                     if terminal[s]:
                         if fill_q:
                             Q[s, :] = 0.0
+                        s += 1
+                        continue
+                    if teleport[s] >= 0 and not fill_q:
+                        # virtual transition: the value of the inner cell, no reward
+                        new = int(C[s + (teleport[s] - h) * nph])
+                        if ascending:
+                            new = max(new, int(C[s]))
+                        d = abs(new - int(C[s]))
+                        if d > 0:
+                            change_stamp[blk] = stamp
+                            delta = max(delta, d)
+                        C[s] = new
                         s += 1
                         continue
                     best = np.inf
@@ -237,7 +261,7 @@ def _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min
 # one parallel kernel only: numba names a cache entry by function and line, so a serial and a
 # parallel compilation of the same function share the entry and one silently replaces the other
 @numba.njit(cache=True, parallel=True)
-def _sweep_kernel(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min,
+def _sweep_kernel(C, terminal, teleport, shape, colours, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min,
                   di_max, dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off,
                   sweep_no, eval_stamp, change_stamp, q_bound):
     nx = shape[0]
@@ -249,7 +273,7 @@ def _sweep_kernel(C, terminal, shape, colours, rptr, roff, rp, bptr, boff, bp, b
         stamp0 = (sweep_no * colours + c) * per_slab
         for m in numba.prange(n_slabs):
             i = c + m * colours
-            deltas[i] = _slab(C, terminal, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok,
+            deltas[i] = _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok,
                               di_min, di_max, dj_min, dj_max, step_units, saturated, Q, hint,
                               nbr_ptr, nbr_off, stamp0, eval_stamp, change_stamp, q_bound)
     return deltas.max()
@@ -295,7 +319,7 @@ def sweep(op: FactoredMDP, C: np.ndarray, continuing: bool = False,
         if op.q_bound is None:
             op.q_bound = np.zeros((op.n_states, op.n_actions), dtype=np.float32)
         q_bound = op.q_bound
-    d = _sweep_kernel(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, _NO_Q,
+    d = _sweep_kernel(C, op.terminal, op.teleport, *_args(op), round(1.0 / COST_UNIT), SATURATED, _NO_Q,
                       op.hint, op.nbr_ptr, op.nbr_off, op.sweeps_done, op.eval_stamp,
                       op.change_stamp, q_bound)
     op.sweeps_done += 1
@@ -328,7 +352,7 @@ def q_costs(op: FactoredMDP, C: np.ndarray) -> np.ndarray:
     """Q as expected cost [steps] of each (state, action), float32 (N, M); inf = not allowed,
     0 in final states."""
     out = np.empty((op.n_states, op.n_actions), dtype=np.float32)
-    _sweep_kernel(C, op.terminal, *_args(op), round(1.0 / COST_UNIT), SATURATED, out,
+    _sweep_kernel(C, op.terminal, op.teleport, *_args(op), round(1.0 / COST_UNIT), SATURATED, out,
                   op.hint.copy(), op.nbr_ptr, op.nbr_off, 0, op.eval_stamp.copy(),
                   op.change_stamp.copy(), _NO_Q)
     out *= COST_UNIT

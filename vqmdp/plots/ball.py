@@ -30,7 +30,7 @@ def _qualitative(n: int) -> list:
 ACTION_COLOURS = _qualitative(len(ACTION_NAMES))  # 38 distinct colours
 
 
-def _field_frame(ax, goal=True):
+def field_frame(ax, goal=True):
     ax.add_patch(Rectangle((FIELD_X[0], FIELD_Y[0]), FIELD_X[1] - FIELD_X[0],
                            FIELD_Y[1] - FIELD_Y[0], fill=False, ec="k", lw=1.0))
     if goal:
@@ -43,7 +43,7 @@ def _field_frame(ax, goal=True):
     ax.set_ylabel("y [mm]")
 
 
-def _marks(ax, ball_xy):
+def ball_and_goal_marks(ax, ball_xy):
     ax.plot(*ball_xy, "o", color=BALL_COLOUR, mec="k", ms=8, label="ball")
     ax.plot(*GOAL, "*", color="deepskyblue", mec="k", ms=13, label="goal (2100, 0)")
 
@@ -53,10 +53,15 @@ def field_slice(grid: BallGrid, per_state, ball_xy=(0.0, -1200.0), phi=0.0):
     """(xs, ys, values (n_y, n_x)) of ``per_state`` at each (x, y) cell centre, the robot
     turned so that it sees the ball at ``phi`` [deg]; nan where the state is outside the state
     space (the ball nearer than r_edges[0] or beyond r_edges[-1], or phi outside its range)."""
+    return field_slice_of(grid.edges(), state_index, grid.n_states, per_state, ball_xy, phi)
+
+
+def field_slice_of(edges, index_of, n_states, per_state, ball_xy=(0.0, -1200.0), phi=0.0):
+    """``field_slice`` for any (x, y, theta, r, phi) grid: ``edges`` its five axes' edges and
+    ``index_of(*edges, x, y, theta, r, phi)`` its state index (-1 outside)."""
     per_state = np.asarray(per_state)
-    if per_state.shape != (grid.n_states,):
-        raise ValueError(f"per_state must have {grid.n_states} entries, got {per_state.shape}")
-    edges = grid.edges()
+    if per_state.shape != (n_states,):
+        raise ValueError(f"per_state must have {n_states} entries, got {per_state.shape}")
     ex, ey = edges[0], edges[1]
     xs, ys = 0.5 * (ex[:-1] + ex[1:]), 0.5 * (ey[:-1] + ey[1:])
     bx, by = float(ball_xy[0]), float(ball_xy[1])
@@ -65,7 +70,7 @@ def field_slice(grid: BallGrid, per_state, ball_xy=(0.0, -1200.0), phi=0.0):
         for j, y in enumerate(ys):
             r, bearing = relative_ball(float(x), float(y), 0.0, bx, by)  # field bearing
             theta = (bearing - phi + 180.0) % 360.0 - 180.0
-            s = state_index(*edges, float(x), float(y), theta, r, float(phi))
+            s = index_of(*edges, float(x), float(y), theta, r, float(phi))
             if s >= 0:
                 values[j, i] = per_state[s]
     return xs, ys, values
@@ -103,8 +108,8 @@ def fig6_11(grid: BallGrid, costs_steps, path, ball_xy=(0.0, -1200.0)):
         ax.imshow(np.ma.masked_where(~saturated, np.ones_like(v)), origin="lower",
                   extent=FIELD_EXTENT, cmap=ListedColormap(["crimson"]), vmin=0, vmax=1,
                   interpolation="nearest", aspect="equal")
-    _field_frame(ax, goal=False)
-    _marks(ax, ball_xy)
+    field_frame(ax, goal=False)
+    ball_and_goal_marks(ax, ball_xy)
     handles, _ = ax.get_legend_handles_labels()
     handles += [Patch(color="crimson", label="saturated (≥ 655 steps)"),
                 Patch(fc="white", ec="k", label="outside the state space")]
@@ -125,8 +130,8 @@ def fig6_12(grid: BallGrid, policy, path, ball_xy=(0.0, -1200.0),
     fig, ax = plt.subplots(figsize=(9.5, 5.0), layout="constrained")
     ax.imshow(shown, origin="lower", extent=FIELD_EXTENT, cmap=cmap, vmin=-0.5,
               vmax=len(ACTION_NAMES) - 0.5, interpolation="nearest", aspect="equal")
-    _field_frame(ax, goal=False)
-    _marks(ax, ball_xy)
+    field_frame(ax, goal=False)
+    ball_and_goal_marks(ax, ball_xy)
     handles, _ = ax.get_legend_handles_labels()
     handles += [Patch(color=ACTION_COLOURS[a], label=f"{a}: {ACTION_NAMES[a]}")
                 for a in present]
@@ -143,7 +148,7 @@ def fig6_13(trajectories, starts, path, arrows: int = 4):
     trajectories = np.asarray(trajectories, dtype=float)
     starts = np.asarray(starts, dtype=float)
     fig, ax = plt.subplots(figsize=(8.0, 5.4), layout="constrained")
-    _field_frame(ax)
+    field_frame(ax)
     for k, tr in enumerate(trajectories):
         tr = tr[np.isfinite(tr).all(axis=1)]
         if tr.shape[0] == 0:

@@ -8,6 +8,8 @@ properties:
     $ref: "#/$defs/acrobot"
   ball:
     $ref: "#/$defs/ball"
+  scoring:
+    $ref: "#/$defs/scoring"
   puddle:
     description: Puddle world, thesis ch. 2, its VQ maps (ch. 3, 4) and baselines.
     type: object
@@ -488,3 +490,31 @@ $defs:
               theta_deg: {type: number, minimum: 0, description: "Mean heading error (thesis 6.5)."}
               ball_distance_rel: {type: number, minimum: 0, description: "Mean relative ball-distance error (thesis about 0.3)."}
               ball_phi_deg: {type: number, minimum: 0}
+  scoring:
+    description: RoboCup scoring by two robots, thesis Sec. 6.3-6.6.
+    type: object
+    additionalProperties: false
+    required: [in_all, grid, tables, initial_values, max_sweeps, evaluation]
+    properties:
+      in_all: {type: boolean, description: "Whether the default target builds the scoring tables, the 5-D map and Table 6.14."}
+      grid: {enum: [thesis, coarse], description: "Table 6.12's grid (610,829,100 states) or a coarse one (72,900) for tests."}
+      tables:
+        type: object
+        additionalProperties: false
+        required: [robot_samples, ball_samples, cutoff, seed, zeta]
+        properties:
+          robot_samples: {type: integer, minimum: 100, description: "Monte Carlo samples per (walk, theta interval) of P_robot."}
+          ball_samples: {type: integer, minimum: 100, description: "Samples per (walk, r, phi interval) of P_ball."}
+          cutoff: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "eta of Sec. 6.4.4 (thesis 0.01)."}
+          seed: {type: integer, minimum: 0}
+          zeta: {type: integer, minimum: 1, description: "Robot2 poses per cell of the final-state test (Sec. 6.4.3)."}
+      initial_values: {enum: [zero, saturated]}
+      max_sweeps: {type: integer, minimum: 1}
+      evaluation:
+        type: object
+        additionalProperties: false
+        required: [n_trials, max_decisions, seed]
+        properties:
+          n_trials: {type: integer, minimum: 1, description: "Initial states (thesis 10,000)."}
+          max_decisions: {type: integer, minimum: 1, description: "A trial with more decisions fails (thesis 180)."}
+          seed: {type: integer, minimum: 0}

@@ -202,9 +202,9 @@ class ScoringGrid:
 
 GRIDS = {
     "thesis": ScoringGrid(),
-    # 4 x 3 cells of the field, 90 deg headings, r and phi cut at the kick zone: 20,736
-    # 8-D states, on which the whole chain runs in seconds (tests, CI)
-    "coarse": ScoringGrid(n_x=4, n_y=3, n_theta=4, r_edges=(150.0, 250.0, 950.0, 3150.0),
+    # 6 x 3 cells of the field, 72 deg headings, r and phi cut at the kick zone: 72,900 8-D
+    # states, 4 final pose cells and 4 ball-out cells; the whole chain runs in seconds (tests)
+    "coarse": ScoringGrid(n_x=6, n_y=3, n_theta=5, r_edges=(150.0, 250.0, 950.0, 3150.0),
                           phi_edges=(-95.0, -35.0, 35.0, 95.0)),
 }
 

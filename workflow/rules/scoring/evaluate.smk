@@ -1,0 +1,39 @@
+# Table 6.14 in the continuous two-robot simulator (App. A.4), and the behaviour figures.
+
+if SCORING:
+
+    rule scoring_table6_14:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi5=f"{SCORING_DIR}/vi5.zarr",
+        output:
+            f"{SCORING_DIR}/table6_14.csv",
+        params:
+            evaluation=SCORING["evaluation"],
+            code=code_hash("vqmdp.experiments.scoring"),
+        threads: 2
+        log:
+            logfile("scoring/table6_14"),
+        benchmark:
+            benchfile("scoring/table6_14")
+        script:
+            "../../scripts/scoring_table6_14.py"
+
+    rule scoring_figures_5d:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi5=f"{SCORING_DIR}/vi5.zarr",
+            # after the evaluation, whose simulator kernels it shares: numba compiles once
+            after=f"{SCORING_DIR}/table6_14.csv",
+        output:
+            fig6_26=report(f"{SCORING_DIR}/fig6_26.png", caption="../../report/scoring.rst", category="Scoring"),
+            map5=report(f"{SCORING_DIR}/fig5d_map.png", caption="../../report/scoring.rst", category="Scoring"),
+        params:
+            max_decisions=SCORING["evaluation"]["max_decisions"],
+            code=code_hash("vqmdp.experiments.scoring_figures"),
+        log:
+            logfile("scoring/figures_5d"),
+        benchmark:
+            benchfile("scoring/figures_5d")
+        script:
+            "../../scripts/scoring_figures_5d.py"
