@@ -25,8 +25,9 @@ Readings of the text (NOTES.md style):
 - Walks do not move the ball (no robot-ball collisions, A.4); robots pass through each other
   unless ``collisions``: then a distance under 50 mm after a step fails the trial. A goal in
   the same step wins over a collision.
-- **Sees**: ``sees(r, phi)`` of ``relative_ball`` (Table 6.10's domain). Nobody sees: ball
-  search, A TurnLeft and B TurnRight (Sec. 6.4.7), whatever the mode.
+- **Sees**: ``sees(r, phi)`` of ``relative_ball`` (Table 6.10's domain). Ball search (Sec.
+  6.4.7): A TurnLeft, B TurnRight; in the 8-D mode when neither robot sees the ball (names
+  kept), in the 5-D modes for each robot that does not see it.
 - **8-D roles**: Robot2 is the seeing robot with the smaller r (ties: A). With reverse
   detection (b) this rule holds every decision, and a REVERSE_CODE state swaps names, the new
   Robot2 walks Forward and the new Robot1 Stays. Without (b) names persist from the previous
@@ -49,7 +50,7 @@ Readings of the text (NOTES.md style):
   ball search), DEADLOCK (the last decision was a deadlock), CAP otherwise.
 - **Starts** (``random_starts``): both positions, headings and the ball uniform on the field,
   kept when at least one robot sees the ball; starts from which a kick would score at once are
-  not excluded (they end in one decision in every mode with (a)).
+  kept (no continuous "final" test is stated).
 """
 from __future__ import annotations
 
