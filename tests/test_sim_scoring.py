@@ -217,19 +217,19 @@ def test_ball_out_code_reads_the_teleported_cell(teleport5):
 
 
 def test_ball_out_code_in_8d_reads_robot2s_teleported_cell():
-    """A (Robot2, cell (2, 2, 3) with r in interval 1) meets BALL_OUT_CODE; its teleport
+    """A (Robot2, cell (4, 2, 3) with r in interval 1) meets BALL_OUT_CODE; its teleport
     target r interval 2 holds Stay + Forward; every other state turns Robot2 left."""
     a, b = (700.0, 500.0, 100.0), (-1500.0, -1000.0, -90.0)     # B: phi 133, does not see
     ball = ball_field_position(*a, 500.0, 0.0)
     s = state_of(b, a, ball)
     cell5 = task.continuous_index5(*EDGES, *a, 500.0, 0.0)
-    assert tuple(np.unravel_index(cell5, GRID.shape5)) == (2, 2, 3, 1, 1)
+    assert tuple(np.unravel_index(cell5, GRID.shape5)) == (4, 2, 3, 1, 1)
     nph = GRID.shape5[4]
     actions8 = uniform8(10 * task.STAY + task.TURN_LEFT)
     actions8[s] = task.BALL_OUT_CODE
     actions8[s + nph] = STAY_FORWARD_JOINT
     tele = np.full(GRID.shape5, -1, dtype=np.int8)
-    tele[2, 2, 3, 1, 1] = 2
+    tele[4, 2, 3, 1, 1] = 2
     _, traj, roles = run("8d", [*a, *b, *ball], tele, actions8=actions8, max_decisions=1,
                          record=True)
     assert roles[0, 0] == 0

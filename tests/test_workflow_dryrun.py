@@ -45,7 +45,7 @@ def _dry_run(directory, targets):
 def planned(tmp_path_factory):
     """One dry run of every task's targets (each job is planned once, whichever target asks)."""
     return _dry_run(tmp_path_factory.mktemp("dry"),
-                    ["all", "ball", *CHAPTER4_TARGETS, *BASELINE_TARGETS, *ACROBOT_TARGETS])
+                    ["all", "ball", "scoring", *CHAPTER4_TARGETS, *BASELINE_TARGETS, *ACROBOT_TARGETS])
 
 
 @needs_snakemake
@@ -98,6 +98,15 @@ def test_dry_run_plans_the_ball_targets(planned):
     assert count("ball_compress") == 17 and count("ball_vq_tables") == 1
     assert "results/ball/vq/blocking~w1-1-4-3-5/labels.npz" in out
     assert "results/logs/ball/vq/blocking~w1-1-4-3-5/compress.log" in out
+
+
+@needs_snakemake
+def test_dry_run_plans_the_scoring_targets(planned):
+    out, count = planned
+    for rule in ("scoring_tables", "scoring_value_iteration_5d", "scoring_table6_14",
+                 "scoring_figures_5d"):
+        assert count(rule) == 1, rule
+    assert "results/scoring/table6_14.csv" in out and "results/scoring/fig6_26.png" in out
 
 
 @needs_snakemake
@@ -172,7 +181,7 @@ def test_rules_live_in_one_folder_per_task():
     top = ROOT / "workflow" / "rules"
     assert sorted(p.name for p in top.glob("*.smk")) == ["common.smk"]
     tasks = sorted(p.name for p in top.iterdir() if p.is_dir())
-    assert tasks == ["acrobot", "ball", "puddle"]
+    assert tasks == ["acrobot", "ball", "puddle", "scoring"]
     for task in tasks:
         assert (top / task / "common.smk").exists()
     snakefile = (ROOT / "Snakefile").read_text()

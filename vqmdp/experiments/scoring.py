@@ -14,7 +14,7 @@ import pandas as pd
 from .. import store
 from ..checkpoint import fingerprint
 from ..mdp import factored as fm
-from ..sim import scoring as sim  # noqa: F401  (written beside)
+from ..sim import scoring as sim
 from ..tasks import scoring as ts
 from .factored_vi import factored_value_iterate
 
@@ -152,11 +152,12 @@ def table6_14(tables_path, vi5_path, csv_path, n_trials: int, seed: int,
     its store is given) two robots with the 8-D map, from the same starts; steps averaged
     over the starts every case scores from (Sec. 6.4.9); success with collisions stopping a
     trial in the last column."""
-    grid, arrays, _ = load_tables(tables_path)
+    grid, arrays, attrs = load_tables(tables_path)
+    grid_name = attrs["grid_name"]
     policy5 = store.read_array(vi5_path, "map")
-    common = {"teleport5": arrays["teleport"], "goal_counts": arrays["goal_counts"],
+    common = {"teleport5": arrays["teleport"].reshape(grid.shape5), "goal_counts": arrays["goal_counts"],
               "max_decisions": max_decisions}
-    starts = sim.random_starts(grid, n_trials, seed)
+    starts = sim.random_starts(n_trials, seed)
     cases = [("5d_two", {"policy5": policy5}), ("5d_one", {"policy5": policy5})]
     if vi8_path is not None:
         cases.insert(0, ("8d", {"actions8": store.read_array(vi8_path, "map")}))
@@ -177,6 +178,12 @@ def table6_14(tables_path, vi5_path, csv_path, n_trials: int, seed: int,
                      "thesis_success_rate_collisions": thesis[2], "n_trials": n_trials})
         for reason, name in enumerate(sim.REASONS):
             rows[-1][f"ended_{name}"] = int((tr.reason == reason).sum())
-    df = pd.DataFrame(rows)
+    columns = ["grid"] + list(rows[0])
+    if vi8_path is None:   # the thesis's 8-D row, to be measured once the 8-D map exists
+        thesis = THESIS_TABLE6_14["8d"]
+        rows.insert(0, {"case": "8d", "thesis_success_rate": thesis[0],
+                        "thesis_mean_steps": thesis[1],
+                        "thesis_success_rate_collisions": thesis[2], "n_trials": n_trials})
+    df = pd.DataFrame(rows).assign(grid=grid_name)[columns]
     df.to_csv(csv_path, index=False, float_format="%.6g")
     return df

@@ -158,6 +158,16 @@ def _group(ufunc, values, keys, n, init):
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def _store(C, s, new, ascending):
+    """Write a backed-up cost (only ever raised in an ascending sweep); returns the change."""
+    if ascending:
+        new = max(new, int(C[s]))
+    d = abs(new - int(C[s]))
+    C[s] = new
+    return d
+
+
 @numba.njit(cache=True)
 def _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min, di_max,
           dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
@@ -201,14 +211,10 @@ def _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_
                         continue
                     if teleport[s] >= 0 and not fill_q:
                         # virtual transition: the value of the inner cell, no reward
-                        new = int(C[s + (teleport[s] - h) * nph])
-                        if ascending:
-                            new = max(new, int(C[s]))
-                        d = abs(new - int(C[s]))
+                        d = _store(C, s, int(C[s + (teleport[s] - h) * nph]), ascending)
                         if d > 0:
                             change_stamp[blk] = stamp
                             delta = max(delta, d)
-                        C[s] = new
                         s += 1
                         continue
                     best = np.inf
@@ -247,13 +253,10 @@ def _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_
                         new = saturated
                         if best < np.inf:
                             new = min(saturated, int(best + 0.5))
-                        if ascending:
-                            new = max(new, int(C[s]))
-                        d = abs(new - int(C[s]))
+                        d = _store(C, s, new, ascending)
                         if d > 0:
                             change_stamp[blk] = stamp
                             delta = max(delta, d)
-                        C[s] = new
                     s += 1
     return delta
 

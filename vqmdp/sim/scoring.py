@@ -64,6 +64,7 @@ from ..tasks.scoring import (BALL_OUT_CODE, FINAL_CODE, FIRST_KICK, FORWARD, GOA
                              JOINT_ACTIONS, N_JOINT, N_KICKS, REVERSE_CODE, ROBOT1_ACTIONS,
                              ROBOT2_ACTIONS, STAY, ScoringGrid,
                              continuous_index5, continuous_index8, sees)
+from .ball import Trials
 
 MODES = ("8d", "5d_two", "5d_one")
 MODE_8D, MODE_5D_TWO, MODE_5D_ONE = range(3)
@@ -83,23 +84,13 @@ R1_TURN_RIGHT = ROBOT1_ACTIONS.index("TurnRight")
 
 
 @dataclass
-class ScoringTrials:
-    """Per-trial outcome: ``steps`` counts decisions, ``reason`` indexes ``REASONS``,
+class ScoringTrials(Trials):
+    """Per-trial outcome (``Trials``: success, steps, with the success rate and the mean steps
+    of the successful trials): ``steps`` counts decisions, ``reason`` indexes ``REASONS``,
     ``changes`` counts changes of Robot1/2 (8-D mode; 0 otherwise)."""
 
-    success: np.ndarray
-    steps: np.ndarray
     reason: np.ndarray
     changes: np.ndarray
-
-    @property
-    def success_rate(self) -> float:
-        return float(self.success.mean())
-
-    @property
-    def mean_steps(self) -> float:
-        """Mean decisions of the successful trials (nan without one)."""
-        return float(self.steps[self.success].mean()) if self.success.any() else float("nan")
 
     def reason_counts(self) -> dict:
         counts = np.bincount(self.reason, minlength=len(REASONS))

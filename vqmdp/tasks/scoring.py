@@ -51,7 +51,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..mdp.factored import OUT, FactorTables
+from ..mdp.factored import FactorTables
 from .ball import thesis_r_edges
 from .robocup import (FIELD_X, FIELD_Y, GOAL_WIDTH, ActionTable, interval, pose_table,
                       relative_ball_table)
