@@ -23,10 +23,12 @@ def tables(tmp_path_factory):
 
 
 def _dense_costs(grid, t, final, teleport):
-    """Costs to go [steps] by plain Jacobi value iteration over explicitly listed successors."""
+    """Costs to go [steps] by plain Jacobi value iteration on dense transition matrices built
+    row by row from the factor tables."""
     nx, ny, nt, nr, nph = grid.shape5
     N, M = grid.n_states5, t.n_actions
-    succ = [[None] * M for _ in range(N)]
+    P = np.zeros((M, N, N))
+    allowed = np.zeros((M, N), dtype=bool)
     for s in range(N):
         i, j, k, h, l = np.unravel_index(s, grid.shape5)
         for a in range(M):
@@ -34,37 +36,29 @@ def _dense_costs(grid, t, final, teleport):
             r0, r1 = t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]
             if b1 == b0 or np.any(t.ball_h[b0:b1] == fm.OUT):
                 continue
-            rows = []
-            for r in range(r0, r1):
-                i2, j2 = i + t.robot_di[r], j + t.robot_dj[r]
-                if not (0 <= i2 < nx and 0 <= j2 < ny):
-                    rows = None
-                    break
+            rows = [(i + t.robot_di[r], j + t.robot_dj[r], r) for r in range(r0, r1)]
+            if not all(0 <= i2 < nx and 0 <= j2 < ny for i2, j2, _ in rows):
+                continue
+            allowed[a, s] = True
+            for i2, j2, r in rows:
                 for b in range(b0, b1):
-                    rows.append((np.ravel_multi_index((i2, j2, t.robot_k[r], t.ball_h[b],
-                                                       t.ball_l[b]), grid.shape5),
-                                 t.robot_p[r] * t.ball_p[b]))
-            if rows is not None:
-                succ[s][a] = rows
+                    u = np.ravel_multi_index((i2, j2, t.robot_k[r], t.ball_h[b], t.ball_l[b]),
+                                             grid.shape5)
+                    P[a, s, u] += t.robot_p[r] * t.ball_p[b]
+    h = np.unravel_index(np.arange(N), grid.shape5)[3]
+    out = np.flatnonzero(teleport >= 0)
+    target = out + (teleport[out] - h[out]) * nph
     V = np.zeros(N)
     cap = fm.SATURATED * fm.COST_UNIT
-    for _ in range(20_000):
-        new = np.full(N, cap)
-        for s in range(N):
-            if final[s]:
-                new[s] = 0.0
-                continue
-            if teleport[s] >= 0:
-                h = np.unravel_index(s, grid.shape5)[3]
-                new[s] = V[s + (teleport[s] - h) * grid.shape5[4]]
-                continue
-            q = [1.0 + sum(p * V[u] for u, p in rows) for rows in succ[s] if rows is not None]
-            if q:
-                new[s] = min(cap, min(q))
+    for _ in range(100_000):
+        Q = np.where(allowed, 1.0 + P @ V, np.inf)
+        new = np.minimum(cap, Q.min(axis=0))
+        new[out] = V[target]
+        new[final] = 0.0
         if np.max(np.abs(new - V)) < 1e-9:
-            break
+            return new
         V = new
-    return V
+    raise AssertionError("the dense value iteration did not converge")
 
 
 def test_5d_value_iteration_equals_a_dense_solve(tables):
