@@ -1,0 +1,190 @@
+"""The 8-D scoring backup (Eq. 6.16-6.18, ``tasks.scoring_sweep``) against a written-out
+backup of each state's joint actions and virtual transitions, and the fixed point it ends on."""
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from vqmdp.experiments import scoring as es
+from vqmdp.mdp import factored as fm
+from vqmdp.tasks import scoring as ts
+from vqmdp.tasks import scoring_sweep as sw
+
+COARSE = ts.GRIDS["coarse"]
+
+
+@pytest.fixture(scope="module")
+def model(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("scoring8")
+    path = tmp / "tables.zarr"
+    es.build_tables("coarse", path, tmp / "t.csv", tmp / "s.csv", 4000, 2000, 0.01, 0, 100)
+    grid, arrays, _ = es.load_tables(path)
+    return grid, arrays, sw.Sweep8.from_arrays(grid, arrays)
+
+
+def _rows(arrays, walk, k, nt):
+    p = arrays["robot_ptr"]
+    a, b = p[walk * nt + k], p[walk * nt + k + 1]
+    return zip(arrays["robot_di"][a:b], arrays["robot_dj"][a:b], arrays["robot_k"][a:b],
+               arrays["robot_p"][a:b])
+
+
+def reference_backup(grid, arrays, C, s):
+    """T(C)(s) and its code, every joint action's successors enumerated (Eq. 6.16-6.18)."""
+    nx, ny, nt, nr, nph = grid.shape5
+    x1, x2, y1, y2, t1, t2, h, l = ts.unravel(grid, s)
+    s5 = np.ravel_multi_index((x2, y2, t2, h, l), grid.shape5)
+    if arrays["final5"][s5]:
+        return 0, ts.FINAL_CODE
+    if arrays["teleport"][s5] >= 0:
+        return int(C[ts.state_index(grid, [x1, x2, y1, y2, t1, t2, arrays["teleport"][s5], l])]), \
+            ts.BALL_OUT_CODE
+    c = np.ravel_multi_index((x1 - x2 + nx - 1, y1 - y2 + ny - 1, t1, t2, h, l),
+                             grid.shape_relative)
+    if arrays["reverse"][c]:
+        a, b = arrays["rev_ptr"][c], arrays["rev_ptr"][c + 1]
+        acc = 0.0
+        for cell, count in zip(arrays["rev_cell"][a:b], arrays["rev_count"][a:b]):
+            hh, ll = divmod(int(cell), nph)
+            acc += count * float(C[ts.state_index(grid, [x2, x1, y2, y1, t2, t1, hh, ll])])
+        return min(fm.SATURATED, int(acc / arrays["rev_total"][c] + 0.5)), ts.REVERSE_CODE
+    best, code = np.inf, 0
+    if grid.kick_zone()[h, l]:
+        for kick, (hh, ll) in enumerate(arrays["kick_cells"]):
+            q = 100.0 + float(C[ts.state_index(grid, [x1, x2, y1, y2, t1, t2, hh, ll])])
+            if q < best:
+                best, code = q, ts.FIRST_JOINT_KICK + kick
+        return min(fm.SATURATED, int(best + 0.5)), code
+    bptr = arrays["ball_ptr"]
+    for a, (a1, a2) in enumerate(ts.JOINT_ACTIONS[:ts.FIRST_JOINT_KICK]):
+        w1 = ts.WALKS.index(ts.ROBOT1_ACTIONS.names[a1])
+        w2 = ts.WALKS.index(ts.ROBOT2_ACTIONS.names[a2])
+        key = (a2 * nr + h) * nph + l
+        balls = list(zip(arrays["ball_h"][bptr[key]:bptr[key + 1]],
+                         arrays["ball_l"][bptr[key]:bptr[key + 1]],
+                         arrays["ball_p"][bptr[key]:bptr[key + 1]]))
+        if not balls or any(hh == fm.OUT for hh, _, _ in balls):
+            continue
+        rows1, rows2 = list(_rows(arrays, w1, t1, nt)), list(_rows(arrays, w2, t2, nt))
+        if any(not (0 <= x1 + di < nx and 0 <= y1 + dj < ny) for di, dj, _, _ in rows1) or \
+                any(not (0 <= x2 + di < nx and 0 <= y2 + dj < ny) for di, dj, _, _ in rows2):
+            continue
+        q = 100.0
+        for di1, dj1, k1, p1 in rows1:
+            for di2, dj2, k2, p2 in rows2:
+                for hh, ll, pb in balls:
+                    q += p1 * p2 * pb * float(C[ts.state_index(
+                        grid, [x1 + di1, x2 + di2, y1 + dj1, y2 + dj2, k1, k2, hh, ll])])
+        if q < best - 1e-9:
+            best, code = q, a
+    if best == np.inf:
+        return fm.SATURATED, 0
+    return min(fm.SATURATED, int(best + 0.5)), code
+
+
+def _jacobi(op, C):
+    """One application of the operator to the flat values C: (values, codes)."""
+    window = C.reshape(op.n_slabs, op.slab_size)
+    out = window.copy()
+    policy, _, _ = sw.backup_slabs(op, np.arange(op.n_slabs), window, np.arange(op.n_slabs),
+                                   out, jacobi=True)
+    return out.ravel(), policy.ravel()
+
+
+def _solve(op, jacobi=False, start=None):
+    V = sw.initial_values(op) if start is None else start.copy()
+    row = np.arange(op.n_slabs)
+    for n in range(1, 5000):
+        new = V.copy()
+        policy, deltas, _ = sw.backup_slabs(op, np.arange(op.n_slabs), V, row, new, jacobi)
+        V = new
+        if deltas.max() == 0:
+            return V.ravel(), policy.ravel(), n
+    raise AssertionError("no fixed point")
+
+
+def test_backup_equals_the_written_out_backup_on_sampled_states(model):
+    grid, arrays, op = model
+    rng = np.random.default_rng(0)
+    C = rng.integers(0, 60000, grid.n_states).astype(np.uint16)
+    values, codes = _jacobi(op, C)
+    kinds = np.array([ts.state_kind(s, np.array(grid.shape8), arrays["final5"],
+                                    arrays["teleport"] >= 0, arrays["reverse"])
+                      for s in range(grid.n_states)])
+    zone = grid.kick_zone()[ts.unravel(grid, np.arange(grid.n_states))[:, 6],
+                            ts.unravel(grid, np.arange(grid.n_states))[:, 7]]
+    picks = []
+    for kind in range(4):
+        for z in (False, True):
+            where = np.flatnonzero((kinds == kind) & (zone == z))
+            if where.size:
+                picks += list(rng.choice(where, min(60, where.size), replace=False))
+    assert len(picks) > 200
+    for s in picks:
+        v, code = reference_backup(grid, arrays, C, s)
+        assert abs(int(values[s]) - v) <= 1, (s, values[s], v)
+        assert codes[s] == code, (s, codes[s], code)
+
+
+def test_fixed_point_is_the_same_for_gauss_seidel_and_jacobi_sweeps(model):
+    grid, arrays, op = model
+    V_gs, pol_gs, n_gs = _solve(op)
+    V_j, pol_j, n_j = _solve(op, jacobi=True)
+    # a monotone operator from above ends on its greatest fixed point either way
+    assert_array_equal(V_gs, V_j)
+    assert n_gs < n_j
+    values, codes = _jacobi(op, V_gs)
+    assert_array_equal(values, V_gs)             # a fixed point of the operator
+    assert_array_equal(codes, pol_j)
+    # the written-out backup agrees at the fixed point too
+    rng = np.random.default_rng(1)
+    for s in rng.choice(grid.n_states, 300, replace=False):
+        v, code = reference_backup(grid, arrays, V_gs, s)
+        assert abs(int(V_gs[s]) - v) <= 1 and codes[s] == code
+    finite = V_gs < fm.SATURATED
+    assert finite.sum() > grid.n_states // 2 and (V_gs == 0).sum() == (codes == ts.FINAL_CODE).sum()
+
+
+def test_a_zero_cost_reverse_cycle_stays_saturated_from_above_and_not_from_zero(model):
+    """Two relative configurations whose P_rev rows lead into each other (Fig. 6.28): from
+    saturated values the cycle, with no action out of it, keeps 655.35 steps; sweeps from 0
+    would leave it at 0, as if it scored."""
+    grid, arrays, _ = model
+    nx, ny, nt, nr, nph = grid.shape5
+    # Robot1 at (2, 1, theta 2), Robot2 at (3, 1, theta 2), ball in (r 2, phi 2); swapped:
+    # Robot1 (3, 1, 2), Robot2 (2, 1, 2), ball (r 2, phi 0)
+    a = np.ravel_multi_index((2 - 3 + nx - 1, ny - 1, 2, 2, 2, 2), grid.shape_relative)
+    b = np.ravel_multi_index((3 - 2 + nx - 1, ny - 1, 2, 2, 2, 0), grid.shape_relative)
+    arr = dict(arrays)
+    reverse = np.zeros_like(arrays["reverse"])
+    reverse[[a, b]] = True
+    ptr = np.zeros(reverse.size + 1, dtype=np.int64)
+    ptr[a + 1:] += 1
+    ptr[b + 1:] += 1
+    arr.update(reverse=reverse, rev_ptr=ptr, rev_cell=np.array(sorted(
+        [(a, 2 * nph + 0), (b, 2 * nph + 2)])).T[1].astype(np.int16),
+               rev_count=np.ones(2, np.uint8), rev_total=np.ones(reverse.size, np.uint8))
+    op = sw.Sweep8.from_arrays(grid, arr)
+    s_a = ts.state_index(grid, [2, 3, 1, 1, 2, 2, 2, 2])
+    s_b = ts.state_index(grid, [3, 2, 1, 1, 2, 2, 2, 0])
+    V, codes, _ = _solve(op)
+    assert V[s_a] == V[s_b] == fm.SATURATED
+    assert codes[s_a] == codes[s_b] == ts.REVERSE_CODE
+    V0, _, _ = _solve(op, start=np.zeros_like(sw.initial_values(op)))
+    assert V0[s_a] == V0[s_b] == 0
+    # the rest of the map is untouched by where the cycle starts
+    others = np.setdiff1d(np.arange(grid.n_states), [s_a, s_b])
+    assert (V0[others] <= V[others]).all()
+
+
+def test_initial_values_and_neighbours(model):
+    grid, arrays, op = model
+    V = sw.initial_values(op).ravel()
+    kinds = ts.unravel(grid, np.flatnonzero(V == 0))
+    s5 = np.ravel_multi_index((kinds[:, 1], kinds[:, 3], kinds[:, 5], kinds[:, 6], kinds[:, 7]),
+                              grid.shape5)
+    assert arrays["final5"][s5].all() and (V == 0).sum() == arrays["final5"].sum() * 90
+    assert set(V[V > 0]) == {fm.SATURATED}
+    nx = grid.n_x
+    assert op.neighbours(0) == sorted({0, 1, nx, nx + 1})
+    assert op.neighbours(1 * nx + 4) == sorted({4 * nx + 1} | {a * nx + b for a in (0, 1, 2)
+                                                                for b in (3, 4, 5)})

@@ -1,0 +1,396 @@
+"""The factored Bellman backup of the 8-D scoring map (Eq. 6.16-6.18), formed on the fly, one
+(x1, x2) slab at a time (the thesis's 196 files).
+
+Values are the thesis's fixed point (Sec. 6.4.6): uint16 costs to go, -1 step = 100 units,
+saturating at 65,535. A state's kind (``tasks.scoring.state_kind``) decides its backup:
+- final: 0;
+- ball-out: the value of its teleport target (same slab, an inner r interval), no cost;
+- reverse: the P_rev average of the swapped states (Robot1 and Robot2 exchange names, the
+  ball as Robot1 saw it), no cost; the swapped state lies in slab (x2, x1);
+- ordinary, ball in the kick zone: the three kicks (Robot1 Stay), the ball to P_kick's cell;
+- ordinary elsewhere: the 70 walk pairs. For each Robot2 walk a2 and each Robot1 successor
+  pose q the sum over Robot2's and the ball's successors, E[a2, q], is formed once per Robot2
+  part (x2, y2, theta2, r, phi) of the slab and shared by its 135 Robot1 parts; a pair's cost
+  is 100 + sum over Robot1's rows of p E[a2, q(row)]. An action with a successor outside the
+  grid or the ball out of the (r, phi) domain is not allowed; no allowed action saturates.
+  Ties go to the lowest joint action index.
+
+Sweep order. Slabs read the previous sweep's values of the other slabs (Jacobi between slabs)
+and their own newest values (Gauss-Seidel inside the slab, Robot2 part outer, Robot1 part
+inner), so a sweep's result does not depend on how many workers share the slabs or when each
+runs. Start from saturated values (descending): zero-cost cycles through reverse states exist
+(Fig. 6.28), and from V = 0 such a cycle keeps its 0 although it never reaches a final state;
+from above, the sweeps end at the greatest fixed point, where a cycle without an exit stays
+saturated (tested on a hand-made cycle).
+
+The kernel reads the other slabs through a window: ``window[row[s]]`` is slab s's previous
+values (all slabs in one process; only the up to ten a slab needs in a distributed task).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from ..mdp.factored import OUT, SATURATED
+from . import scoring as ts
+
+STEP_UNITS = 100   # -1 step on the 16-bit values (Sec. 6.4.6)
+
+
+@dataclass
+class Sweep8:
+    """The arrays the 8-D backup reads, from a scoring tables store (``experiments.scoring``).
+    Robot rows are regrouped per theta interval: Robot1's successor poses q = (Delta i,
+    Delta j, theta') of its 7 walks are listed once (``q_*``) and each walk's rows point into
+    that list."""
+
+    shape5: tuple
+    # Robot1: per theta1 k the candidate successor poses, and per (walk, k) rows into them
+    q_ptr: np.ndarray
+    q_di: np.ndarray
+    q_dj: np.ndarray
+    q_k: np.ndarray
+    r1_ptr: np.ndarray
+    r1_q: np.ndarray
+    r1_p: np.ndarray
+    r1_di_min: np.ndarray
+    r1_di_max: np.ndarray
+    r1_dj_min: np.ndarray
+    r1_dj_max: np.ndarray
+    # Robot2: rows per (walk, k)
+    r2_ptr: np.ndarray
+    r2_di: np.ndarray
+    r2_dj: np.ndarray
+    r2_k: np.ndarray
+    r2_p: np.ndarray
+    r2_di_min: np.ndarray
+    r2_di_max: np.ndarray
+    r2_dj_min: np.ndarray
+    r2_dj_max: np.ndarray
+    # the ball under Robot2's walks, per (walk, h, l); ball_ok: no "out" row
+    b_ptr: np.ndarray
+    b_h: np.ndarray
+    b_l: np.ndarray
+    b_p: np.ndarray
+    ball_ok: np.ndarray
+    kick_zone: np.ndarray     # (n_r * n_phi,) bool
+    kick_cells: np.ndarray    # (3, 2)
+    final5: np.ndarray
+    teleport5: np.ndarray     # int8, -1: not ball-out
+    reverse: np.ndarray       # per relative configuration
+    rev_ptr: np.ndarray
+    rev_cell: np.ndarray
+    rev_count: np.ndarray
+    rev_total: np.ndarray
+
+    @classmethod
+    def from_arrays(cls, grid: ts.ScoringGrid, arrays: dict) -> Sweep8:
+        nt = grid.n_theta
+        rptr, rdi, rdj, rk, rp = (arrays[n] for n in ("robot_ptr", "robot_di", "robot_dj",
+                                                      "robot_k", "robot_p"))
+
+        def rows(names):
+            ptr, di, dj, kk, pp = [0], [], [], [], []
+            for name in names:
+                w = ts.WALKS.index(name)
+                for k in range(nt):
+                    a, b = rptr[w * nt + k], rptr[w * nt + k + 1]
+                    di.append(rdi[a:b]), dj.append(rdj[a:b]), kk.append(rk[a:b])
+                    pp.append(rp[a:b]), ptr.append(ptr[-1] + b - a)
+            cat = [np.concatenate(x) for x in (di, dj, kk, pp)]
+            return (np.array(ptr, np.int64), cat[0].astype(np.int64), cat[1].astype(np.int64),
+                    cat[2].astype(np.int64), cat[3].astype(np.float64))
+
+        def bounds(ptr, v):
+            lo = np.array([v[a:b].min() if b > a else 0 for a, b in zip(ptr[:-1], ptr[1:])])
+            hi = np.array([v[a:b].max() if b > a else 0 for a, b in zip(ptr[:-1], ptr[1:])])
+            return lo.astype(np.int64), hi.astype(np.int64)
+
+        p1, di1, dj1, k1, pr1 = rows(ts.ROBOT1_ACTIONS.names)
+        q_ptr, q_di, q_dj, q_k, r1_q = [0], [], [], [], np.empty(p1[-1], np.int64)
+        for k in range(nt):
+            seen = {}
+            for a in range(ts.N_ROBOT1):
+                for r in range(p1[a * nt + k], p1[a * nt + k + 1]):
+                    key = (di1[r], dj1[r], k1[r])
+                    if key not in seen:
+                        seen[key] = len(seen)
+                    r1_q[r] = seen[key]
+            for (a, b, c) in seen:
+                q_di.append(a), q_dj.append(b), q_k.append(c)
+            q_ptr.append(q_ptr[-1] + len(seen))
+        p2, di2, dj2, k2, pr2 = rows(ts.ROBOT2_WALKS.names)
+        bptr, bh, bl, bp = (arrays[n] for n in ("ball_ptr", "ball_h", "ball_l", "ball_p"))
+        n_keys = bptr.size - 1
+        key = np.repeat(np.arange(n_keys), np.diff(bptr))
+        ball_ok = np.ones(n_keys, dtype=bool)
+        ball_ok[key[bh == OUT]] = False
+        ball_ok &= np.diff(bptr) > 0
+        return cls(grid.shape5, np.array(q_ptr, np.int64), np.array(q_di, np.int64),
+                   np.array(q_dj, np.int64), np.array(q_k, np.int64), p1, r1_q, pr1,
+                   *bounds(p1, di1), *bounds(p1, dj1), p2, di2, dj2, k2, pr2,
+                   *bounds(p2, di2), *bounds(p2, dj2), np.asarray(bptr, np.int64),
+                   np.asarray(bh, np.int64), np.asarray(bl, np.int64),
+                   np.asarray(bp, np.float64), ball_ok, grid.kick_zone().ravel(),
+                   np.asarray(arrays["kick_cells"], np.int64),
+                   np.asarray(arrays["final5"], bool), np.asarray(arrays["teleport"], np.int8),
+                   np.asarray(arrays["reverse"], bool), np.asarray(arrays["rev_ptr"], np.int64),
+                   np.asarray(arrays["rev_cell"], np.int64),
+                   np.asarray(arrays["rev_count"], np.float64),
+                   np.asarray(arrays["rev_total"], np.float64))
+
+    @property
+    def shape8(self) -> tuple:
+        nx, ny, nt, nr, nph = self.shape5
+        return (nx, nx, ny, ny, nt, nt, nr, nph)
+
+    @property
+    def n_slabs(self) -> int:
+        return self.shape5[0] ** 2
+
+    @property
+    def slab_size(self) -> int:
+        nx, ny, nt, nr, nph = self.shape5
+        return ny * ny * nt * nt * nr * nph
+
+    def neighbours(self, slab: int) -> list[int]:
+        """The slabs whose previous values slab ``slab`` reads: its 3 x 3 neighbourhood in
+        (x1, x2) and the swapped slab (x2, x1) of its reverse states."""
+        nx = self.shape5[0]
+        i1, i2 = divmod(slab, nx)
+        out = {i2 * nx + i1}
+        for a in (-1, 0, 1):
+            for b in (-1, 0, 1):
+                if 0 <= i1 + a < nx and 0 <= i2 + b < nx:
+                    out.add((i1 + a) * nx + i2 + b)
+        return sorted(out)
+
+    def args(self):
+        return (np.array(self.shape5, dtype=np.int64), self.q_ptr, self.q_di, self.q_dj,
+                self.q_k, self.r1_ptr, self.r1_q, self.r1_p, self.r1_di_min, self.r1_di_max,
+                self.r1_dj_min, self.r1_dj_max, self.r2_ptr, self.r2_di, self.r2_dj, self.r2_k,
+                self.r2_p, self.r2_di_min, self.r2_di_max, self.r2_dj_min, self.r2_dj_max,
+                self.b_ptr, self.b_h, self.b_l, self.b_p, self.ball_ok, self.kick_zone,
+                self.kick_cells, self.final5, self.teleport5, self.reverse, self.rev_ptr,
+                self.rev_cell, self.rev_count, self.rev_total)
+
+
+@numba.njit(cache=True)
+def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
+          r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p,
+          r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone,
+          kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count, rev_total,
+          src):
+    """Back up every state of one slab into ``cur`` (its values) and ``policy`` (its map
+    codes), reading the slab's own values from ``src``: ``cur`` itself (Gauss-Seidel inside
+    the slab) or its previous values (Jacobi). Returns (largest change, states changed)."""
+    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+    i1, i2 = slab // nx, slab % nx
+    n_walk2 = (r2_ptr.size - 1) // nt
+    n_walk1 = (r1_ptr.size - 1) // nt
+    s_h, s_k2 = nph, nr * nph
+    s_k1 = nt * s_k2
+    s_j2 = nt * s_k1
+    s_j1 = ny * s_j2
+    # E[a2, q] for the successor poses q = (Delta i1, j1', k1') of every Robot1 part
+    E = np.empty((3 * ny * nt, n_walk2))
+    max_terms = 0
+    for key in range(r2_ptr.size - 1):
+        max_terms = max(max_terms, r2_ptr[key + 1] - r2_ptr[key])
+    rows_b = 0
+    for key in range(b_ptr.size - 1):
+        rows_b = max(rows_b, b_ptr[key + 1] - b_ptr[key])
+    t_di = np.empty(max_terms * rows_b, dtype=np.int64)
+    t_off = np.empty(max_terms * rows_b, dtype=np.int64)
+    t_w = np.empty(max_terms * rows_b)
+    Qa = np.empty(n_walk2)
+    delta, changed = 0, 0
+    for j2 in range(ny):
+        for k2 in range(nt):
+            for h in range(nr):
+                for l in range(nph):
+                    s5 = (((i2 * ny + j2) * nt + k2) * nr + h) * nph + l
+                    base2 = j2 * s_j2 + k2 * s_k2 + h * s_h + l   # offset of Robot1 part (0, 0)
+                    cell = h * nph + l
+                    plain = not final5[s5] and teleport5[s5] < 0 and not kick_zone[cell]
+                    if plain:
+                        _robot2_sums(i1, i2, j2, k2, h, l, window, row, src, shape5, r2_ptr,
+                                     r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
+                                     r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, E, t_di,
+                                     t_off, t_w)
+                    for j1 in range(ny):
+                        for k1 in range(nt):
+                            off = base2 + j1 * s_j1 + k1 * s_k1
+                            old = int(src[off])
+                            code = 0
+                            if final5[s5]:
+                                new, code = 0, ts.FINAL_CODE
+                            elif teleport5[s5] >= 0:
+                                new = int(src[off + (teleport5[s5] - h) * s_h])
+                                code = ts.BALL_OUT_CODE
+                            else:
+                                c = (((((i1 - i2 + nx - 1) * (2 * ny - 1) + j1 - j2 + ny - 1)
+                                       * nt + k1) * nt + k2) * nr + h) * nph + l
+                                if reverse[c]:
+                                    new = _reverse_value(c, i1, i2, j1, j2, k1, k2, window, row,
+                                                         src, shape5, rev_ptr, rev_cell,
+                                                         rev_count, rev_total)
+                                    code = ts.REVERSE_CODE
+                                elif kick_zone[cell]:
+                                    best, code = np.inf, 0
+                                    for kick in range(kick_cells.shape[0]):
+                                        q = STEP_UNITS + float(src[
+                                            off + (kick_cells[kick, 0] - h) * s_h
+                                            + kick_cells[kick, 1] - l])
+                                        if q < best:
+                                            best, code = q, ts.FIRST_JOINT_KICK + kick
+                                    new = min(SATURATED, int(best + 0.5))
+                                else:
+                                    best, code = np.inf, 0
+                                    for a1 in range(n_walk1):
+                                        key1 = a1 * nt + k1
+                                        if (i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx
+                                                or j1 + r1_dj_min[key1] < 0
+                                                or j1 + r1_dj_max[key1] >= ny):
+                                            continue
+                                        Qa[:] = STEP_UNITS
+                                        for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
+                                            e = q_ptr[k1] + r1_q[r]
+                                            qi = (q_di[e] + 1) * ny * nt + (j1 + q_dj[e]) * nt + q_k[e]
+                                            p = r1_p[r]
+                                            for a2 in range(n_walk2):
+                                                Qa[a2] += p * E[qi, a2]
+                                        for a2 in range(n_walk2):
+                                            if Qa[a2] < best:
+                                                best, code = Qa[a2], a1 * n_walk2 + a2
+                                    new = SATURATED
+                                    if best < np.inf:
+                                        new = min(SATURATED, int(best + 0.5))
+                            policy[off] = code
+                            d = abs(new - old)
+                            if d > 0:
+                                changed += 1
+                                delta = max(delta, d)
+                            cur[off] = new
+    return delta, changed
+
+
+@numba.njit(cache=True, inline="always")
+def _value(window, row, src, slab, own, off):
+    """A value of slab ``slab`` at offset ``off``: the own slab's from ``src``, another's of
+    the previous sweep."""
+    if slab == own:
+        return float(src[off])
+    return float(window[row[slab], off])
+
+
+@numba.njit(cache=True)
+def _robot2_sums(i1, i2, j2, k2, h, l, window, row, src, shape5, r2_ptr, r2_di, r2_dj, r2_k,
+                 r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p,
+                 ball_ok, E, t_di, t_off, t_w):
+    """E[q, a2] = sum over Robot2's rows and the ball's rows of p C(successor), for each Robot1
+    pose q = (Delta i1 + 1, j1', k1') and Robot2 walk a2 (inf: a2 not allowed here). The
+    (Robot2 row, ball row) pairs of a walk are listed once as (Delta i2, offset, weight)
+    terms; each term then runs over all q with a fixed stride."""
+    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+    s_h, s_k2 = nph, nr * nph
+    s_k1 = nt * s_k2
+    s_j2 = nt * s_k1
+    s_j1 = ny * s_j2
+    own = i1 * nx + i2
+    for a2 in range(E.shape[1]):
+        key2 = a2 * nt + k2
+        bkey = (a2 * nr + h) * nph + l
+        if not (ball_ok[bkey] and i2 + r2_di_min[key2] >= 0 and i2 + r2_di_max[key2] < nx
+                and j2 + r2_dj_min[key2] >= 0 and j2 + r2_dj_max[key2] < ny):
+            E[:, a2] = np.inf
+            continue
+        n_terms = 0
+        for r in range(r2_ptr[key2], r2_ptr[key2 + 1]):
+            for b in range(b_ptr[bkey], b_ptr[bkey + 1]):
+                t_di[n_terms] = r2_di[r]
+                t_off[n_terms] = ((j2 + r2_dj[r]) * s_j2 + r2_k[r] * s_k2 + b_h[b] * s_h
+                                  + b_l[b])
+                t_w[n_terms] = r2_p[r] * b_p[b]
+                n_terms += 1
+        for di1 in range(-1, 2):
+            ii = i1 + di1
+            q0 = (di1 + 1) * ny * nt
+            if ii < 0 or ii >= nx:
+                E[q0:q0 + ny * nt, a2] = np.inf
+                continue
+            E[q0:q0 + ny * nt, a2] = 0.0
+            for t in range(n_terms):
+                slab = ii * nx + i2 + t_di[t]
+                arr = src if slab == own else window[row[slab]]
+                w, off = t_w[t], t_off[t]
+                for j1q in range(ny):
+                    base = j1q * s_j1 + off
+                    qj = q0 + j1q * nt
+                    for k1q in range(nt):
+                        E[qj + k1q, a2] += w * arr[base + k1q * s_k1]
+
+
+@numba.njit(cache=True)
+def _reverse_value(c, i1, i2, j1, j2, k1, k2, window, row, src, shape5, rev_ptr, rev_cell,
+                   rev_count, rev_total):
+    """P_rev average of the swapped states (Eq. 6.18): Robot1 becomes Robot2."""
+    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+    slab = i2 * nx + i1
+    own = i1 * nx + i2
+    base = ((j2 * ny + j1) * nt + k2) * nt * nr * nph + k1 * nr * nph
+    acc = 0.0
+    for e in range(rev_ptr[c], rev_ptr[c + 1]):
+        acc += rev_count[e] * _value(window, row, src, slab, own, base + rev_cell[e])
+    return min(SATURATED, int(acc / rev_total[c] + 0.5))
+
+
+@numba.njit(cache=True, parallel=True)
+def _slabs(slabs, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
+           r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p,
+           r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone,
+           kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count, rev_total,
+           jacobi):
+    """``_slab`` for a batch of slabs at once, one thread each: ``cur[m]`` and ``policy[m]``
+    belong to ``slabs[m]``; ``jacobi`` reads the own slab's previous values from the window
+    (one application of the Bellman operator) instead of its newest."""
+    deltas = np.zeros(slabs.size, dtype=np.int64)
+    changed = np.zeros(slabs.size, dtype=np.int64)
+    for m in numba.prange(slabs.size):
+        src = window[row[slabs[m]]] if jacobi else cur[m]
+        deltas[m], changed[m] = _slab(
+            slabs[m], window, row, cur[m], policy[m], shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
+            r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k,
+            r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
+            kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count,
+            rev_total, src)
+    return deltas, changed
+
+
+def initial_values(op: Sweep8, slabs=None) -> np.ndarray:
+    """(len(slabs), slab_size) uint16 values of the descending start: saturated, final
+    states 0 (all slabs when ``slabs`` is None)."""
+    nx, ny, nt, nr, nph = op.shape5
+    slabs = np.arange(op.n_slabs) if slabs is None else np.asarray(slabs)
+    final = op.final5.reshape(nx, ny, nt, nr, nph)
+    values = np.full((slabs.size, op.slab_size), SATURATED, dtype=np.uint16)
+    for m, slab in enumerate(slabs):
+        v = values[m].reshape(ny, ny, nt, nt, nr, nph)   # j1, j2, k1, k2, h, l
+        mask = final[slab % nx][None, :, None, :, :, :]
+        v[np.broadcast_to(mask, v.shape)] = 0
+    return values
+
+
+def backup_slabs(op: Sweep8, slabs, window, row, values, jacobi: bool = False):
+    """Back up a batch of slabs in parallel: ``values[m]`` holds slab ``slabs[m]``'s values,
+    updated in place; the other slabs' previous values are ``window[row[s]]`` (and with
+    ``jacobi`` the own slab's too, so ``values`` gets one application of the Bellman operator
+    to the window). Returns (policy codes (len(slabs), slab_size) uint8, largest change per
+    slab [units], states changed per slab)."""
+    slabs = np.ascontiguousarray(slabs, dtype=np.int64)
+    policy = np.empty((slabs.size, op.slab_size), dtype=np.uint8)
+    deltas, changed = _slabs(slabs, window, np.ascontiguousarray(row, dtype=np.int64), values,
+                             policy, *op.args(), bool(jacobi))
+    return policy, deltas, changed
