@@ -116,3 +116,11 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: mad
   initial_values: zero             # Fig. 2.5 from V = 0; 'saturated' starts at 655.35 steps
   max_sweeps: 3000
   evaluation: {n_trials: 10000, max_decisions: 180, seed: 0}   # Sec. 6.4.8
+  vi8:                             # the 8-D map (Sec. 6.4.6): snakemake --cores 2 scoring_8d, days
+    in_tables: false               # true: Table 6.14 gets its 8-D row, Tables 6.15-6.16 and Fig. 6.24 are made
+    store_dir: results/scoring/store   # where the work store lives (may be outside the work tree)
+    stop_delta_steps: 0            # sweep until no value changes; the thesis stopped below 1 step
+    max_sweeps: 3000
+    restart: false                 # true discards a checkpoint made by other code, tables or settings
+    scheduler: null                # null: this process; local:N: a Dask LocalCluster; tcp://host:8786
+    slabs_per_task: 1              # slabs per Dask task

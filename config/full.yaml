@@ -122,3 +122,11 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6
   initial_values: zero
   max_sweeps: 3000
   evaluation: {n_trials: 10000, max_decisions: 180, seed: 0}
+  vi8:
+    in_tables: true
+    store_dir: results/scoring/store
+    stop_delta_steps: 0
+    max_sweeps: 3000
+    restart: false
+    scheduler: null
+    slabs_per_task: 1

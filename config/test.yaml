@@ -96,3 +96,11 @@ scoring:                           # the coarse grid (72,900 8-D states): the ch
   initial_values: zero
   max_sweeps: 3000
   evaluation: {n_trials: 300, max_decisions: 180, seed: 0}
+  vi8:
+    in_tables: true
+    store_dir: results/scoring/store
+    stop_delta_steps: 0
+    max_sweeps: 3000
+    restart: false
+    scheduler: null
+    slabs_per_task: 1

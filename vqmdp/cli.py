@@ -22,18 +22,25 @@ def _validate(args) -> int:
 
 
 def _inspect(args) -> int:
+    from pathlib import Path
+
     from . import store
 
+    run = None
+    if (Path(args.store) / "store.zarr").is_dir():   # an 8-D value iteration's folder
+        run, args.store = Path(args.store), str(Path(args.store) / "store.zarr")
     group = store.open_store(args.store)
     attrs = dict(group.attrs)
     print(f"store: {args.store}")
     print(f"kind: {attrs.get('kind', '?')}   task: {attrs.get('task', '?')}")
     shown = ("n", "n_states", "n_actions", "size_bits", "sweeps", "vqmdp_version", "code_hash",
              "created")
-    if "grid" in attrs:
+    if "grid" in attrs and "axes" in attrs["grid"]:
         axes = attrs["grid"]["axes"]
         print("grid: " + ", ".join(f"{a['name']} {len(a['edges']) - 1} cells "
                                     f"[{a['edges'][0]:g}, {a['edges'][-1]:g})" for a in axes))
+    elif "grid" in attrs:
+        print("grid: " + json.dumps(attrs["grid"]))
     for key in shown:
         if key in attrs:
             print(f"{key}: {attrs[key]}")
@@ -46,6 +53,8 @@ def _inspect(args) -> int:
         nbytes = int(np.prod(arr.shape)) * arr.dtype.itemsize
         print(f"  {name:<18} {str(arr.dtype):<8} shape {tuple(arr.shape)} chunks {tuple(arr.chunks)}"
               f" {nbytes * 8:,} bit")
+    if run is not None:
+        _value_iteration_progress(run, attrs)
     if args.verify:
         report = store.verify_store(args.store)
         bad = [r for r in report if r[2] != "ok"]
@@ -59,6 +68,31 @@ def _inspect(args) -> int:
         print(f"total: {len(report) - len(bad)} of {len(report)} chunks ok")
         return 1 if bad else 0
     return 0
+
+
+def _value_iteration_progress(path, attrs) -> None:
+    """Where an 8-D scoring value iteration stands: its sweeps, Delta and what remains."""
+    from pathlib import Path
+
+    path = Path(path)
+    history = json.loads((Path(path) / "history.json").read_text())
+    n_slabs = int(attrs["n_slabs"])
+    print(f"sweeps finished: {len(history)}"
+          + ("   (finished store)" if attrs["kind"] == "scoring_vi8" else ""))
+    for h in history[-10:]:
+        print(f"  sweep {h['sweep']:>5}: delta {h['delta_steps']:>8.2f} steps, "
+              f"{h['states_changed']:>11,} states changed, {h['seconds']:8.1f} s")
+    if history:
+        total = sum(h["seconds"] for h in history)
+        print(f"computation so far: {total:,.0f} s ({total / 3600:.2f} h)")
+    if attrs["kind"] == "scoring_vi8_work":
+        sweep = len(history) + 1
+        marks = Path(path) / "progress" / f"sweep-{sweep:05d}"
+        done = set()
+        for mark in marks.glob("slabs-*.json"):
+            done |= {r["slab"] for r in json.loads(mark.read_text())}
+        print(f"sweep {sweep} in progress: {len(done)} of {n_slabs} slabs done, "
+              f"{n_slabs - len(done)} to do")
 
 
 def _puddle(args) -> int:

@@ -5,8 +5,10 @@ compression build on the tables store written here.
 """
 from __future__ import annotations
 
+import json
 import logging
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -106,6 +108,37 @@ def load_tables(tables_path) -> tuple[ts.ScoringGrid, dict, dict]:
     return ts.ScoringGrid.from_dict(attrs["grid"]), arrays, attrs
 
 
+# ----------------------------------------------------------------------------- the 8-D map
+def open_result(manifest_or_run) -> tuple[ts.ScoringGrid, Path, dict]:
+    """(grid, zarr store, its attributes) of an 8-D value iteration, from its manifest (the
+    workflow's output) or its folder (``vi8`` when finished, ``vi8.work`` while it runs)."""
+    path = Path(manifest_or_run)
+    if path.suffix == ".json":
+        path = Path(json.loads(path.read_text())["store"])
+    if (path / "store.zarr").is_dir():
+        path = path / "store.zarr"
+    attrs = store.read_attrs(path)
+    return ts.ScoringGrid.from_dict(attrs["grid"]), path, attrs
+
+
+def read_map(path) -> np.ndarray:
+    """The 8-D map (uint8 codes) as one flat array."""
+    _, path, _ = open_result(path)
+    return store.read_array(path, "map").ravel()
+
+
+def read_values(path) -> np.ndarray:
+    """The 8-D costs to go (uint16, -1 step = 100) of the last finished sweep."""
+    _, path, attrs = open_result(path)
+    name = attrs.get("final_values") or f"values_{len(run_history(path.parent)) % 2}"
+    return store.read_array(path, name).ravel()
+
+
+def run_history(run) -> list[dict]:
+    """Delta, states changed and seconds of each finished sweep of an 8-D run folder."""
+    return json.loads((Path(run) / "history.json").read_text())
+
+
 # ----------------------------------------------------------------------------- the 5-D map
 def operator5(grid: ts.ScoringGrid, arrays: dict) -> fm.FactoredMDP:
     """Robot2 alone on (x2, y2, theta2, r, phi) with its 13 actions, the kick zone, the final
@@ -160,7 +193,7 @@ def table6_14(tables_path, vi5_path, csv_path, n_trials: int, seed: int,
     starts = sim.random_starts(n_trials, seed)
     cases = [("5d_two", {"policy5": policy5}), ("5d_one", {"policy5": policy5})]
     if vi8_path is not None:
-        cases.insert(0, ("8d", {"actions8": store.read_array(vi8_path, "map")}))
+        cases.insert(0, ("8d", {"actions8": read_map(vi8_path)}))
     trials, collided = {}, {}
     for mode, maps in cases:
         trials[mode] = sim.run(mode, grid, starts, **maps, **common)
@@ -187,3 +220,41 @@ def table6_14(tables_path, vi5_path, csv_path, n_trials: int, seed: int,
     df = pd.DataFrame(rows).assign(grid=grid_name)[columns]
     df.to_csv(csv_path, index=False, float_format="%.6g")
     return df
+
+
+THESIS_TABLE6_15 = {"without (a)": (0.973, 39.3), "with (a)": (0.974, 38.8)}
+THESIS_TABLE6_16 = {"without (b)": 0.627, "with (b)": 0.974}
+
+
+def tables6_15_16(tables_path, vi8_path, csv6_15, csv6_16, n_trials: int, seed: int,
+                  max_decisions: int) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Table 6.15 (the 8-D map without and with the shot decision (a), both with (b)) and
+    Table 6.16 (without and with the detection of reverse states (b), both with (a)), from
+    Table 6.14's starts; steps averaged over the starts both cases score from."""
+    grid, arrays, attrs = load_tables(tables_path)
+    common = {"actions8": read_map(vi8_path), "teleport5": arrays["teleport"].reshape(
+        grid.shape5), "goal_counts": arrays["goal_counts"], "max_decisions": max_decisions}
+    starts = sim.random_starts(n_trials, seed)
+    frames = []
+    for cases, thesis, path in (
+            ({"without (a)": {"shot_decision": False}, "with (a)": {}}, THESIS_TABLE6_15,
+             csv6_15),
+            ({"without (b)": {"reverse_detection": False}, "with (b)": {}}, THESIS_TABLE6_16,
+             csv6_16)):
+        trials = {name: sim.run("8d", grid, starts, **common, **kw) for name, kw in cases.items()}
+        steps = sim.common_mean_steps(list(trials.values()))
+        rows = []
+        for (name, tr), mean in zip(trials.items(), steps):
+            ref = thesis[name]
+            row = {"grid": attrs["grid_name"], "case": name, "success_rate": tr.success_rate,
+                   "mean_steps_common": mean, "mean_changes": float(tr.changes.mean()),
+                   "thesis_success_rate": ref[0] if isinstance(ref, tuple) else ref,
+                   "thesis_mean_steps": ref[1] if isinstance(ref, tuple) else np.nan,
+                   "n_trials": n_trials}
+            for reason, label in enumerate(sim.REASONS):
+                row[f"ended_{label}"] = int((tr.reason == reason).sum())
+            rows.append(row)
+        df = pd.DataFrame(rows)
+        df.to_csv(path, index=False, float_format="%.6g")
+        frames.append(df)
+    return frames[0], frames[1]

@@ -1,13 +1,15 @@
-"""Figures of the scoring task's maps (Sec. 6.4.7-6.4.9): trajectories of the robots and the
-ball, and slices of the 5-D map."""
+"""Figures of the scoring task's maps (Sec. 6.4.6-6.4.9): the 8-D value iteration's convergence,
+trajectories of the robots and the ball, and slices of the 5-D map."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 from .. import store
 from ..plots import scoring as plots
 from ..sim import scoring as sim
-from .scoring import load_tables
+from ..tasks import scoring as ts
+from .scoring import load_tables, open_result, run_history
 
 # Fig. 6.25's start: RobotA in the bottom-left corner, RobotB in front of the sky-blue goal,
 # the ball at the centre; the headings are not given: each robot faces the ball
@@ -31,3 +33,22 @@ def figures_5d(tables_path, vi5_path, fig6_26_path, map_path, max_decisions: int
                       f"{trials.steps[0]} decisions")
     plots.trajectories(paths, fig6_26_path, titles)
     plots.map5_slices(grid, policy5, map_path)
+
+
+def fig6_24(vi8_manifest, csv_path, times_path, png_path):
+    """Fig. 6.24: the largest change of a value in each sweep of the 8-D value iteration
+    (``csv_path``: sweep, Delta, states changed) and the computation time (``times_path``)."""
+    _, path, attrs = open_result(vi8_manifest)
+    history = run_history(path.parent)
+    df = pd.DataFrame({"sweep": [h["sweep"] for h in history],
+                       "delta_steps": [h["delta_steps"] for h in history],
+                       "states_changed": [h["states_changed"] for h in history]})
+    df.to_csv(csv_path, index=False, float_format="%.6g")
+    seconds = np.array([h["seconds"] for h in history])
+    times = pd.DataFrame({"sweep": df["sweep"], "seconds": seconds,
+                          "elapsed_s": np.cumsum(seconds)})
+    times.to_csv(times_path, index=False, float_format="%.6g")
+    grid = ts.ScoringGrid.from_dict(attrs["grid"])
+    plots.fig6_24(df["sweep"], df["delta_steps"], times["elapsed_s"] / 3600.0, png_path,
+                  f"{grid.n_states:,} states")
+    return df

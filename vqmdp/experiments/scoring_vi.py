@@ -1,23 +1,25 @@
 """The 8-D scoring value iteration (Sec. 6.4.6), out of core and resumable at any moment, in
 one process or as Dask distributed tasks.
 
-Work store (``<store_dir>/vi8.work.zarr``), one zarr chunk per (x1, x2) slab of 3,116,475
-states (the thesis's 196 files), with the project's checksums:
+Work folder ``<store_dir>/vi8.work/``: a zarr store ``store.zarr`` with one chunk per (x1, x2)
+slab of 3,116,475 states (the thesis's 196 files) and the project's checksums, and beside it the
+progress files:
 - ``values_0``, ``values_1``: uint16 costs (-1 step = 100). Sweep n reads ``values_{(n-1) % 2}``
   and writes ``values_{n % 2}``, so the previous values stay whole while a sweep runs;
 - ``map``: uint8 codes of the latest backup of each slab (actions 0-72, final 255, ball-out
   254, reverse 253);
-- ``progress/sweep-NNNNN/slab-SSSS.json``: written (atomically) after the slab's chunks, with
-  its largest change and states changed. A kill loses at most the slabs being computed: on
-  restart the marked slabs are skipped and the others recomputed from the untouched previous
-  values, so the run ends bitwise as an uninterrupted one;
+- ``progress/sweep-NNNNN/slabs-FFFF-LLLL.json``: written (atomically) after the chunks of
+  slabs FFFF..LLLL (a batch), with each slab's largest change and states changed. A kill loses
+  at most the batch being computed: on restart the marked slabs are skipped and the others
+  recomputed from the untouched previous values, so the run ends bitwise as an
+  uninterrupted one;
 - ``history.json``: Delta, states changed and seconds of every finished sweep, rewritten
   atomically when a sweep's last slab is marked.
-The work store's attributes hold the fingerprint of what made it (the tables, the code, the
+The store's attributes hold the fingerprint of what made it (the tables, the code, the
 configuration), each part by name: a checkpoint of other tables, code or settings is refused
 with a message naming the part, and the run starts afresh only with ``restart=True``. When the
-sweeps end (Delta = 0, or the configured stop), the work store is renamed ``vi8.zarr`` in the
-same folder and a small manifest (the workflow's output) points at it.
+sweeps end (Delta = 0, or the configured stop), the work folder is renamed ``vi8`` in the same
+folder and a small manifest (the workflow's output) points at it.
 
 Sweeps start from saturated values (``tasks.scoring_sweep``: zero-cost reverse cycles) and
 each slab reads the other slabs' previous values: slabs are independent within a sweep, so
@@ -33,6 +35,7 @@ import shutil
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 import zarr
 
@@ -41,11 +44,13 @@ from ..checkpoint import fingerprint
 from ..mdp.factored import COST_UNIT
 from ..tasks import scoring as ts
 from ..tasks import scoring_sweep as sw
-from .scoring import load_tables
+from .scoring import load_tables, open_result
 
 log = logging.getLogger(__name__)
 
-WORK_NAME, FINAL_NAME = "vi8.work.zarr", "vi8.zarr"
+WORK_NAME, FINAL_NAME, STORE_NAME = "vi8.work", "vi8", "store.zarr"
+BATCH_STATES = 4_000_000   # two slabs of the thesis's grid, all 36 of the coarse one
+CHUNK_STATES = 65_536      # small slabs share a chunk (32 of the coarse grid's); big ones not
 
 
 class CheckpointMismatch(RuntimeError):
@@ -58,12 +63,23 @@ def _atomic_json(path: Path, obj):
     os.replace(tmp, path)
 
 
-def _mark(work: Path, sweep: int, slab: int) -> Path:
-    return work / "progress" / f"sweep-{sweep:05d}" / f"slab-{slab:04d}.json"
+def _marks(work: Path, sweep: int) -> Path:
+    return work / "progress" / f"sweep-{sweep:05d}"
+
+
+def _marked(work: Path, sweep: int) -> dict[int, dict]:
+    """Slab -> its record, over the marks of one sweep."""
+    out = {}
+    folder = _marks(work, sweep)
+    if folder.exists():
+        for path in folder.glob("slabs-*.json"):
+            for rec in json.loads(path.read_text()):
+                out[rec["slab"]] = rec
+    return out
 
 
 def _group(work: Path, mode="r+"):
-    return zarr.open_group(zarr.storage.LocalStore(str(work)), mode=mode)
+    return zarr.open_group(zarr.storage.LocalStore(str(Path(work) / STORE_NAME)), mode=mode)
 
 
 class ScoringVI:
@@ -83,7 +99,7 @@ class ScoringVI:
     def _open(self, restart: bool):
         if self.work.exists():
             try:
-                found = store.read_attrs(self.work).get("fingerprint", {})
+                found = store.read_attrs(self.work / STORE_NAME).get("fingerprint", {})
             except store.StoreError:
                 found = {}
             differ = sorted(k for k in set(found) | set(self.parts)
@@ -102,13 +118,14 @@ class ScoringVI:
         if tmp.exists():
             shutil.rmtree(tmp)
         group = _group(tmp, "w")
-        shape, chunks = (self.op.n_slabs, self.op.slab_size), (1, self.op.slab_size)
+        shape, chunks = (self.op.n_slabs, self.op.slab_size), (self.chunk_slabs,
+                                                               self.op.slab_size)
         for name, dtype in (("values_0", np.uint16), ("values_1", np.uint16),
                             ("map", np.uint8)):
             group.create_array(name, shape=shape, dtype=dtype, chunks=chunks,
                                compressors=store.compressors(), fill_value=0)
-        for slab in range(self.op.n_slabs):
-            group["values_0"][slab] = sw.initial_values(self.op, [slab])[0]
+        for run in _runs(range(self.op.n_slabs), self.chunk_slabs, self.chunk_slabs):
+            group["values_0"][run[0]:run[-1] + 1] = sw.initial_values(self.op, run)
         group.attrs.update(store.jsonable({
             "fingerprint": self.parts, "grid": self.grid.to_dict(), "kind": "scoring_vi8_work",
             "tables": str(self.tables_path), "slab_size": self.op.slab_size,
@@ -118,33 +135,47 @@ class ScoringVI:
         os.replace(tmp, self.work)
 
     @property
+    def chunk_slabs(self) -> int:
+        """Slabs a chunk holds: one on the thesis's grid (3,116,475 states)."""
+        return max(1, min(self.op.n_slabs, CHUNK_STATES // self.op.slab_size))
+
+    @property
     def history(self) -> list[dict]:
         return json.loads((self.work / "history.json").read_text())
 
     def pending(self, sweep: int) -> list[int]:
-        return [s for s in range(self.op.n_slabs) if not _mark(self.work, sweep, s).exists()]
+        done = _marked(self.work, sweep)
+        return [s for s in range(self.op.n_slabs) if s not in done]
 
     # ------------------------------------------------------------------ sweeps
-    def sweep(self, sweep: int, batch: int = 2, client=None, slabs_per_task: int = 1) -> dict:
-        """Finish sweep ``sweep`` (its unmarked slabs), record it and return its entry."""
+    def batch_size(self) -> int:
+        """Slabs computed together in this process: one a thread, and at least
+        ``BATCH_STATES`` states (a kill loses at most one batch)."""
+        threads = numba.get_num_threads()
+        slabs = max(threads, -(-BATCH_STATES // self.op.slab_size), self.chunk_slabs)
+        return min(self.op.n_slabs, -(-slabs // self.chunk_slabs) * self.chunk_slabs)
+
+    def sweep(self, sweep: int, batch: int | None = None, client=None,
+              slabs_per_task: int = 1) -> dict:
+        """Finish sweep ``sweep`` (its unmarked slabs, ``batch`` at a time in this process or
+        ``slabs_per_task`` a Dask task), record it and return its entry."""
         t0 = time.perf_counter()
         todo = self.pending(sweep)
-        marks = self.work / "progress" / f"sweep-{sweep:05d}"
-        marks.mkdir(parents=True, exist_ok=True)
+        _marks(self.work, sweep).mkdir(parents=True, exist_ok=True)
         if todo:
             log.info("sweep %d: %d of %d slabs to do", sweep, len(todo), self.op.n_slabs)
         if client is None:
-            self._sweep_here(sweep, todo, batch, t0)
+            self._sweep_here(sweep, todo, batch or self.batch_size(), t0)
         else:
             self._sweep_dask(client, sweep, todo, slabs_per_task)
-        done = [json.loads(_mark(self.work, sweep, s).read_text())
-                for s in range(self.op.n_slabs)]
+        marked = _marked(self.work, sweep)
+        done = [marked[s] for s in range(self.op.n_slabs)]
         entry = {"sweep": sweep, "delta_steps": max(d["delta"] for d in done) * COST_UNIT,
                  "states_changed": int(sum(d["changed"] for d in done)),
                  "seconds": float(sum(d["seconds"] for d in done))}
         history = [h for h in self.history if h["sweep"] < sweep] + [entry]
         _atomic_json(self.work / "history.json", history)
-        old = self.work / "progress" / f"sweep-{sweep - 1:05d}"
+        old = _marks(self.work, sweep - 1)
         if old.exists():
             shutil.rmtree(old)
         return entry
@@ -152,28 +183,25 @@ class ScoringVI:
     def _sweep_here(self, sweep, todo, batch, t0):
         group = _group(self.work)
         source, target = group[f"values_{(sweep - 1) % 2}"], group[f"values_{sweep % 2}"]
-        window = np.empty((self.op.n_slabs, self.op.slab_size), dtype=np.uint16)
-        for s in range(self.op.n_slabs):
-            window[s] = store_chunk(source, s, self.work)
+        window = read_slabs(source, 0, self.op.n_slabs, self.work)
         row = np.arange(self.op.n_slabs)
-        for n in range(0, len(todo), batch):
-            slabs = np.array(todo[n:n + batch])
+        for slabs in _runs(todo, batch, self.chunk_slabs):
             t1 = time.perf_counter()
             values = window[slabs].copy()
             policy, deltas, changed = sw.backup_slabs(self.op, slabs, window, row, values)
-            seconds = (time.perf_counter() - t1) / len(slabs)
-            for m, slab in enumerate(slabs):
-                _write_slab(group, target, self.work, sweep, int(slab), values[m], policy[m],
-                            int(deltas[m]), int(changed[m]), seconds)
+            _write_slabs(group, target, self.work, sweep, slabs, values, policy, deltas,
+                         changed, time.perf_counter() - t1)
+            n = todo.index(int(slabs[0]))
             done = self.op.n_slabs - len(todo) + n + len(slabs)
             elapsed = time.perf_counter() - t0
-            log.info("sweep %d: %d/%d slabs, delta so far %.2f, %d states changed in this "
-                     "batch, elapsed %.1f s, this sweep's remaining %.0f s", sweep, done,
+            log.info("sweep %d: %d/%d slabs done; this batch: delta %.2f, %d states changed; "
+                     "elapsed %.1f s, this sweep's remaining %.0f s", sweep, done,
                      self.op.n_slabs, deltas.max() * COST_UNIT, int(changed.sum()), elapsed,
                      elapsed / (n + len(slabs)) * (len(todo) - n - len(slabs)))
 
     def _sweep_dask(self, client, sweep, todo, slabs_per_task):
-        groups = [todo[n:n + slabs_per_task] for n in range(0, len(todo), slabs_per_task)]
+        size = -(-slabs_per_task // self.chunk_slabs) * self.chunk_slabs
+        groups = [list(map(int, g)) for g in _runs(todo, size, self.chunk_slabs)]
         futures = client.map(dask_slab_task, [str(self.work)] * len(groups),
                              [str(self.tables_path)] * len(groups), [sweep] * len(groups),
                              groups, pure=False)
@@ -182,7 +210,8 @@ class ScoringVI:
                 log.info("sweep %d: slab %d done on a worker (delta %.2f, %d changed)", sweep,
                          slab, delta * COST_UNIT, changed)
 
-    def run(self, stop_delta_steps: float = 0.0, max_sweeps: int = 10_000, batch: int = 2,
+    def run(self, stop_delta_steps: float = 0.0, max_sweeps: int = 10_000,
+            batch: int | None = None,
             client=None, slabs_per_task: int = 1, sweeps_now: int | None = None) -> bool:
         """Sweep until Delta <= ``stop_delta_steps`` (0: no value changes); True when done.
         ``sweeps_now`` bounds the sweeps of this call (a session's share of a long run)."""
@@ -217,19 +246,40 @@ class ScoringVI:
 
 
 # ----------------------------------------------------------------------------- slabs
-def store_chunk(array, slab: int, path) -> np.ndarray:
-    """One slab's chunk; a damaged chunk raises ``store.StoreError`` naming it."""
+def _runs(slabs, size: int, align: int):
+    """``slabs`` (sorted) cut into runs of consecutive slabs, at most ``size`` each (a
+    multiple of ``align``), each starting on a multiple of ``align``: a run's chunks are
+    its own, so writers never share a chunk."""
+    out, run = [], []
+    for s in slabs:
+        if run and (s != run[-1] + 1 or len(run) >= size or s % align == 0
+                    and len(run) + align > size):
+            out.append(np.array(run))
+            run = []
+        run.append(s)
+    if run:
+        out.append(np.array(run))
+    return out
+
+
+def read_slabs(array, first: int, stop: int, path) -> np.ndarray:
+    """Slabs first..stop-1 in one read; a damaged chunk raises ``store.StoreError`` naming
+    the slabs (zarr's checksum error does not say where)."""
     try:
-        return array[slab]
-    except ValueError as err:   # zarr's checksum error does not say where
-        raise store.StoreError(f"{path}: array {array.basename!r}, slab {slab}: {err}") from err
+        return array[first:stop]
+    except ValueError as err:
+        raise store.StoreError(f"{path}: array {array.basename!r}, slabs {first}..{stop - 1}: "
+                               f"{err}") from err
 
 
-def _write_slab(group, target, work, sweep, slab, values, policy, delta, changed, seconds):
-    target[slab] = values
-    group["map"][slab] = policy
-    _atomic_json(_mark(work, sweep, slab), {"delta": delta, "changed": changed,
-                                            "seconds": seconds})
+def _write_slabs(group, target, work, sweep, slabs, values, policy, deltas, changed, seconds):
+    """A run of consecutive slabs' chunks in one write each, then their mark."""
+    a, b = int(slabs[0]), int(slabs[-1]) + 1
+    target[a:b] = values
+    group["map"][a:b] = policy
+    _atomic_json(_marks(work, sweep) / f"slabs-{a:04d}-{b - 1:04d}.json",
+                 [{"slab": int(s), "delta": int(d), "changed": int(c),
+                   "seconds": seconds / len(slabs)} for s, d, c in zip(slabs, deltas, changed)])
 
 
 _TABLES = {}   # per worker process: tables path -> operator
@@ -245,47 +295,31 @@ def dask_slab_task(work, tables_path, sweep: int, slabs) -> list[tuple[int, int,
     op = _TABLES[tables_path]
     group = _group(work)
     source, target = group[f"values_{(sweep - 1) % 2}"], group[f"values_{sweep % 2}"]
-    out = []
-    for slab in slabs:
-        if _mark(work, sweep, slab).exists():
-            continue
-        t0 = time.perf_counter()
-        needed = op.neighbours(slab)
-        window = np.stack([store_chunk(source, s, work) for s in needed])
-        row = np.full(op.n_slabs, -1, dtype=np.int64)
-        row[needed] = np.arange(len(needed))
-        values = window[[row[slab]]].copy()
-        policy, deltas, changed = sw.backup_slabs(op, [slab], window, row, values)
-        _write_slab(group, target, work, sweep, slab, values[0], policy[0], int(deltas[0]),
-                    int(changed[0]), time.perf_counter() - t0)
-        out.append((slab, int(deltas[0]), int(changed[0])))
-    return out
+    done = _marked(work, sweep)
+    slabs = np.array([s for s in slabs if s not in done], dtype=np.int64)
+    if slabs.size == 0:
+        return []
+    t0 = time.perf_counter()
+    needed = sorted(set().union(*(op.neighbours(int(s)) for s in slabs)))
+    window = np.stack([read_slabs(source, s, s + 1, work)[0] for s in needed])
+    row = np.full(op.n_slabs, -1, dtype=np.int64)
+    row[needed] = np.arange(len(needed))
+    values = window[row[slabs]].copy()
+    policy, deltas, changed = sw.backup_slabs(op, slabs, window, row, values)
+    _write_slabs(group, target, work, sweep, slabs, values, policy, deltas, changed,
+                 time.perf_counter() - t0)
+    return [(int(s), int(d), int(c)) for s, d, c in zip(slabs, deltas, changed)]
 
 
-# ----------------------------------------------------------------------------- results
-def open_result(manifest_or_store) -> tuple[ts.ScoringGrid, Path, dict]:
-    """(grid, store path, attributes) of a finished 8-D value iteration, from its manifest
-    (the workflow's output) or the store itself."""
-    path = Path(manifest_or_store)
-    if path.suffix == ".json":
-        path = Path(json.loads(path.read_text())["store"])
-    attrs = store.read_attrs(path)
-    return ts.ScoringGrid.from_dict(attrs["grid"]), path, attrs
-
-
-def read_map(path) -> np.ndarray:
-    """The 8-D map (uint8 codes) as one flat array."""
-    _, path, _ = open_result(path)
-    return store.read_array(path, "map").ravel()
-
-
-def read_values(path) -> np.ndarray:
-    _, path, attrs = open_result(path)
-    return store.read_array(path, attrs["final_values"]).ravel()
+# ----------------------------------------------------------------------------- the job
+def tables_identity(tables_path) -> dict:
+    """What identifies a tables store's content: its attributes but the time it was made."""
+    return {k: v for k, v in store.read_attrs(tables_path).items() if k != "created"}
 
 
 def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,
-                   stop_delta_steps: float = 0.0, max_sweeps: int = 10_000, batch: int = 2,
+                   stop_delta_steps: float = 0.0, max_sweeps: int = 10_000,
+                   batch: int | None = None,
                    restart: bool = False, scheduler: str | None = None,
                    slabs_per_task: int = 1) -> dict:
     """The workflow's job: resume or start the work store, sweep to the end, finish, and
@@ -295,7 +329,7 @@ def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,
     final = store_dir / FINAL_NAME
     parts_fp = {k: fingerprint(**{k: v}) for k, v in parts.items()}
     if final.exists() and not (store_dir / WORK_NAME).exists():
-        attrs = store.read_attrs(final)
+        attrs = store.read_attrs(final / STORE_NAME)
         if attrs.get("fingerprint") == parts_fp:
             log.info("%s is this run's finished value iteration: nothing to sweep", final)
             return _manifest(manifest_path, final, attrs)
@@ -309,7 +343,7 @@ def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,
         if cluster is not None:
             cluster.close()
     path = run.finish()
-    return _manifest(manifest_path, path, store.read_attrs(path))
+    return _manifest(manifest_path, path, store.read_attrs(path / STORE_NAME))
 
 
 def _client(scheduler):

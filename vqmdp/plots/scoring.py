@@ -72,3 +72,24 @@ def map5_slices(grid: ScoringGrid, map5, path, balls=((0.0, 0.0), (1500.0, 900.0
     axes[0, -1].legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle("5-D map (Sec. 6.4.9): Robot2's action per cell", fontsize=10)
     return save_figure(fig, path, dpi=120)
+
+
+THESIS_HOURS_TO_DELTA_1 = 135.0   # Sec. 6.4.6: Delta < 1 step after 135 h on a Pentium D
+
+
+def fig6_24(sweeps, deltas, hours, path, label):
+    """Fig. 6.24: the largest change of a value per sweep [steps], log scale, against the
+    sweep and against the computation time, the thesis's 135 h to Delta < 1 marked."""
+    sweeps, deltas, hours = (np.asarray(v, dtype=float) for v in (sweeps, deltas, hours))
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8), layout="constrained")
+    shown = np.where(deltas > 0, deltas, np.nan)
+    for ax, x, xlabel in ((axes[0], sweeps, "sweep"), (axes[1], hours, "computation time [h]")):
+        ax.semilogy(x, shown, ".-", ms=3, lw=0.8, label=f"this run ({label})")
+        ax.axhline(1.0, color="0.5", lw=0.6, ls=":")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("largest change of V [steps]")
+    axes[1].axvline(THESIS_HOURS_TO_DELTA_1, color="tab:red", lw=0.8, ls="--",
+                    label="thesis: Delta < 1 after 135 h")
+    axes[1].legend(fontsize=7)
+    fig.suptitle("8-D value iteration (Fig. 6.24)", fontsize=10)
+    return save_figure(fig, path, dpi=120)

@@ -494,9 +494,26 @@ $defs:
     description: RoboCup scoring by two robots, thesis Sec. 6.3-6.6.
     type: object
     additionalProperties: false
-    required: [in_all, grid, tables, initial_values, max_sweeps, evaluation]
+    required: [in_all, grid, tables, initial_values, max_sweeps, evaluation, vi8]
     properties:
       in_all: {type: boolean, description: "Whether the default target builds the scoring tables, the 5-D map and Table 6.14."}
+      vi8:
+        description: The 8-D value iteration (Sec. 6.4.6), out of core and resumable.
+        type: object
+        additionalProperties: false
+        required: [in_tables, store_dir, stop_delta_steps, max_sweeps, restart, scheduler, slabs_per_task]
+        properties:
+          in_tables: {type: boolean, description: "Whether Table 6.14's 8-D row, Tables 6.15-6.16 and Fig. 6.24 are made (they need the 8-D map)."}
+          store_dir: {type: string, minLength: 1, description: "Folder of the work store and the finished store; may be outside the work tree."}
+          stop_delta_steps: {type: number, minimum: 0, description: "Stop when the largest change of a sweep is at most this [steps]; 0: no value changes."}
+          max_sweeps: {type: integer, minimum: 1}
+          restart: {type: boolean, description: "Discard a checkpoint made by other code, tables or settings and start afresh."}
+          scheduler:
+            description: "null: sweep in this process; 'local:N': a Dask LocalCluster of N worker processes; else a Dask scheduler's address."
+            oneOf:
+              - {type: "null"}
+              - {type: string, pattern: "^(local:[1-9][0-9]*|(tcp|tls|inproc|ucx)://.+)$"}
+          slabs_per_task: {type: integer, minimum: 1, description: "Slabs of one Dask task."}
       grid: {enum: [thesis, coarse], description: "Table 6.12's grid (610,829,100 states) or a coarse one (72,900) for tests."}
       tables:
         type: object

@@ -9,9 +9,22 @@ if SCORING:
     SCORING_TARGETS = [f"{SCORING_DIR}/{name}" for name in
                        ["table6_13.csv", "states.csv", "fig5d_convergence.csv",
                         "table6_14.csv", "fig6_26.png", "fig5d_map.png"]]
+    SCORING_8D_TARGETS = [f"{SCORING_DIR}/{name}" for name in
+                          ["vi8.json", "fig6_24.csv", "fig6_24_times.csv", "fig6_24.png",
+                           "table6_15.csv", "table6_16.csv"]]
+    # Table 6.14's 8-D row needs the 8-D map: only when the config says it is to be made
+    SCORING_VI8_INPUT = ({"vi8": f"{SCORING_DIR}/vi8.json"} if SCORING["vi8"]["in_tables"]
+                         else {})
+    if SCORING["vi8"]["in_tables"]:
+        SCORING_TARGETS += SCORING_8D_TARGETS
     if SCORING["in_all"]:
         ALL_TARGETS += SCORING_TARGETS
 
     rule scoring:
         input:
             SCORING_TARGETS,
+
+    # the 8-D map and what needs it, whatever scoring.vi8.in_tables says
+    rule scoring_8d:
+        input:
+            SCORING_8D_TARGETS,

@@ -4,6 +4,7 @@ if SCORING:
 
     rule scoring_table6_14:
         input:
+            unpack(lambda w: SCORING_VI8_INPUT),
             tables=f"{SCORING_DIR}/tables.zarr",
             vi5=f"{SCORING_DIR}/vi5.zarr",
         output:
@@ -37,3 +38,24 @@ if SCORING:
             benchfile("scoring/figures_5d")
         script:
             "../../scripts/scoring_figures_5d.py"
+
+    # Tables 6.15 and 6.16: the 8-D map with and without the shot decision (a) and the
+    # detection of reverse states (b)
+    rule scoring_tables6_15_16:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi8=f"{SCORING_DIR}/vi8.json",
+            after=f"{SCORING_DIR}/table6_14.csv",
+        output:
+            table6_15=f"{SCORING_DIR}/table6_15.csv",
+            table6_16=f"{SCORING_DIR}/table6_16.csv",
+        params:
+            evaluation=SCORING["evaluation"],
+            code=code_hash("vqmdp.experiments.scoring"),
+        threads: 2
+        log:
+            logfile("scoring/tables6_15_16"),
+        benchmark:
+            benchfile("scoring/tables6_15_16")
+        script:
+            "../../scripts/scoring_tables6_15_16.py"

@@ -19,3 +19,43 @@ if SCORING:
             benchfile("scoring/value_iteration_5d")
         script:
             "../../scripts/scoring_value_iteration_5d.py"
+
+
+    # The 8-D map (Sec. 6.4.6): days at the thesis's size. The work store lives in
+    # scoring.vi8.store_dir, beside the output (Snakemake deletes declared outputs); the
+    # output is a manifest naming the finished store. A kill loses at most one batch of slabs.
+    rule scoring_value_iteration_8d:
+        input:
+            f"{SCORING_DIR}/tables.zarr",
+        output:
+            f"{SCORING_DIR}/vi8.json",
+        params:
+            vi8=SCORING["vi8"],
+            config={k: SCORING[k] for k in ("grid", "tables")} | {
+                "stop_delta_steps": SCORING["vi8"]["stop_delta_steps"]},
+            code=code_hash("vqmdp.experiments.scoring_vi"),
+        threads: 2
+        resources:
+            mem_mb=6000,
+        log:
+            logfile("scoring/value_iteration_8d"),
+        benchmark:
+            benchfile("scoring/value_iteration_8d")
+        script:
+            "../../scripts/scoring_value_iteration_8d.py"
+
+    rule scoring_fig6_24:
+        input:
+            f"{SCORING_DIR}/vi8.json",
+        output:
+            csv=f"{SCORING_DIR}/fig6_24.csv",
+            times=f"{SCORING_DIR}/fig6_24_times.csv",
+            png=report(f"{SCORING_DIR}/fig6_24.png", caption="../../report/scoring.rst", category="Scoring"),
+        params:
+            code=code_hash("vqmdp.experiments.scoring_figures"),
+        log:
+            logfile("scoring/fig6_24"),
+        benchmark:
+            benchfile("scoring/fig6_24")
+        script:
+            "../../scripts/scoring_fig6_24.py"

@@ -1,0 +1,143 @@
+"""The out-of-core 8-D value iteration (``experiments.scoring_vi``) on the coarse grid: it
+equals the in-memory sweeps, resumes bitwise after an interruption at any slab, refuses a
+checkpoint of other tables, code or settings, and gives the same bits on a Dask cluster."""
+import json
+import shutil
+
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from vqmdp import store
+from vqmdp.experiments import scoring as es
+from vqmdp.experiments import scoring_vi as sv
+from vqmdp.tasks import scoring_sweep as sw
+
+PARTS = {"tables": "t", "code": "c", "config": {"stop": 0}}
+
+
+@pytest.fixture(scope="module")
+def tables(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("scoring_vi")
+    path = tmp / "tables.zarr"
+    es.build_tables("coarse", path, tmp / "t.csv", tmp / "s.csv", 4000, 2000, 0.01, 0, 100)
+    return path
+
+
+def in_memory(tables_path, sweeps):
+    grid, arrays, _ = es.load_tables(tables_path)
+    op = sw.Sweep8.from_arrays(grid, arrays)
+    V = sw.initial_values(op)
+    row = np.arange(op.n_slabs)
+    for _ in range(sweeps):
+        new = V.copy()
+        policy, _, _ = sw.backup_slabs(op, np.arange(op.n_slabs), V, row, new)
+        V = new
+    return V, policy
+
+
+def state(run):
+    group = sv._group(run.work, "r")
+    n = len(run.history)
+    return group[f"values_{n % 2}"][:], group["map"][:]
+
+
+def test_the_stored_sweeps_equal_the_in_memory_ones(tables, tmp_path):
+    run = sv.ScoringVI(tables, tmp_path, PARTS)
+    assert run.run(sweeps_now=25) is False
+    V, policy = state(run)
+    V_ref, policy_ref = in_memory(tables, 25)
+    assert_array_equal(V, V_ref)
+    assert_array_equal(policy, policy_ref)
+    h = run.history
+    assert [e["sweep"] for e in h] == list(range(1, 26))
+    assert h[0]["delta_steps"] > 100 > h[-1]["delta_steps"] > 0
+
+
+@pytest.mark.parametrize("fail_at", [1, 2])
+def test_an_interrupted_sweep_resumes_bitwise(tables, tmp_path, monkeypatch, fail_at):
+    """Kill stand-in: the writer dies after ``fail_at`` batches of sweep 6 (its values chunk
+    written, no mark), the run is opened again and finishes the sweeps."""
+    run = sv.ScoringVI(tables, tmp_path, PARTS)
+    run.run(sweeps_now=5)
+    calls = {"n": 0}
+    real = sv._write_slabs
+
+    def dying(group, target, work, sweep, slabs, values, *rest):
+        calls["n"] += 1
+        if calls["n"] == fail_at:
+            target[int(slabs[0]):int(slabs[-1]) + 1] = values  # the chunk, not its mark
+            raise KeyboardInterrupt("killed")
+        return real(group, target, work, sweep, slabs, values, *rest)
+
+    monkeypatch.setattr(sv, "_write_slabs", dying)
+    sv.BATCH_STATES, old = 1, sv.BATCH_STATES   # one chunk a batch: several batches a sweep
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sv.ScoringVI(tables, tmp_path, PARTS).run(sweeps_now=3)
+        monkeypatch.setattr(sv, "_write_slabs", real)
+        again = sv.ScoringVI(tables, tmp_path, PARTS)
+        assert len(again.history) == 5 and 0 < len(again.pending(6)) < again.op.n_slabs or \
+            fail_at == 1
+        again.run(sweeps_now=3)
+    finally:
+        sv.BATCH_STATES = old
+    V, policy = state(again)
+    V_ref, policy_ref = in_memory(tables, 8)
+    assert len(again.history) == 8
+    assert_array_equal(V, V_ref)
+    assert_array_equal(policy, policy_ref)
+
+
+def test_a_checkpoint_of_other_code_is_refused_until_restart(tables, tmp_path):
+    sv.ScoringVI(tables, tmp_path, PARTS).run(sweeps_now=2)
+    other = dict(PARTS, code="other")
+    with pytest.raises(sv.CheckpointMismatch, match="other code"):
+        sv.ScoringVI(tables, tmp_path, other)
+    with pytest.raises(sv.CheckpointMismatch, match="other config, tables"):
+        sv.ScoringVI(tables, tmp_path, dict(PARTS, tables="x", config={}))
+    fresh = sv.ScoringVI(tables, tmp_path, other, restart=True)
+    assert fresh.history == [] and len(fresh.pending(1)) == fresh.op.n_slabs
+
+
+def test_the_job_finishes_writes_its_manifest_and_reuses_a_finished_store(tables, tmp_path):
+    manifest = tmp_path / "vi8.json"
+    out = sv.value_iterate8(tables, tmp_path / "store", manifest, PARTS, stop_delta_steps=50.0)
+    assert json.loads(manifest.read_text()) == out
+    assert out["delta_steps"] <= 50.0 and out["sweeps"] > 2
+    assert not (tmp_path / "store" / sv.WORK_NAME).exists()
+    V_ref, policy_ref = in_memory(tables, out["sweeps"])
+    assert_array_equal(es.read_values(manifest), V_ref.ravel())
+    assert_array_equal(es.read_map(manifest), policy_ref.ravel())
+    again = sv.value_iterate8(tables, tmp_path / "store", manifest, PARTS, stop_delta_steps=50.0)
+    assert again["sweeps"] == out["sweeps"]
+    assert store.verify_store(tmp_path / "store" / "vi8" / "store.zarr")
+
+
+def test_a_dask_cluster_of_two_workers_gives_the_same_bits(tables, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    here = sv.ScoringVI(tables, tmp_path / "here", PARTS)
+    here.run(sweeps_now=12)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        there = sv.ScoringVI(tables, tmp_path / "there", PARTS)
+        there.run(sweeps_now=12, client=client, slabs_per_task=1)
+    V_here, map_here = state(here)
+    V_there, map_there = state(there)
+    assert_array_equal(V_here, V_there)
+    assert_array_equal(map_here, map_there)
+    assert [h["delta_steps"] for h in here.history] == [h["delta_steps"] for h in there.history]
+
+
+def test_a_damaged_chunk_is_named(tables, tmp_path):
+    run = sv.ScoringVI(tables, tmp_path, PARTS)
+    run.run(sweeps_now=1)
+    chunk = next(p for p in (run.work / "store.zarr" / "values_1").rglob("*")
+                 if p.is_file() and p.name != "zarr.json")
+    data = bytearray(chunk.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    chunk.write_bytes(bytes(data))
+    with pytest.raises(store.StoreError, match="values_1"):
+        run.run(sweeps_now=1)
+    shutil.rmtree(run.work)
