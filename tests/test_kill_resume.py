@@ -42,9 +42,9 @@ def recipe(targets):
             str(ROOT / "Snakefile"), *targets, "--configfile", str(ROOT / "config" / "test.yaml")]
 
 
-def finish(directory, targets) -> str:
-    done = subprocess.run(recipe(targets), cwd=directory, capture_output=True, text=True,
-                          timeout=RUN_TIMEOUT_S)
+def finish(directory, targets, command=None, env=None) -> str:
+    done = subprocess.run(command or recipe(targets), cwd=directory, capture_output=True,
+                          text=True, timeout=RUN_TIMEOUT_S, env=env)
     assert done.returncode == 0, (done.stdout + done.stderr)[-4000:]
     return done.stdout + done.stderr
 
@@ -77,12 +77,14 @@ def wait_until_gone(pgid, timeout_s=30.0):
     raise AssertionError(f"processes {alive} of group {pgid} outlived SIGKILL")
 
 
-def killed_run(directory, targets, when) -> str:
-    """Start the recipe in its own process group and SIGKILL the whole group at the moment
-    ``when(output_so_far, seconds_since_start)`` first returns a delay (seconds from then);
-    returns the output up to the kill."""
-    proc = subprocess.Popen(recipe(targets), cwd=directory, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+def killed_run(directory, targets, when, command=None, env=None) -> str:
+    """Start the recipe (or ``command``) in its own process group and SIGKILL the whole group
+    at the moment ``when(output_so_far, seconds_since_start)`` first returns a delay (seconds
+    from then; None throughout: the run is to kill itself); returns the output up to the
+    kill."""
+    proc = subprocess.Popen(command or recipe(targets), cwd=directory, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            env=env)
     t0, out, stop, timers = time.monotonic(), [], threading.Event(), []
 
     def kill():
