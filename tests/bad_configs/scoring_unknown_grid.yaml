@@ -252,3 +252,11 @@ scoring:
     n_trials: 300
     max_decisions: 180
     seed: 0
+  vi8:
+    in_tables: true
+    store_dir: results/scoring/store
+    stop_delta_steps: 0
+    max_sweeps: 3000
+    restart: false
+    scheduler: null
+    slabs_per_task: 1

@@ -514,7 +514,7 @@ $defs:
               - {type: "null"}
               - {type: string, pattern: "^(local:[1-9][0-9]*|(tcp|tls|inproc|ucx)://.+)$"}
           slabs_per_task: {type: integer, minimum: 1, description: "Slabs of one Dask task."}
-      grid: {enum: [thesis, coarse], description: "Table 6.12's grid (610,829,100 states) or a coarse one (72,900) for tests."}
+      grid: {enum: [thesis, between, coarse], description: "Table 6.12's grid (610,829,100 states), half its x and y cells (47,131,875), or a coarse one (72,900) for tests."}
       tables:
         type: object
         additionalProperties: false

@@ -202,6 +202,9 @@ class ScoringGrid:
 
 GRIDS = {
     "thesis": ScoringGrid(),
+    # the thesis's headings, r and phi with half as many x and y cells (7 x 5 of 600 x 540
+    # mm): 47,131,875 8-D states, for sweep counts between the coarse grid and the thesis's
+    "between": ScoringGrid(n_x=7, n_y=5),
     # 6 x 3 cells of the field, 72 deg headings, r and phi cut at the kick zone: 72,900 8-D
     # states, 4 final pose cells and 4 ball-out cells; the whole chain runs in seconds (tests)
     "coarse": ScoringGrid(n_x=6, n_y=3, n_theta=5, r_edges=(150.0, 250.0, 950.0, 3150.0),

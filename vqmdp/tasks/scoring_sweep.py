@@ -137,9 +137,10 @@ class Sweep8:
                    np.asarray(arrays["kick_cells"], np.int64),
                    np.asarray(arrays["final5"], bool), np.asarray(arrays["teleport"], np.int8),
                    np.asarray(arrays["reverse"], bool), np.asarray(arrays["rev_ptr"], np.int64),
-                   np.asarray(arrays["rev_cell"], np.int64),
-                   np.asarray(arrays["rev_count"], np.float64),
-                   np.asarray(arrays["rev_total"], np.float64))
+                   # P_rev as stored: int16 cells, uint8 counts (50 M rows: 150 MB, not 800)
+                   np.asarray(arrays["rev_cell"], np.int16),
+                   np.asarray(arrays["rev_count"], np.uint8),
+                   np.asarray(arrays["rev_total"], np.uint8))
 
     @property
     def shape8(self) -> tuple:

@@ -5,4 +5,4 @@ setup(snakemake)
 e = snakemake.params.evaluation
 scoring.table6_14(snakemake.input.tables, snakemake.input.vi5, snakemake.output[0],
                   e["n_trials"], e["seed"], e["max_decisions"],
-                  vi8_path=snakemake.input.get("vi8"))
+                  vi8_path=snakemake.params.vi8)

@@ -11,6 +11,7 @@ if SCORING:
             f"{SCORING_DIR}/table6_14.csv",
         params:
             evaluation=SCORING["evaluation"],
+            vi8=SCORING_VI8_INPUT.get("vi8"),   # the 8-D row's map, or None
             code=code_hash("vqmdp.experiments.scoring"),
         threads: 2
         log:
