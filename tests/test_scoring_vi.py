@@ -141,3 +141,15 @@ def test_a_damaged_chunk_is_named(tables, tmp_path):
     with pytest.raises(store.StoreError, match="values_1"):
         run.run(sweeps_now=1)
     shutil.rmtree(run.work)
+
+
+def test_inspect_shows_where_the_run_stands(tables, tmp_path, capsys):
+    from vqmdp import cli
+
+    run = sv.ScoringVI(tables, tmp_path, PARTS)
+    run.run(sweeps_now=2)
+    assert cli.main(["inspect", str(run.work)]) == 0
+    out = capsys.readouterr().out
+    assert "kind: scoring_vi8_work" in out and "sweeps finished: 2" in out
+    assert f"sweep 3 in progress: 0 of {run.op.n_slabs} slabs done" in out
+    assert f"delta {run.history[1]['delta_steps']:>8.2f} steps" in out

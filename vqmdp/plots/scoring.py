@@ -85,6 +85,8 @@ def fig6_24(sweeps, deltas, hours, path, label):
     shown = np.where(deltas > 0, deltas, np.nan)
     for ax, x, xlabel in ((axes[0], sweeps, "sweep"), (axes[1], hours, "computation time [h]")):
         ax.semilogy(x, shown, ".-", ms=3, lw=0.8, label=f"this run ({label})")
+        if x is hours:   # seconds here against the thesis's days: a log time axis shows both
+            ax.set_xscale("log")
         ax.axhline(1.0, color="0.5", lw=0.6, ls=":")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("largest change of V [steps]")
