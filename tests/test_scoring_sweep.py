@@ -188,3 +188,33 @@ def test_initial_values_and_neighbours(model):
     assert op.neighbours(0) == sorted({0, 1, nx, nx + 1})
     assert op.neighbours(1 * nx + 4) == sorted({4 * nx + 1} | {a * nx + b for a in (0, 1, 2)
                                                                 for b in (3, 4, 5)})
+
+
+TINY = ts.ScoringGrid(n_x=3, n_y=2, n_theta=3, r_edges=(150.0, 250.0, 950.0, 3150.0),
+                      phi_edges=(-95.0, -35.0, 35.0, 95.0))
+
+
+def test_the_sweep_equals_the_materialised_backup_of_every_state_on_a_tiny_grid():
+    """Every state of a 2,916-state grid, every joint action's successors enumerated, from
+    random values; final and ball-out states are made by hand (no cell of so coarse a grid
+    passes the kicking test or the 32-corner test) so that all four kinds occur."""
+    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100)
+    final5 = np.zeros(TINY.shape5, dtype=bool)
+    final5[2, :, 1, 0, 1] = True          # facing the goal from the last x cell, in the zone
+    arrays["final5"] = final5.ravel()
+    teleport = np.full(TINY.shape5, -1, dtype=np.int8)
+    teleport[0, :, 0, 2, :] = 1           # at the left wall facing away, the ball far: out
+    arrays["teleport"] = teleport.ravel()
+    assert arrays["reverse"].any()
+    op = sw.Sweep8.from_arrays(TINY, arrays)
+    rng = np.random.default_rng(4)
+    C = rng.integers(0, 60000, TINY.n_states).astype(np.uint16)
+    values, codes = _jacobi(op, C)
+    expected = [reference_backup(TINY, arrays, C, s) for s in range(TINY.n_states)]
+    want_v = np.array([v for v, _ in expected])
+    want_c = np.array([c for _, c in expected])
+    assert np.abs(values.astype(int) - want_v).max() <= 1
+    assert_array_equal(codes, want_c)
+    assert {ts.FINAL_CODE, ts.BALL_OUT_CODE, ts.REVERSE_CODE} <= set(codes.tolist())
+    assert (codes < ts.FIRST_JOINT_KICK).sum() > 0 and (
+        (codes >= ts.FIRST_JOINT_KICK) & (codes < ts.N_JOINT)).sum() > 0

@@ -33,11 +33,10 @@ TABLE_ARRAYS = ("robot_ptr", "robot_di", "robot_dj", "robot_k", "robot_p", "ball
 
 
 # ----------------------------------------------------------------------------- tables and kinds
-def build_tables(grid_name: str, path, table6_13_csv, states_csv, robot_samples: int,
-                 ball_samples: int, cutoff: float, seed: int, zeta: int) -> dict:
-    """Every table of Sec. 6.4.4 and the final and virtual states, in one store; Table 6.13
-    and the state counts beside the thesis's."""
-    grid = ts.grid_from(grid_name)
+def table_arrays(grid: ts.ScoringGrid, robot_samples: int, ball_samples: int, cutoff: float,
+                 seed: int, zeta: int) -> tuple[dict, dict]:
+    """Every table of Sec. 6.4.4 and the final and virtual states of ``grid``, as the arrays
+    of the tables store, with the seconds each part took."""
     seconds = {}
     t0 = time.perf_counter()
     robot = ts.robot_table(grid, robot_samples, cutoff, seed)
@@ -45,7 +44,6 @@ def build_tables(grid_name: str, path, table6_13_csv, states_csv, robot_samples:
     t0 = time.perf_counter()
     ball = ts.ball_table(grid, ball_samples, cutoff, seed + 1)
     seconds["P_ball"] = time.perf_counter() - t0
-    kicks = ts.kick_table(grid)
     t0 = time.perf_counter()
     ball_out = ts.ball_out_cells(grid)
     teleport = ts.teleport_targets(ball_out)
@@ -57,15 +55,31 @@ def build_tables(grid_name: str, path, table6_13_csv, states_csv, robot_samples:
     t0 = time.perf_counter()
     rev = ts.reverse_table(grid)
     seconds["P_rev"] = time.perf_counter() - t0
+    arrays = dict(zip(TABLE_ARRAYS, robot + ball))
+    arrays.update(kick_cells=ts.kick_table(grid), ball_out=ball_out.ravel(),
+                  teleport=teleport.ravel(), goal_counts=goal_counts, final5=final5,
+                  reverse=rev.reverse, rev_ptr=rev.ptr, rev_cell=rev.cell, rev_count=rev.count,
+                  rev_total=rev.total)
+    return arrays, seconds
+
+
+def build_tables(grid_name: str, path, table6_13_csv, states_csv, robot_samples: int,
+                 ball_samples: int, cutoff: float, seed: int, zeta: int) -> dict:
+    """Every table of Sec. 6.4.4 and the final and virtual states, in one store; Table 6.13
+    and the state counts beside the thesis's."""
+    grid = ts.grid_from(grid_name)
+    arrays, seconds = table_arrays(grid, robot_samples, ball_samples, cutoff, seed, zeta)
+    final5, ball_out = arrays["final5"], arrays["ball_out"].reshape(grid.shape5)
+    rev = ts.ReverseTable(*(arrays[n] for n in ("reverse", "rev_ptr", "rev_cell", "rev_count",
+                                                "rev_total")))
+    robot = tuple(arrays[n] for n in TABLE_ARRAYS[:5])
+    ball = tuple(arrays[n] for n in TABLE_ARRAYS[5:])
+    kicks = arrays["kick_cells"]
     t0 = time.perf_counter()
     kinds = ts.count_kinds(grid, final5, ball_out.ravel(), rev.reverse)
     seconds["kinds"] = time.perf_counter() - t0
     reverse_any = ts.reverse_state_count(grid, rev.reverse)
 
-    arrays = dict(zip(TABLE_ARRAYS, robot + ball))
-    arrays.update(kick_cells=kicks, ball_out=ball_out.ravel(), teleport=teleport.ravel(),
-                  goal_counts=goal_counts, final5=final5, reverse=rev.reverse,
-                  rev_ptr=rev.ptr, rev_cell=rev.cell, rev_count=rev.count, rev_total=rev.total)
     rows = {"P_robot": int(robot[0][-1]), "P_ball": int(ball[0][-1]), "P_kick": len(kicks),
             "P_rev": rev.n_rows}
     store.write_store(path, arrays, store.provenance(
