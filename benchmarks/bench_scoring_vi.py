@@ -5,6 +5,8 @@ end at full size.
 
     python benchmarks/bench_scoring_vi.py [--sweeps 2] [--store-dir DIR] [--between-run DIR]
 
+(--sweeps 0 reports the sweeps the store already holds, with their peak memory.)
+
 Needs results/scoring/tables.zarr of the thesis's grid (`snakemake --cores 2 scoring`). The
 full-size sweeps go to a work store in --store-dir (default results/bench/scoring_vi_store):
 run again, the benchmark times the next sweeps of the same run (it resumes). --between-run
@@ -99,8 +101,11 @@ def main():
         raise SystemExit(f"{tables} is not the thesis's grid")
     first = len(run.history)
     run.run(sweeps_now=args.sweeps)
-    timed = run.history[first:]
-    rss = peak_rss_gib()
+    memo = Path(args.store_dir) / "bench_peak_rss.json"
+    if len(run.history) > first:   # this call swept: its peak memory is the sweeps'
+        memo.write_text(json.dumps({"peak_rss_gib": peak_rss_gib()}))
+    timed = run.history[first:] or run.history   # --sweeps 0: report the stored sweeps
+    rss = json.loads(memo.read_text())["peak_rss_gib"]
     per_sweep = float(np.median([h["seconds"] for h in timed]))
     ball_s, ball_pairs = ball_sweep()
     counts = [coarse_counts()]
@@ -114,8 +119,6 @@ def main():
     n = run.grid.n_states
     updates = n / per_sweep
     pairs = n * 73 / per_sweep
-    ref = between or counts[0]
-    sweeps_est = ref["sweeps_to_delta_0"] or ref.get("sweeps_run")
     lines = ["# 8-D scoring value iteration", "", machine_markdown(machine_info()), "",
              markdown_table(df), "",
              f"- median sweep at full size: {per_sweep:.0f} s (target 300 s); peak resident "
@@ -123,13 +126,19 @@ def main():
              f"- state updates per second: {updates:,.0f}; (state, action) backups per second "
              f"{pairs:,.0f}; going to ball, one full sweep: {ball_s:.2f} s, "
              f"{ball_pairs / ball_s:,.0f} (state, action) backups per second",
-             "", markdown_table(pd.DataFrame(counts)), ""]
-    if sweeps_est:
-        hours = sweeps_est * per_sweep / 3600
-        lines.append(f"- projection (not a run): {sweeps_est} sweeps (the {ref['grid']} grid's "
-                     f"count to Delta = 0{'' if ref['sweeps_to_delta_0'] else ', still running'}"
-                     f") x {per_sweep:.0f} s = {hours:.1f} h at full size; twice the sweeps "
-                     f"(finer x, y cells can lengthen the paths): {2 * hours:.1f} h (target 24 h)")
+             "", markdown_table(pd.DataFrame(counts)), "",
+             "Projections (not runs): the sweep counts of the smaller grids times the measured "
+             "full-size sweep; the full-size count is not known until a run ends."]
+    for c in counts:
+        for key, what in (("sweeps_to_delta_below_1", "Delta < 1"),
+                          ("sweeps_to_delta_0", "Delta = 0")):
+            if c.get(key):
+                lines.append(f"- {what} after {c[key]} sweeps as on the {c['grid']} grid: "
+                             f"{c[key] * per_sweep / 3600:.1f} h at full size (target 24 h)")
+        if c.get("sweeps_run") and not c.get("sweeps_to_delta_0"):
+            lines.append(f"- the {c['grid']} grid's run is unfinished: {c['sweeps_run']} sweeps, "
+                         f"Delta {c['last_delta_steps']:.2f}: at least "
+                         f"{c['sweeps_run'] * per_sweep / 3600:.1f} h at full size")
     OUT.mkdir(parents=True, exist_ok=True)
     df.to_csv(OUT / "scoring_vi.csv", index=False, float_format="%.6g")
     (OUT / "scoring_vi.md").write_text("\n".join(lines) + "\n")
