@@ -9,7 +9,7 @@ from .. import store
 from ..plots import scoring as plots
 from ..sim import scoring as sim
 from ..tasks import scoring as ts
-from .scoring import load_tables, open_result, run_history
+from .scoring import load_tables, open_result, read_map, run_history
 
 # Fig. 6.25's start: RobotA in the bottom-left corner, RobotB in front of the sky-blue goal,
 # the ball at the centre; the headings are not given: each robot faces the ball
@@ -52,3 +52,24 @@ def fig6_24(vi8_manifest, csv_path, times_path, png_path):
     plots.fig6_24(df["sweep"], df["delta_steps"], times["elapsed_s"] / 3600.0, png_path,
                   f"{grid.n_states:,} states")
     return df
+
+
+def figures_8d(tables_path, vi8_manifest, fig6_25_path, fig6_28_29_path,
+               max_decisions: int = 180):
+    """Fig. 6.25 (two robots with the 8-D map from its start) and Fig. 6.28 / 6.29 (the same
+    start without and with the detection of reverse states (b))."""
+    grid, arrays, _ = load_tables(tables_path)
+    common = {"actions8": read_map(vi8_manifest),
+              "teleport5": arrays["teleport"].reshape(grid.shape5),
+              "goal_counts": arrays["goal_counts"], "max_decisions": max_decisions,
+              "record": True}
+    start = np.array([FIG6_25_START])
+    paths, titles = [], []
+    for detect in (True, False):
+        trials, states, _ = sim.run("8d", grid, start, reverse_detection=detect, **common)
+        paths.append(states[0])
+        titles.append(f"8-D map, {'with' if detect else 'without'} (b): "
+                      f"{sim.REASONS[trials.reason[0]]} after {trials.steps[0]} decisions, "
+                      f"{trials.changes[0]} changes of Robot1/2")
+    plots.trajectories(paths[:1], fig6_25_path, titles[:1])
+    plots.trajectories(paths[::-1], fig6_28_29_path, titles[::-1])

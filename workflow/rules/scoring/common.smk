@@ -11,7 +11,7 @@ if SCORING:
                         "table6_14.csv", "fig6_26.png", "fig5d_map.png"]]
     SCORING_8D_TARGETS = [f"{SCORING_DIR}/{name}" for name in
                           ["vi8.json", "fig6_24.csv", "fig6_24_times.csv", "fig6_24.png",
-                           "table6_15.csv", "table6_16.csv"]]
+                           "table6_15.csv", "table6_16.csv", "fig6_25.png", "fig6_28_29.png"]]
     # Table 6.14's 8-D row needs the 8-D map: only when the config says it is to be made
     SCORING_VI8_INPUT = ({"vi8": f"{SCORING_DIR}/vi8.json"} if SCORING["vi8"]["in_tables"]
                          else {})

@@ -59,3 +59,22 @@ if SCORING:
             benchfile("scoring/fig6_24")
         script:
             "../../scripts/scoring_fig6_24.py"
+
+    rule scoring_figures_8d:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi8=f"{SCORING_DIR}/vi8.json",
+            # after the tables of the 8-D map, whose simulator kernels it shares
+            after=f"{SCORING_DIR}/table6_15.csv",
+        output:
+            fig6_25=report(f"{SCORING_DIR}/fig6_25.png", caption="../../report/scoring.rst", category="Scoring"),
+            fig6_28_29=report(f"{SCORING_DIR}/fig6_28_29.png", caption="../../report/scoring.rst", category="Scoring"),
+        params:
+            max_decisions=SCORING["evaluation"]["max_decisions"],
+            code=code_hash("vqmdp.experiments.scoring_figures"),
+        log:
+            logfile("scoring/figures_8d"),
+        benchmark:
+            benchfile("scoring/figures_8d")
+        script:
+            "../../scripts/scoring_figures_8d.py"
