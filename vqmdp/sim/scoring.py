@@ -63,7 +63,7 @@ from ..tasks.robocup import FIELD_X, FIELD_Y, relative_ball, robot_motion
 from ..tasks.scoring import (BALL_OUT_CODE, FINAL_CODE, FIRST_KICK, FORWARD, GOAL_HALF_WIDTH,
                              JOINT_ACTIONS, N_JOINT, N_KICKS, REVERSE_CODE, ROBOT1_ACTIONS,
                              ROBOT2_ACTIONS, STAY, ScoringGrid,
-                             continuous_index5, continuous_index8, sees)
+                             continuous_index5, continuous_index8, first_wall, sees)
 from .ball import Trials
 
 MODES = ("8d", "5d_two", "5d_one")
@@ -148,19 +148,7 @@ def kick_ball(x, y, theta, r_after, phi_after, c_ref):
     goal (the ball then lies on the goal line), 0 the ball stops on the field."""
     a = np.radians(theta + phi_after)
     ux, uy = np.cos(a), np.sin(a)
-    t_best, wall, side = np.inf, -1, 0
-    if ux > 0.0:
-        t_best, wall, side = (FIELD_X[1] - x) / ux, 0, 1
-    elif ux < 0.0:
-        t_best, wall, side = (FIELD_X[0] - x) / ux, 0, -1
-    if uy > 0.0:
-        t = (FIELD_Y[1] - y) / uy
-        if t < t_best:
-            t_best, wall, side = t, 1, 0
-    elif uy < 0.0:
-        t = (FIELD_Y[0] - y) / uy
-        if t < t_best:
-            t_best, wall, side = t, 1, 0
+    t_best, wall, side = first_wall(x, y, ux, uy)
     if wall < 0 or t_best > r_after:
         bx, by = clip_to_field(x + r_after * ux, y + r_after * uy)
         return 0, bx, by

@@ -269,32 +269,32 @@ def sees(r, phi):
 
 # ----------------------------------------------------------------------------- kicks and goals
 @numba.njit(cache=True)
+def first_wall(x0, y0, dx, dy):
+    """The first wall line the path (x0, y0) + t (dx, dy), t > 0, meets: (t, wall, side) with
+    wall 0 an end wall (x = +-2100, side +1 or -1), 1 a side wall (y = +-1350, side 0), -1
+    none (no motion)."""
+    t_best, wall, side = np.inf, -1, 0
+    if dx > 0.0:
+        t_best, wall, side = (FIELD_X[1] - x0) / dx, 0, 1
+    elif dx < 0.0:
+        t_best, wall, side = (FIELD_X[0] - x0) / dx, 0, -1
+    if dy != 0.0:
+        t = ((FIELD_Y[1] if dy > 0.0 else FIELD_Y[0]) - y0) / dy
+        if t < t_best:
+            t_best, wall, side = t, 1, 0
+    return t_best, wall, side
+
+
+@numba.njit(cache=True)
 def path_scores(x0, y0, x1, y1):
     """+1 when the straight path from (x0, y0) to (x1, y1) crosses the sky-blue goal line
     (x = 2100) inside the mouth before any other wall, -1 for the yellow goal (x = -2100),
     0 otherwise (it stops on the field or meets a wall first)."""
     dx, dy = x1 - x0, y1 - y0
-    # parameter of the first wall line the path meets
-    t_best, side = np.inf, 0
-    if dx > 0.0:
-        t = (FIELD_X[1] - x0) / dx
-        if t < t_best:
-            t_best, side = t, 1
-    elif dx < 0.0:
-        t = (FIELD_X[0] - x0) / dx
-        if t < t_best:
-            t_best, side = t, -1
-    if dy > 0.0:
-        t = (FIELD_Y[1] - y0) / dy
-        if t < t_best:
-            t_best, side = t, 0
-    elif dy < 0.0:
-        t = (FIELD_Y[0] - y0) / dy
-        if t < t_best:
-            t_best, side = t, 0
-    if side == 0 or t_best > 1.0:
+    t, wall, side = first_wall(x0, y0, dx, dy)
+    if wall != 0 or t > 1.0:
         return 0
-    if abs(y0 + t_best * dy) < GOAL_HALF_WIDTH:
+    if abs(y0 + t * dy) < GOAL_HALF_WIDTH:
         return side
     return 0
 
