@@ -9,17 +9,13 @@ from pathlib import Path
 
 import pandas as pd
 
-from common import machine_info, machine_markdown, markdown_table
+from common import job_benchmark, machine_info, machine_markdown, markdown_table
 
 from vqmdp import store
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "results" / "benchmarks" / "ball"
 OUT = ROOT / "results" / "bench"
-
-
-def _tsv(name):
-    return pd.read_csv(BENCH / f"{name}.tsv", sep="\t").iloc[0]
 
 
 def main():
@@ -40,7 +36,7 @@ def main():
     df = pd.DataFrame(rows, columns=["step", "seconds", "target_s", "thesis_s"])
     df["meets_target"] = df["seconds"] <= df["target_s"]
     df["sweeps"] = [None, vi["sweeps"], None]
-    df["peak_rss_MB"] = [_tsv("tables")["max_rss"], _tsv("value_iteration")["max_rss"],
+    df["peak_rss_MB"] = [job_benchmark("ball", "tables")["max_rss"], job_benchmark("ball", "value_iteration")["max_rss"],
                          per["max_rss"].max() if len(per) else None]
     OUT.mkdir(parents=True, exist_ok=True)
     df.to_csv(OUT / "ball.csv", index=False, float_format="%.6g")

@@ -12,17 +12,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from common import machine_info, machine_markdown, markdown_table
+from common import job_benchmark, machine_info, machine_markdown, markdown_table
 
 from vqmdp import store
 
 ROOT = Path(__file__).resolve().parents[1]
-BENCH = ROOT / "results" / "benchmarks" / "scoring"
 OUT = ROOT / "results" / "bench"
-
-
-def _tsv(name):
-    return pd.read_csv(BENCH / f"{name}.tsv", sep="\t").iloc[0]
 
 
 def main():
@@ -32,7 +27,7 @@ def main():
     measured = t614[t614["success_rate"].notna()]
     n_runs = len(measured) + int(measured["success_rate_collisions"].notna().sum())
     n_trials = int(measured["n_trials"].iloc[0])
-    job_tables, job_vi, job_sim = _tsv("tables"), _tsv("value_iteration_5d"), _tsv("table6_14")
+    job_tables, job_vi, job_sim = job_benchmark("scoring", "tables"), job_benchmark("scoring", "value_iteration_5d"), job_benchmark("scoring", "table6_14")
     rows = [
         (f"tables and masks ({tables['grid_name']} grid, job)", job_tables["s"],
          job_tables["max_rss"] / 1024, 600.0, 4.0),

@@ -221,3 +221,13 @@ def horizontal_table(d, n):
 
     blocking = Blocking.horizontal((n, n))
     return blocking, vqd.blocked(d, blocking)
+
+
+def job_benchmark(task, rule_name):
+    """The first row of a Snakemake job's benchmark file, results/benchmarks/<task>/<name>.tsv
+    (wall time ``s``, peak ``max_rss`` in MB, ...)."""
+    import pandas as pd
+
+    root = Path(__file__).resolve().parents[1]
+    return pd.read_csv(root / "results" / "benchmarks" / task / f"{rule_name}.tsv",
+                       sep="\t").iloc[0]
