@@ -111,7 +111,14 @@ def test_the_job_finishes_writes_its_manifest_and_reuses_a_finished_store(tables
     assert_array_equal(es.read_map(manifest), policy_ref.ravel())
     again = sv.value_iterate8(tables, tmp_path / "store", manifest, PARTS, stop_delta_steps=50.0)
     assert again["sweeps"] == out["sweeps"]
-    assert store.verify_store(tmp_path / "store" / "vi8" / "store.zarr")
+    report = store.verify_store(tmp_path / "store" / "vi8" / "store.zarr")
+    assert report and all(status == "ok" for _, _, status in report)
+    # a smaller stop goes on from the finished sweeps
+    on = sv.value_iterate8(tables, tmp_path / "store", manifest, PARTS, stop_delta_steps=20.0)
+    assert on["sweeps"] > out["sweeps"] and on["delta_steps"] <= 20.0
+    V_ref, policy_ref = in_memory(tables, on["sweeps"])
+    assert_array_equal(es.read_values(manifest), V_ref.ravel())
+    assert_array_equal(es.read_map(manifest), policy_ref.ravel())
 
 
 def test_a_dask_cluster_of_two_workers_gives_the_same_bits(tables, tmp_path):

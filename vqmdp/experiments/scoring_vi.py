@@ -110,6 +110,9 @@ class ScoringVI:
                     "to discard it and start afresh, run with restart (config: "
                     "scoring.vi8.restart: true) or delete it")
             if not differ:
+                group = _group(self.work)
+                if group.attrs.get("kind") != "scoring_vi8_work":   # a finished run goes on
+                    group.attrs.update({"kind": "scoring_vi8_work", "final_values": None})
                 return
             log.info("restart: discarding %s (other %s)", self.work, ", ".join(differ))
             shutil.rmtree(self.work)
@@ -331,8 +334,13 @@ def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,
     if final.exists() and not (store_dir / WORK_NAME).exists():
         attrs = store.read_attrs(final / STORE_NAME)
         if attrs.get("fingerprint") == parts_fp:
-            log.info("%s is this run's finished value iteration: nothing to sweep", final)
-            return _manifest(manifest_path, final, attrs)
+            if attrs["delta_steps"] is not None and attrs["delta_steps"] <= stop_delta_steps:
+                log.info("%s is this run's finished value iteration: nothing to sweep", final)
+                return _manifest(manifest_path, final, attrs)
+            # the same sweeps, stopped earlier than now asked: go on from where they ended
+            log.info("%s stopped at delta %s steps: sweeping on to %s", final,
+                     attrs["delta_steps"], stop_delta_steps)
+            os.replace(final, store_dir / WORK_NAME)
     run = ScoringVI(tables_path, store_dir, parts, restart)
     client, cluster = _client(scheduler)
     try:

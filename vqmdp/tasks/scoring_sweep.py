@@ -9,7 +9,7 @@ saturating at 65,535. A state's kind (``tasks.scoring.state_kind``) decides its 
   ball as Robot1 saw it), no cost; the swapped state lies in slab (x2, x1);
 - ordinary, ball in the kick zone: the three kicks (Robot1 Stay), the ball to P_kick's cell;
 - ordinary elsewhere: the 70 walk pairs. For each Robot2 walk a2 and each Robot1 successor
-  pose q the sum over Robot2's and the ball's successors, E[a2, q], is formed once per Robot2
+  pose q the sum over Robot2's and the ball's successors, E[q, a2], is formed once per Robot2
   part (x2, y2, theta2, r, phi) of the slab and shared by its 135 Robot1 parts; a pair's cost
   is 100 + sum over Robot1's rows of p E[a2, q(row)]. An action with a successor outside the
   grid or the ball out of the (r, phi) domain is not allowed; no allowed action saturates.
@@ -195,7 +195,7 @@ def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr
     s_k1 = nt * s_k2
     s_j2 = nt * s_k1
     s_j1 = ny * s_j2
-    # E[a2, q] for the successor poses q = (Delta i1, j1', k1') of every Robot1 part
+    # E[q, a2] for the successor poses q = (Delta i1, j1', k1') of every Robot1 part
     E = np.empty((3 * ny * nt, n_walk2))
     max_terms = 0
     for key in range(r2_ptr.size - 1):

@@ -31,8 +31,8 @@ if SCORING:
             f"{SCORING_DIR}/vi8.json",
         params:
             vi8=SCORING["vi8"],
-            config={k: SCORING[k] for k in ("grid", "tables")} | {
-                "stop_delta_steps": SCORING["vi8"]["stop_delta_steps"]},
+            # what decides the sweeps' values (the stop only decides how many are run)
+            config={k: SCORING[k] for k in ("grid", "tables")},
             code=code_hash("vqmdp.experiments.scoring_vi"),
         threads: 2
         resources:
