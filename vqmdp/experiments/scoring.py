@@ -222,9 +222,8 @@ def table6_14(tables_path, vi5_path, csv_path, n_trials: int, seed: int,
                      "success_rate_collisions": collided[mode].success_rate
                      if mode in collided else np.nan,
                      "thesis_success_rate": thesis[0], "thesis_mean_steps": thesis[1],
-                     "thesis_success_rate_collisions": thesis[2], "n_trials": n_trials})
-        for reason, name in enumerate(sim.REASONS):
-            rows[-1][f"ended_{name}"] = int((tr.reason == reason).sum())
+                     "thesis_success_rate_collisions": thesis[2], "n_trials": n_trials,
+                     **{f"ended_{k}": v for k, v in tr.reason_counts().items()}})
     columns = ["grid"] + list(rows[0])
     if vi8_path is None:   # the thesis's 8-D row, to be measured once the 8-D map exists
         thesis = THESIS_TABLE6_14["8d"]
@@ -264,9 +263,8 @@ def tables6_15_16(tables_path, vi8_path, csv6_15, csv6_16, n_trials: int, seed: 
                    "mean_steps_common": mean, "mean_changes": float(tr.changes.mean()),
                    "thesis_success_rate": ref[0] if isinstance(ref, tuple) else ref,
                    "thesis_mean_steps": ref[1] if isinstance(ref, tuple) else np.nan,
-                   "n_trials": n_trials}
-            for reason, label in enumerate(sim.REASONS):
-                row[f"ended_{label}"] = int((tr.reason == reason).sum())
+                   "n_trials": n_trials,
+                   **{f"ended_{k}": v for k, v in tr.reason_counts().items()}}
             rows.append(row)
         df = pd.DataFrame(rows)
         df.to_csv(path, index=False, float_format="%.6g")
