@@ -42,9 +42,8 @@ import zarr
 from .. import store
 from ..checkpoint import fingerprint
 from ..mdp.factored import COST_UNIT
-from ..tasks import scoring as ts
 from ..tasks import scoring_sweep as sw
-from .scoring import load_tables, open_result
+from .scoring import load_tables
 
 log = logging.getLogger(__name__)
 
@@ -61,6 +60,12 @@ def _atomic_json(path: Path, obj):
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     tmp.write_text(json.dumps(obj, indent=1))
     os.replace(tmp, path)
+
+
+def part_fingerprints(parts: dict) -> dict:
+    """Each part of what made a run (tables, code, config) fingerprinted on its own, so that
+    a mismatch can say which."""
+    return {k: fingerprint(**{k: v}) for k, v in parts.items()}
 
 
 def _marks(work: Path, sweep: int) -> Path:
@@ -90,7 +95,7 @@ class ScoringVI:
         self.store_dir = Path(store_dir)
         self.work = self.store_dir / WORK_NAME
         self.final = self.store_dir / FINAL_NAME
-        self.parts = {k: fingerprint(**{k: v}) for k, v in parts.items()}
+        self.parts = part_fingerprints(parts)
         self.grid, arrays, _ = load_tables(tables_path)
         self.op = sw.Sweep8.from_arrays(self.grid, arrays)
         self._open(restart)
@@ -330,7 +335,7 @@ def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,
     of N worker processes) or a scheduler's address (``tcp://host:8786``)."""
     store_dir = Path(store_dir)
     final = store_dir / FINAL_NAME
-    parts_fp = {k: fingerprint(**{k: v}) for k, v in parts.items()}
+    parts_fp = part_fingerprints(parts)
     if final.exists() and not (store_dir / WORK_NAME).exists():
         attrs = store.read_attrs(final / STORE_NAME)
         if attrs.get("fingerprint") == parts_fp:

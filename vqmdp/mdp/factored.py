@@ -80,12 +80,19 @@ class FactorTables:
                              "phi_index_next": self.ball_l, "p_ball": self.ball_p})
 
     def ball_allowed(self) -> np.ndarray:
-        """(M, n_r, n_phi): the block has rows and no "out" row survived the cut (an empty
-        block is an action the task does not offer there, as the scoring kick zone)."""
-        out = np.diff(self.ball_ptr) == 0
-        key = np.repeat(np.arange(self.ball_ptr.size - 1), np.diff(self.ball_ptr))
-        out[key[self.ball_h == OUT]] = True
-        return ~out.reshape(self.n_actions, self.shape[3], self.shape[4])
+        """(M, n_r, n_phi): ``allowed_blocks`` of the ball table."""
+        return allowed_blocks(self.ball_ptr, self.ball_h).reshape(
+            self.n_actions, self.shape[3], self.shape[4])
+
+
+def allowed_blocks(ptr, first_values) -> np.ndarray:
+    """Per row block of a CSR factor table: it has rows and none is "out" (``OUT`` in
+    ``first_values``). An empty block is an action the task does not offer there, as the
+    scoring kick zone."""
+    out = np.diff(ptr) == 0
+    key = np.repeat(np.arange(ptr.size - 1), np.diff(ptr))
+    out[key[np.asarray(first_values) == OUT]] = True
+    return ~out
 
 
 COST_UNIT = 0.01   # steps per fixed-point unit

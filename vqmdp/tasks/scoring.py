@@ -409,6 +409,22 @@ def kick_table(grid: ScoringGrid) -> np.ndarray:
     return np.array(cells, dtype=np.int64)
 
 
+def walk_rows(robot, names, n_theta: int):
+    """The P_robot rows (ptr, di, dj, k', p) of the walks ``names``, in that order, one block
+    per (walk, theta interval), from ``robot_table``'s rows over the 14 walks."""
+    rptr, rdi, rdj, rk, rp = robot
+    ptr, parts = [0], []
+    for name in names:
+        w = WALKS.index(name)
+        for k in range(n_theta):
+            a, b = rptr[w * n_theta + k], rptr[w * n_theta + k + 1]
+            parts.append((rdi[a:b], rdj[a:b], rk[a:b], rp[a:b]))
+            ptr.append(ptr[-1] + b - a)
+    di, dj, kk, pp = (np.concatenate([p[n] for p in parts]) for n in range(4))
+    return (np.array(ptr, dtype=np.int64), di.astype(np.int64), dj.astype(np.int64),
+            kk.astype(np.int64), pp.astype(np.float64))
+
+
 def robot2_factor_tables(grid: ScoringGrid, robot, ball) -> FactorTables:
     """Robot2's 13 actions as the factor tables of the 5-D map (``mdp.factored``): its walks'
     P_robot and P_ball rows outside the kick zone, its kicks (pose unchanged, ball to the
@@ -417,14 +433,8 @@ def robot2_factor_tables(grid: ScoringGrid, robot, ball) -> FactorTables:
     ``ball_table``'s."""
     nt = grid.n_theta
     _, _, _, nr, nph = grid.shape5
-    rptr, rdi, rdj, rk, rp = robot
-    walk_rows = [WALKS.index(n) for n in ROBOT2_WALKS.names]
-    ptr, di, dj, kk, pp = [0], [], [], [], []
-    for w in walk_rows:
-        for k in range(nt):
-            a, b = rptr[w * nt + k], rptr[w * nt + k + 1]
-            di.append(rdi[a:b]), dj.append(rdj[a:b]), kk.append(rk[a:b]), pp.append(rp[a:b])
-            ptr.append(ptr[-1] + b - a)
+    wptr, wdi, wdj, wk, wp = walk_rows(robot, ROBOT2_WALKS.names, nt)
+    ptr, di, dj, kk, pp = list(wptr), [wdi], [wdj], [wk], [wp]
     for _ in range(N_KICKS):
         for k in range(nt):
             di.append([0]), dj.append([0]), kk.append([k]), pp.append([1.0])

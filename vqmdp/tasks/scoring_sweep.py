@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..mdp.factored import OUT, SATURATED
+from ..mdp.factored import SATURATED, allowed_blocks
 from . import scoring as ts
 
 STEP_UNITS = 100   # -1 step on the 16-bit values (Sec. 6.4.6)
@@ -88,27 +88,15 @@ class Sweep8:
     @classmethod
     def from_arrays(cls, grid: ts.ScoringGrid, arrays: dict) -> Sweep8:
         nt = grid.n_theta
-        rptr, rdi, rdj, rk, rp = (arrays[n] for n in ("robot_ptr", "robot_di", "robot_dj",
-                                                      "robot_k", "robot_p"))
-
-        def rows(names):
-            ptr, di, dj, kk, pp = [0], [], [], [], []
-            for name in names:
-                w = ts.WALKS.index(name)
-                for k in range(nt):
-                    a, b = rptr[w * nt + k], rptr[w * nt + k + 1]
-                    di.append(rdi[a:b]), dj.append(rdj[a:b]), kk.append(rk[a:b])
-                    pp.append(rp[a:b]), ptr.append(ptr[-1] + b - a)
-            cat = [np.concatenate(x) for x in (di, dj, kk, pp)]
-            return (np.array(ptr, np.int64), cat[0].astype(np.int64), cat[1].astype(np.int64),
-                    cat[2].astype(np.int64), cat[3].astype(np.float64))
+        robot = tuple(arrays[n] for n in ("robot_ptr", "robot_di", "robot_dj", "robot_k",
+                                          "robot_p"))
 
         def bounds(ptr, v):
             lo = np.array([v[a:b].min() if b > a else 0 for a, b in zip(ptr[:-1], ptr[1:])])
             hi = np.array([v[a:b].max() if b > a else 0 for a, b in zip(ptr[:-1], ptr[1:])])
             return lo.astype(np.int64), hi.astype(np.int64)
 
-        p1, di1, dj1, k1, pr1 = rows(ts.ROBOT1_ACTIONS.names)
+        p1, di1, dj1, k1, pr1 = ts.walk_rows(robot, ts.ROBOT1_ACTIONS.names, nt)
         q_ptr, q_di, q_dj, q_k, r1_q = [0], [], [], [], np.empty(p1[-1], np.int64)
         for k in range(nt):
             seen = {}
@@ -121,13 +109,9 @@ class Sweep8:
             for (a, b, c) in seen:
                 q_di.append(a), q_dj.append(b), q_k.append(c)
             q_ptr.append(q_ptr[-1] + len(seen))
-        p2, di2, dj2, k2, pr2 = rows(ts.ROBOT2_WALKS.names)
+        p2, di2, dj2, k2, pr2 = ts.walk_rows(robot, ts.ROBOT2_WALKS.names, nt)
         bptr, bh, bl, bp = (arrays[n] for n in ("ball_ptr", "ball_h", "ball_l", "ball_p"))
-        n_keys = bptr.size - 1
-        key = np.repeat(np.arange(n_keys), np.diff(bptr))
-        ball_ok = np.ones(n_keys, dtype=bool)
-        ball_ok[key[bh == OUT]] = False
-        ball_ok &= np.diff(bptr) > 0
+        ball_ok = allowed_blocks(bptr, bh)
         return cls(grid.shape5, np.array(q_ptr, np.int64), np.array(q_di, np.int64),
                    np.array(q_dj, np.int64), np.array(q_k, np.int64), p1, r1_q, pr1,
                    *bounds(p1, di1), *bounds(p1, dj1), p2, di2, dj2, k2, pr2,
