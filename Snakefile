@@ -41,6 +41,7 @@ include: "workflow/rules/scoring/common.smk"
 include: "workflow/rules/scoring/tables.smk"
 include: "workflow/rules/scoring/value_iteration.smk"
 include: "workflow/rules/scoring/evaluate.smk"
+include: "workflow/rules/scoring/compress.smk"
 
 
 rule all:

@@ -124,3 +124,11 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: mad
     restart: false                 # true discards a checkpoint made by other code, tables or settings
     scheduler: null                # null: this process; local:N: a Dask LocalCluster; tcp://host:8786
     slabs_per_task: 1              # slabs per Dask task
+  vq8:                             # compressing the 8-D map (Sec. 6.5, 7.2.4): snakemake --cores 2 scoring_compression
+    in_scoring: false              # true: the 'scoring' target makes the compression targets too
+    n_codewords: 256               # N_c (Eq. 6.23: 8.23 MB; the 10 MB limit allows N_c <= 310)
+    start: split                   # Lloyd's start: split (doubling, as the Acrobot's), partition or sample
+    compare_starts: [partition]    # further starts drawn beside it in Fig. 6.30
+    max_iterations: 60             # Lloyd iterations at most (the thesis ran 40 compositions)
+    checkpoint_seconds: 300        # save the accumulators this often inside a pass
+    store_dir: results/scoring/store   # where the Lloyd work folders live

@@ -130,3 +130,11 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6
     restart: false
     scheduler: null
     slabs_per_task: 1
+  vq8:
+    in_scoring: true
+    n_codewords: 256
+    start: split
+    compare_starts: [partition, sample]
+    max_iterations: 60
+    checkpoint_seconds: 300
+    store_dir: results/scoring/store

@@ -8,6 +8,7 @@ from vqmdp.experiments import scoring as es
 from vqmdp.mdp import factored as fm
 from vqmdp.tasks import scoring as ts
 from vqmdp.tasks import scoring_sweep as sw
+from vqmdp.vq import distortion as vqd
 
 COARSE = ts.GRIDS["coarse"]
 
@@ -47,13 +48,23 @@ def reference_backup(grid, arrays, C, s):
             hh, ll = divmod(int(cell), nph)
             acc += count * float(C[ts.state_index(grid, [x2, x1, y2, y1, t2, t1, hh, ll])])
         return min(fm.SATURATED, int(acc / arrays["rev_total"][c] + 0.5)), ts.REVERSE_CODE
-    best, code = np.inf, 0
+    Q = reference_action_costs(grid, arrays, C, s)
+    if not np.isfinite(Q).any():
+        return fm.SATURATED, 0
+    code = int(np.flatnonzero(Q <= Q.min() + 1e-9)[0])   # ties to the lowest joint action
+    return min(fm.SATURATED, int(Q[code] + 0.5)), code
+
+
+def reference_action_costs(grid, arrays, C, s):
+    """Q(s, a) of every joint action at an ordinary state s (inf: not allowed)."""
+    nx, ny, nt, nr, nph = grid.shape5
+    x1, x2, y1, y2, t1, t2, h, l = ts.unravel(grid, s)
+    Q = np.full(ts.N_JOINT, np.inf)
     if grid.kick_zone()[h, l]:
         for kick, (hh, ll) in enumerate(arrays["kick_cells"]):
-            q = 100.0 + float(C[ts.state_index(grid, [x1, x2, y1, y2, t1, t2, hh, ll])])
-            if q < best:
-                best, code = q, ts.FIRST_JOINT_KICK + kick
-        return min(fm.SATURATED, int(best + 0.5)), code
+            Q[ts.FIRST_JOINT_KICK + kick] = 100.0 + float(
+                C[ts.state_index(grid, [x1, x2, y1, y2, t1, t2, hh, ll])])
+        return Q
     bptr = arrays["ball_ptr"]
     for a, (a1, a2) in enumerate(ts.JOINT_ACTIONS[:ts.FIRST_JOINT_KICK]):
         w1 = ts.WALKS.index(ts.ROBOT1_ACTIONS.names[a1])
@@ -74,11 +85,8 @@ def reference_backup(grid, arrays, C, s):
                 for hh, ll, pb in balls:
                     q += p1 * p2 * pb * float(C[ts.state_index(
                         grid, [x1 + di1, x2 + di2, y1 + dj1, y2 + dj2, k1, k2, hh, ll])])
-        if q < best - 1e-9:
-            best, code = q, a
-    if best == np.inf:
-        return fm.SATURATED, 0
-    return min(fm.SATURATED, int(best + 0.5)), code
+        Q[a] = q
+    return Q
 
 
 def _jacobi(op, C):
@@ -218,3 +226,42 @@ def test_the_sweep_equals_the_materialised_backup_of_every_state_on_a_tiny_grid(
     assert {ts.FINAL_CODE, ts.BALL_OUT_CODE, ts.REVERSE_CODE} <= set(codes.tolist())
     assert (codes < ts.FIRST_JOINT_KICK).sum() > 0 and (
         (codes >= ts.FIRST_JOINT_KICK) & (codes < ts.N_JOINT)).sum() > 0
+
+
+def test_vector_distortions_are_eq_3_22_of_the_written_out_costs_on_a_tiny_grid():
+    """Every vector of the tiny grid: d(s, a) = Q(s, a) - Q(s, pi(s)) in units, each Q rounded
+    as the backup rounds it, not-allowed actions saturated, zero at virtual and final states
+    (Sec. 6.5.1), in Eq. 6.21's vector and element order."""
+    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100)
+    final5 = np.zeros(TINY.shape5, dtype=bool)
+    final5[2, :, 1, 0, 1] = True
+    arrays["final5"] = final5.ravel()
+    teleport = np.full(TINY.shape5, -1, dtype=np.int8)
+    teleport[0, :, 0, 2, :] = 1
+    arrays["teleport"] = teleport.ravel()
+    op = sw.Sweep8.from_arrays(TINY, arrays)
+    C = np.random.default_rng(5).integers(0, 60000, TINY.n_states).astype(np.uint16)
+    _, codes = _jacobi(op, C)
+    ordinary = codes < ts.N_JOINT
+    codes[ordinary & (np.random.default_rng(6).random(codes.size) < 0.2)] = 3   # not greedy
+    window = C.reshape(op.n_slabs, op.slab_size)
+    ny = TINY.shape5[1]
+    got = np.concatenate([
+        np.stack([sw.vector_distortions(op, slab, y2, window, np.arange(op.n_slabs),
+                                        codes.reshape(op.n_slabs, -1)[slab])[y1]
+                  for y1 in range(ny) for y2 in range(ny)])
+        for slab in range(op.n_slabs)])          # vectors in Eq. 6.21's order
+    Q = np.zeros((TINY.n_states, ts.N_JOINT))
+    for s in np.flatnonzero(ordinary):
+        q = reference_action_costs(TINY, arrays, C, s)
+        Q[s] = np.where(np.isfinite(q), np.minimum(fm.SATURATED, np.floor(q + 0.5)),
+                        fm.SATURATED)
+    policy = np.where(ordinary, codes, 0).astype(np.int64)
+    want = vqd.state_value_distortion_from_q(-Q, policy, ~ordinary)   # rewards: -costs
+    want = want.reshape(got.shape)
+    assert np.abs(got - want).max() <= 1
+    assert (got == want).mean() > 0.999
+    assert (got[ordinary.reshape(got.shape[:2])] < 0).any()           # where pi is not greedy
+    assert not got[~ordinary.reshape(got.shape[:2])].any()
+    assert (got == fm.SATURATED - Q[np.arange(Q.shape[0]), policy].reshape(
+        got.shape[:2])[..., None]).any()                             # a not-allowed action

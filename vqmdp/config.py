@@ -60,6 +60,8 @@ def validate_config(config: dict, schema_path=None) -> dict:
         _check_acrobot(config["acrobot"])
     if "ball" in config:
         _check_ball(config["ball"])
+    if "scoring" in config:
+        _check_scoring(config["scoring"])
     return config
 
 
@@ -231,3 +233,13 @@ def _check_ball(cfg: dict) -> None:
         raise ConfigError(f"config key 'ball.vq.min_elements': no blocking of grid "
                           f"{cfg['grid']!r} has between {vq['min_elements']} and "
                           f"{vq['max_elements']} elements")
+
+
+def _check_scoring(cfg: dict) -> None:
+    from .tasks.scoring import GRIDS
+
+    nx, ny = GRIDS[cfg["grid"]].shape5[:2]
+    n_vectors = nx * nx * ny * ny      # Eq. 6.21: one vector per (x1, x2, y1, y2)
+    if cfg["vq8"]["n_codewords"] > n_vectors:
+        raise ConfigError(f"config key 'scoring.vq8.n_codewords': {cfg['vq8']['n_codewords']} "
+                          f"exceeds the {n_vectors} vectors of grid {cfg['grid']!r}")

@@ -260,3 +260,12 @@ scoring:
     restart: false
     scheduler: cluster-01
     slabs_per_task: 1
+  vq8:
+    in_scoring: true
+    n_codewords: 16
+    start: split
+    compare_starts:
+    - partition
+    max_iterations: 30
+    checkpoint_seconds: 5
+    store_dir: results/scoring/store

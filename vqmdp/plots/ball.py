@@ -20,14 +20,14 @@ FIELD_EXTENT = (FIELD_X[0], FIELD_X[1], FIELD_Y[0], FIELD_Y[1])
 BALL_COLOUR = "tab:orange"
 
 
-def _qualitative(n: int) -> list:
+def qualitative_colours(n: int) -> list:
     """n distinct qualitative colours (tab20, then tab20b, then tab20c, cycled beyond 60)."""
     base = (list(plt.get_cmap("tab20").colors) + list(plt.get_cmap("tab20b").colors)
             + list(plt.get_cmap("tab20c").colors))
     return [base[k % len(base)] for k in range(n)]
 
 
-ACTION_COLOURS = _qualitative(len(ACTION_NAMES))  # 38 distinct colours
+ACTION_COLOURS = qualitative_colours(len(ACTION_NAMES))  # 38 distinct colours
 
 
 def field_frame(ax, goal=True):
@@ -226,7 +226,7 @@ def fig6_16(labels_by_nc: dict, shape_xy, path):
         image = order[inverse].reshape(n_x, n_y).T  # (n_y, n_x), x horizontal
         k = int(image.max()) + 1
         ax.imshow(image, origin="lower", extent=FIELD_EXTENT, cmap=ListedColormap(
-            _qualitative(k)), vmin=-0.5, vmax=k - 0.5, interpolation="nearest", aspect="equal")
+            qualitative_colours(k)), vmin=-0.5, vmax=k - 0.5, interpolation="nearest", aspect="equal")
         ax.set_title(f"N_c = {nc} ({k} clusters used)", fontsize=9)
         ax.set_xlabel("x [mm]", fontsize=8)
         ax.set_ylabel("y [mm]", fontsize=8)

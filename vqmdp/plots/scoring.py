@@ -8,7 +8,7 @@ from matplotlib.patches import Patch
 
 from ..tasks.scoring import ROBOT2_ACTIONS, ScoringGrid, continuous_index5
 from .ball import (BALL_COLOUR, FIELD_EXTENT, ball_and_goal_marks, field_frame,
-                   field_slice_of)
+                   field_slice_of, qualitative_colours)
 from .base import plt, save_figure
 
 ROBOT_COLOURS = ("tab:blue", "tab:red")
@@ -94,4 +94,72 @@ def fig6_24(sweeps, deltas, hours, path, label):
                     label="thesis: Delta < 1 after 135 h")
     axes[1].legend(fontsize=7)
     fig.suptitle("8-D value iteration (Fig. 6.24)", fontsize=10)
+    return save_figure(fig, path, dpi=120)
+
+
+def vq_convergence(df, path, title: str, thesis: dict | None = None):
+    """Fig. 6.30 / 7.5: the success rate and -J (mean steps over the starts the map and the
+    8-D map both score from) of the map after every Lloyd half-step, one colour per Lloyd
+    start (``df["start"]``; circles after a composition, squares after a computation), the
+    8-D map's as a dashed line and the thesis's converged values dotted."""
+    base = df[df["half_step"] == 0].iloc[0]
+    fig, axes = plt.subplots(2, 1, figsize=(7.5, 5.8), sharex=True, layout="constrained")
+    for ax, col, label, scale in ((axes[0], "success_rate", "success rate [%]", 100.0),
+                                  (axes[1], "mean_steps_common_8d", "-J [steps]", 1.0)):
+        for k, (start, rows) in enumerate(df[df["half_step"] > 0].groupby("start", sort=False)):
+            ax.plot(rows["half_step"], rows[col] * scale, "-", color=f"C{k}", lw=0.8,
+                    label=f"start: {start}")
+            for kind, marker in (("composition", "o"), ("computation", "s")):
+                at = rows[rows["kind"] == kind]
+                ax.plot(at["half_step"], at[col] * scale, marker, color=f"C{k}", ms=3.5,
+                        mfc="none")
+        ax.axhline(base[col] * scale, color="k", lw=0.8, ls="--", label="8-D map")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    if thesis:
+        axes[0].axhline(thesis["converged_success_rate"] * 100, color="tab:red", lw=0.8,
+                        ls=":", label="thesis: converged")
+        axes[1].axhline(thesis["converged_mean_steps"], color="tab:red", lw=0.8, ls=":",
+                        label="thesis: converged")
+    axes[0].legend(fontsize=7, ncols=2)
+    axes[1].set_xlabel("Lloyd half-step (o after a composition, [] after a computation)")
+    fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path, dpi=120)
+
+
+def quantisation_tables(grid: ScoringGrid, omega, fixed: str, path, panels: int = 8):
+    """Fig. 6.32 (``fixed="robot1"``: the codeword index on (x2, y2) for fixed Robot1 cells)
+    and Fig. 6.33 (``"robot2"``: on (x1, y1) for fixed Robot2 cells) of a quantisation table
+    ``omega`` (x1, x2, y1, y2); the fixed robot's cell framed in blue. Codewords are coloured
+    by first appearance over all panels, so a colour is one codeword throughout."""
+    nx, ny = grid.shape5[0], grid.shape5[1]
+    xe, ye = grid.edges5()[0], grid.edges5()[1]
+    cells = [(int(i), int(j)) for i in np.linspace(0, nx - 1, panels // 2).round()
+             for j in (ny // 4, ny - 1 - ny // 4)][:panels]
+    images = [omega[i, :, j, :] if fixed == "robot1" else omega[:, i, :, j]
+              for i, j in cells]            # (x of the other robot, y of the other robot)
+    _, first, inverse = np.unique(np.concatenate([im.ravel() for im in images]),
+                                  return_index=True, return_inverse=True)
+    order = np.argsort(np.argsort(first))[inverse]
+    k = int(order.max()) + 1
+    cmap = ListedColormap(qualitative_colours(k))
+    ncols = 4
+    fig, axes = plt.subplots(-(-len(cells) // ncols), ncols, figsize=(13.0, 5.6),
+                             squeeze=False, layout="constrained")
+    size = nx * ny
+    for n, (ax, (i, j)) in enumerate(zip(axes.ravel(), cells)):
+        image = order[n * size:(n + 1) * size].reshape(nx, ny).T
+        ax.imshow(image, origin="lower", extent=FIELD_EXTENT, cmap=cmap, vmin=-0.5,
+                  vmax=k - 0.5, interpolation="nearest", aspect="equal")
+        field_frame(ax)
+        ax.add_patch(plt.Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j],
+                                   fill=False, ec="blue", lw=2.0))
+        who = "Robot1" if fixed == "robot1" else "Robot2"
+        ax.set_title(f"({'abcdefgh'[n]}) {who} in x [{xe[i]:.0f}, {xe[i + 1]:.0f}), "
+                     f"y [{ye[j]:.0f}, {ye[j + 1]:.0f})", fontsize=8)
+    for ax in axes.ravel()[len(cells):]:
+        ax.set_visible(False)
+    other = "x2 y2 (Robot2)" if fixed == "robot1" else "x1 y1 (Robot1)"
+    fig.suptitle(f"Quantisation table on {other}, {k} codewords shown "
+                 f"(Fig. {'6.32' if fixed == 'robot1' else '6.33'})", fontsize=10)
     return save_figure(fig, path, dpi=120)

@@ -494,7 +494,7 @@ $defs:
     description: RoboCup scoring by two robots, thesis Sec. 6.3-6.6.
     type: object
     additionalProperties: false
-    required: [in_all, grid, tables, initial_values, max_sweeps, evaluation, vi8]
+    required: [in_all, grid, tables, initial_values, max_sweeps, evaluation, vi8, vq8]
     properties:
       in_all: {type: boolean, description: "Whether the default target builds the scoring tables, the 5-D map and Table 6.14."}
       vi8:
@@ -514,6 +514,23 @@ $defs:
               - {type: "null"}
               - {type: string, pattern: "^(local:[1-9][0-9]*|(tcp|tls|inproc|ucx)://.+)$"}
           slabs_per_task: {type: integer, minimum: 1, description: "Slabs of one Dask task."}
+      vq8:
+        description: Compression of the 8-D map by Lloyd out of core (Sec. 6.5, 7.2.4).
+        type: object
+        additionalProperties: false
+        required: [in_scoring, n_codewords, start, compare_starts, max_iterations, checkpoint_seconds, store_dir]
+        properties:
+          in_scoring: {type: boolean, description: "Whether the 'scoring' target makes Fig. 6.30, Tables 6.17 and 7.6 and their maps."}
+          n_codewords: {type: integer, minimum: 1, maximum: 65535, description: "N_c (thesis 256); at most the grid's vectors."}
+          start: {enum: [split, partition, sample], description: "Lloyd's start: doubling from one codeword, consecutive runs of vectors, or evenly spread vectors."}
+          compare_starts:
+            type: array
+            uniqueItems: true
+            items: {enum: [split, partition, sample]}
+            description: "Further starts whose Fig. 6.30 curves are drawn beside."
+          max_iterations: {type: integer, minimum: 1}
+          checkpoint_seconds: {type: number, minimum: 0, description: "Seconds between saves of a Lloyd pass's accumulators."}
+          store_dir: {type: string, minLength: 1, description: "Folder of the Lloyd work folders; may be outside the work tree."}
       grid: {enum: [thesis, between, coarse], description: "Table 6.12's grid (610,829,100 states), half its x and y cells (47,131,875), or a coarse one (72,900) for tests."}
       tables:
         type: object

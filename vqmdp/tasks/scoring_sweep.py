@@ -174,7 +174,6 @@ def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr
     nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
     i1, i2 = slab // nx, slab % nx
     n_walk2 = (r2_ptr.size - 1) // nt
-    n_walk1 = (r1_ptr.size - 1) // nt
     s_h, s_k2 = nph, nr * nph
     s_k1 = nt * s_k2
     s_j2 = nt * s_k1
@@ -190,7 +189,7 @@ def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr
     t_di = np.empty(max_terms * rows_b, dtype=np.int64)
     t_off = np.empty(max_terms * rows_b, dtype=np.int64)
     t_w = np.empty(max_terms * rows_b)
-    Qa = np.empty(n_walk2)
+    Q = np.empty(ts.N_JOINT)
     delta, changed = 0, 0
     for j2 in range(ny):
         for k2 in range(nt):
@@ -223,36 +222,16 @@ def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr
                                                          src, shape5, rev_ptr, rev_cell,
                                                          rev_count, rev_total)
                                     code = ts.REVERSE_CODE
-                                elif kick_zone[cell]:
-                                    best, code = np.inf, 0
-                                    for kick in range(kick_cells.shape[0]):
-                                        q = STEP_UNITS + float(src[
-                                            off + (kick_cells[kick, 0] - h) * s_h
-                                            + kick_cells[kick, 1] - l])
-                                        if q < best:
-                                            best, code = q, ts.FIRST_JOINT_KICK + kick
-                                    new = min(SATURATED, int(best + 0.5))
                                 else:
+                                    _action_costs(Q, off, h, l, i1, j1, k1, kick_zone[cell],
+                                                  src, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
+                                                  r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
+                                                  r1_dj_max, kick_cells, E)
                                     best, code = np.inf, 0
-                                    for a1 in range(n_walk1):
-                                        key1 = a1 * nt + k1
-                                        if (i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx
-                                                or j1 + r1_dj_min[key1] < 0
-                                                or j1 + r1_dj_max[key1] >= ny):
-                                            continue
-                                        Qa[:] = STEP_UNITS
-                                        for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
-                                            e = q_ptr[k1] + r1_q[r]
-                                            qi = (q_di[e] + 1) * ny * nt + (j1 + q_dj[e]) * nt + q_k[e]
-                                            p = r1_p[r]
-                                            for a2 in range(n_walk2):
-                                                Qa[a2] += p * E[qi, a2]
-                                        for a2 in range(n_walk2):
-                                            if Qa[a2] < best:
-                                                best, code = Qa[a2], a1 * n_walk2 + a2
-                                    new = SATURATED
-                                    if best < np.inf:
-                                        new = min(SATURATED, int(best + 0.5))
+                                    for a in range(Q.size):
+                                        if Q[a] < best:
+                                            best, code = Q[a], a
+                                    new = _units(best)
                             policy[off] = code
                             d = abs(new - old)
                             if d > 0:
@@ -260,6 +239,44 @@ def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr
                                 delta = max(delta, d)
                             cur[off] = new
     return delta, changed
+
+
+@numba.njit(cache=True, inline="always")
+def _units(cost):
+    """A cost rounded to the 16-bit fixed point as the backup stores it (inf: saturated)."""
+    if cost == np.inf:
+        return SATURATED
+    return min(SATURATED, int(cost + 0.5))
+
+
+@numba.njit(cache=True)
+def _action_costs(Q, off, h, l, i1, j1, k1, kick, src, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
+                  r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, kick_cells, E):
+    """Q[a] = the cost of joint action a at the ordinary state at offset ``off`` of its slab
+    (inf: not allowed): in the kick zone the three kicks (Robot1 Stay), elsewhere the 70 walk
+    pairs 100 + sum over Robot1's rows of p E[q(row), a2] (E from ``_robot2_sums``)."""
+    nx, ny, nt = shape5[0], shape5[1], shape5[2]
+    s_h = shape5[4]
+    Q[:] = np.inf
+    if kick:
+        for kick_i in range(kick_cells.shape[0]):
+            Q[ts.FIRST_JOINT_KICK + kick_i] = STEP_UNITS + float(
+                src[off + (kick_cells[kick_i, 0] - h) * s_h + kick_cells[kick_i, 1] - l])
+        return
+    n_walk2 = E.shape[1]
+    for a1 in range((r1_ptr.size - 1) // nt):
+        key1 = a1 * nt + k1
+        if (i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx
+                or j1 + r1_dj_min[key1] < 0 or j1 + r1_dj_max[key1] >= ny):
+            continue
+        base = a1 * n_walk2
+        Q[base:base + n_walk2] = STEP_UNITS
+        for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
+            e = q_ptr[k1] + r1_q[r]
+            qi = (q_di[e] + 1) * ny * nt + (j1 + q_dj[e]) * nt + q_k[e]
+            p = r1_p[r]
+            for a2 in range(n_walk2):
+                Q[base + a2] += p * E[qi, a2]
 
 
 @numba.njit(cache=True, inline="always")
@@ -379,3 +396,81 @@ def backup_slabs(op: Sweep8, slabs, window, row, values, jacobi: bool = False):
     deltas, changed = _slabs(slabs, window, np.ascontiguousarray(row, dtype=np.int64), values,
                              policy, *op.args(), bool(jacobi))
     return policy, deltas, changed
+
+
+# ----------------------------------------------------------------------------- distortions
+@numba.njit(cache=True, parallel=True)
+def _vector_distortions(slab, j2, window, row, codes, out, shape5, q_ptr, q_di, q_dj, q_k,
+                        r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr,
+                        r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max,
+                        b_ptr, b_h, b_l, b_p, ball_ok, kick_zone, kick_cells, final5, teleport5,
+                        reverse, rev_ptr, rev_cell, rev_count, rev_total):
+    """out[j1, e, a] = Q(s, a) - Q(s, codes(s)) in units (Eq. 3.22 as costs, each Q rounded
+    as the backup rounds it, a not-allowed action saturated) for the states s of the ny
+    vectors (slab, y1 = j1, y2 = j2); 0 for every action at final, ball-out and reverse
+    states (Sec. 6.5.1). Robot2 parts run in parallel, each forming its E once."""
+    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+    i1, i2 = slab // nx, slab % nx
+    src = window[row[slab]]
+    n_walk2 = (r2_ptr.size - 1) // nt
+    s_h, s_k2 = nph, nr * nph
+    s_k1 = nt * s_k2
+    s_j2 = nt * s_k1
+    s_j1 = ny * s_j2
+    max_terms, rows_b = 0, 0
+    for key in range(r2_ptr.size - 1):
+        max_terms = max(max_terms, r2_ptr[key + 1] - r2_ptr[key])
+    for key in range(b_ptr.size - 1):
+        rows_b = max(rows_b, b_ptr[key + 1] - b_ptr[key])
+    n_parts = nt * nr * nph
+    for part in numba.prange(n_parts):
+        k2 = part // (nr * nph)
+        h = (part // nph) % nr
+        l = part % nph
+        s5 = (((i2 * ny + j2) * nt + k2) * nr + h) * nph + l
+        base2 = j2 * s_j2 + k2 * s_k2 + h * s_h + l
+        cell = h * nph + l
+        if final5[s5] or teleport5[s5] >= 0:
+            for j1 in range(ny):
+                for k1 in range(nt):
+                    out[j1, k1 * s_k1 + k2 * s_k2 + h * s_h + l, :] = 0
+            continue
+        E = np.empty((3 * ny * nt, n_walk2))
+        Q = np.empty(ts.N_JOINT)
+        if not kick_zone[cell]:
+            t_di = np.empty(max_terms * rows_b, dtype=np.int64)
+            t_off = np.empty(max_terms * rows_b, dtype=np.int64)
+            t_w = np.empty(max_terms * rows_b)
+            _robot2_sums(i1, i2, j2, k2, h, l, window, row, src, shape5, r2_ptr, r2_di, r2_dj,
+                         r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h,
+                         b_l, b_p, ball_ok, E, t_di, t_off, t_w)
+        for j1 in range(ny):
+            for k1 in range(nt):
+                e = k1 * s_k1 + k2 * s_k2 + h * s_h + l
+                off = base2 + j1 * s_j1 + k1 * s_k1
+                c = (((((i1 - i2 + nx - 1) * (2 * ny - 1) + j1 - j2 + ny - 1) * nt + k1) * nt
+                      + k2) * nr + h) * nph + l
+                if reverse[c]:
+                    out[j1, e, :] = 0
+                    continue
+                _action_costs(Q, off, h, l, i1, j1, k1, kick_zone[cell], src, shape5, q_ptr,
+                              q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max,
+                              r1_dj_min, r1_dj_max, kick_cells, E)
+                chosen = _units(Q[codes[off]]) if codes[off] < ts.N_JOINT else SATURATED
+                for a in range(ts.N_JOINT):
+                    out[j1, e, a] = _units(Q[a]) - chosen
+
+
+def vector_distortions(op: Sweep8, slab: int, y2: int, window, row, codes,
+                       out=None) -> np.ndarray:
+    """The state-value distortions (int32 units, -1 step = 100) of the ny vectors of Eq. 6.21
+    with (x1, x2) = ``slab`` and y2 = ``y2``, (ny, N_eps, 73) in Eq. 6.21's element order,
+    from the values ``window[row[s]]`` of slab s and the map ``codes`` of ``slab``."""
+    nx, ny, nt, nr, nph = op.shape5
+    shape = (ny, nt * nt * nr * nph, ts.N_JOINT)
+    out = np.empty(shape, dtype=np.int32) if out is None else out
+    if out.shape != shape or out.dtype != np.int32:
+        raise ValueError(f"out must be int32 {shape}, got {out.dtype} {out.shape}")
+    _vector_distortions(int(slab), int(y2), window, np.ascontiguousarray(row, dtype=np.int64),
+                        np.ascontiguousarray(codes, dtype=np.uint8), out, *op.args())
+    return out

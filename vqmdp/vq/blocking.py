@@ -99,11 +99,22 @@ class Blocking:
         """mu for every (vector, element): shape (N_nu, N_epsilon)."""
         return self.mu(np.arange(self.n_vectors)[:, None], np.arange(self.n_elements)[None, :])
 
+    @property
+    def contiguous(self) -> bool:
+        """Whole trailing axes and single cells on the leading ones (Eq. 6.21): vector nu is
+        states nu N_eps .. (nu + 1) N_eps - 1, and blocking is a reshape."""
+        k = len(self.shape)
+        while k and self.widths[k - 1] == self.shape[k - 1]:
+            k -= 1
+        return all(w == 1 for w in self.widths[:k])
+
     def vectors(self, per_state) -> np.ndarray:
         """Arrange a per-state array (N, ...) as vectors (N_nu, N_epsilon, ...) (Eq. 3.15)."""
         per_state = np.asarray(per_state)
         if per_state.shape[0] != self.n_states:
             raise ValueError(f"need {self.n_states} states, got {per_state.shape[0]}")
+        if self.contiguous:
+            return per_state.reshape((self.n_vectors, self.n_elements) + per_state.shape[1:])
         return per_state[self.state_table()]
 
     def unblock(self, vectors) -> np.ndarray:
@@ -111,6 +122,8 @@ class Blocking:
         vectors = np.asarray(vectors)
         if vectors.shape[:2] != (self.n_vectors, self.n_elements):
             raise ValueError(f"need shape ({self.n_vectors}, {self.n_elements}, ...), got {vectors.shape}")
+        if self.contiguous:
+            return vectors.reshape((self.n_states,) + vectors.shape[2:])
         out = np.empty((self.n_states,) + vectors.shape[2:], dtype=vectors.dtype)
         out[self.state_table()] = vectors
         return out

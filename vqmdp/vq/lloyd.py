@@ -47,24 +47,37 @@ def _tables(dist, assignment, Nc):
     return T
 
 
+def fill_empty_clusters(assignment, own, best_own, codebook, own_codeword) -> list:
+    """Lloyd's empty-cluster rule, in place: each empty cluster c (ascending) takes the vector
+    that gains most by its own codeword (``own`` its current cost, ``best_own`` its best
+    possible cost, ``own_codeword(v)`` that codeword), from a cluster that keeps at least one
+    vector; it stops when no vector gains. Returns the moves (vector, old cluster, new)."""
+    counts = np.bincount(assignment, minlength=codebook.shape[0])
+    moves = []
+    if not np.any(counts == 0):
+        return moves
+    best_own = best_own() if callable(best_own) else best_own
+    gain = own - best_own
+    for c in np.flatnonzero(counts == 0):
+        movable = counts[assignment] > 1
+        if not np.any(movable & (gain > 0)):
+            break
+        v = int(np.argmax(np.where(movable, gain, -np.inf)))
+        moves.append((v, int(assignment[v]), int(c)))
+        counts[assignment[v]] -= 1
+        assignment[v], counts[c] = c, 1
+        codebook[c] = own_codeword(v)
+        own[v] = best_own[v]
+        gain[v] = 0
+    return moves
+
+
 def _compose(dist, codebook):
     cost = _vector_costs(dist, codebook)
     assignment = np.argmin(cost, axis=1)
     own = cost[np.arange(cost.shape[0]), assignment]
-    counts = np.bincount(assignment, minlength=codebook.shape[0])
-    if np.any(counts == 0):
-        best_own = dist.min(axis=2).sum(axis=1)
-        gain = own - best_own
-        for c in np.flatnonzero(counts == 0):
-            movable = counts[assignment] > 1
-            if not np.any(movable & (gain > 0)):
-                break
-            v = int(np.argmax(np.where(movable, gain, -np.inf)))
-            counts[assignment[v]] -= 1
-            assignment[v], counts[c] = c, 1
-            codebook[c] = np.argmin(dist[v], axis=1)
-            own[v] = best_own[v]
-            gain[v] = 0.0
+    fill_empty_clusters(assignment, own, lambda: dist.min(axis=2).sum(axis=1), codebook,
+                        lambda v: np.argmin(dist[v], axis=1))
     return assignment.astype(np.int64), float(own.sum())
 
 

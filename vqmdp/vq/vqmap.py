@@ -14,6 +14,24 @@ from ..samap import bits_per_action, bits_to_indices, index_bits
 from .blocking import Blocking
 
 
+def vq_size_bits(blocking: Blocking, n_codewords: int, n_actions: int) -> int:
+    """Eq. 3.18: L = N_nu ceil(log2 N_c) + N_eps N_c ceil(log2 M)."""
+    return (blocking.n_vectors * bits_per_action(n_codewords)
+            + blocking.n_elements * n_codewords * bits_per_action(n_actions))
+
+
+def max_codewords(blocking: Blocking, n_actions: int, limit_bits: int) -> int:
+    """The largest N_c whose map fits in ``limit_bits`` (0 if none does)."""
+    low, high = 0, blocking.n_vectors
+    while low < high:   # the size grows with N_c
+        mid = (low + high + 1) // 2
+        if vq_size_bits(blocking, mid, n_actions) <= limit_bits:
+            low = mid
+        else:
+            high = mid - 1
+    return low
+
+
 @dataclass
 class VQMap:
     omega: np.ndarray       # (N_nu,) codeword index of each vector
@@ -58,7 +76,7 @@ class VQMap:
     @property
     def size_bits(self) -> int:
         """Eq. 3.18."""
-        return self.table_bits + self.codebook_bits
+        return vq_size_bits(self.blocking, self.n_codewords, self.n_actions)
 
     def lookup(self, i):
         """Fig. 3.6 lines 6-9 for state index (or indices) i."""

@@ -1,0 +1,213 @@
+"""Compressing the 8-D scoring map (``experiments.scoring_vq``, Sec. 6.5): Eq. 6.21-6.23, the
+distortions recomputed per vector, and the out-of-core Lloyd on the coarse grid's map against
+the in-memory ``lloyd`` on the materialised distortions, bit for bit, killed or not."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from vqmdp import store
+from vqmdp.experiments import scoring as es
+from vqmdp.experiments import scoring_vi as vi
+from vqmdp.experiments import scoring_vq as sv
+from vqmdp.experiments.acrobot_vq import doubling_codebooks
+from vqmdp.tasks import scoring as ts
+from vqmdp.vq import distortion as vqd
+from vqmdp.vq.lloyd import lloyd
+from vqmdp.vq.vqmap import VQMap, max_codewords, vq_size_bits
+
+ROOT = Path(__file__).resolve().parent.parent
+THESIS = ts.GRIDS["thesis"]
+N_C = 16
+
+
+@pytest.fixture(scope="module")
+def coarse(tmp_path_factory):
+    """The coarse grid's tables and its 8-D map (sweeps to Delta <= 5 steps)."""
+    tmp = tmp_path_factory.mktemp("scoring_vq")
+    tables = tmp / "tables.zarr"
+    es.build_tables("coarse", tables, tmp / "t.csv", tmp / "s.csv", 4000, 2000, 0.01, 0, 100)
+    vi.value_iterate8(tables, tmp / "store", tmp / "vi8.json", {"test": 1},
+                      stop_delta_steps=5.0)
+    return tmp, tables, tmp / "vi8.json"
+
+
+def materialised(vi8, tables, measure):
+    grid, source = sv.open_source(vi8, tables, measure)
+    table = np.empty((source.n_vectors, source.n_elements, source.n_actions), np.int32)
+    for g in range(source.n_groups):
+        table[source.group_vectors(g)] = source.distortions(g)
+    return grid, source, table
+
+
+@pytest.fixture(scope="module")
+def split_run(coarse):
+    tmp, tables, vi8 = coarse
+    man = sv.compress8(vi8, tables, tmp / "vq", tmp / "split.json", n_codewords=N_C,
+                       start="split", max_iterations=40, checkpoint_seconds=1e9)
+    return man
+
+
+def test_eq_6_22_sizes_and_the_10_mb_limit():
+    blocking = sv.blocking8(THESIS)
+    assert (blocking.n_vectors, blocking.n_elements) == (15_876, 38_475)
+    assert vq_size_bits(blocking, 256, ts.N_JOINT) == 69_074_208            # Eq. 6.23
+    assert round(69_074_208 / 8 / 2**20, 2) == 8.23
+    assert max_codewords(blocking, ts.N_JOINT, sv.MEMORY_LIMIT_BITS) == 310
+    assert vq_size_bits(blocking, 310, ts.N_JOINT) == 83_633_634 <= 83_886_080
+    assert vq_size_bits(blocking, 311, ts.N_JOINT) > 83_886_080
+    rows = {r["n_codewords"]: r for r in sv.size_table(THESIS)}
+    assert rows[310]["largest_fitting"] and not rows[311]["fits_10mb"]
+    assert rows[256]["size_bits"] == rows[256]["thesis_size_bits"]
+    assert rows[256]["ratio"] == pytest.approx(0.016, abs=5e-4)          # "1 : 0.016"
+
+
+def test_the_packed_map_is_eq_6_22_rounded_up_to_whole_bytes():
+    blocking = sv.blocking8(THESIS)
+    rng = np.random.default_rng(0)
+    vq = VQMap(rng.integers(0, 256, blocking.n_vectors),
+               rng.integers(0, ts.N_JOINT, (256, blocking.n_elements)), blocking, ts.N_JOINT)
+    data = vq.tobytes()
+    assert len(data) == -(-69_074_208 // 8) == 8_634_276
+    back = VQMap.frombytes(data, blocking, 256, ts.N_JOINT)
+    assert_array_equal(back.omega, vq.omega)
+    assert_array_equal(back.codebook, vq.codebook)
+
+
+def test_the_blocking_is_eq_6_21():
+    blocking = sv.blocking8(THESIS)
+    assert blocking.contiguous
+    i = np.random.default_rng(1).integers(0, THESIS.n_states, 1000)
+    x1, x2, y1, y2, t1, t2, r, phi = ts.unravel(THESIS, i).T
+    assert_array_equal(blocking.nu(i), 1134 * x1 + 81 * x2 + 9 * y1 + y2)
+    assert_array_equal(blocking.epsilon(i), 2565 * t1 + 171 * t2 + 19 * r + phi)
+    # the reshape of a contiguous blocking is the general gather of Eq. 3.15
+    small = sv.blocking8(ts.GRIDS["coarse"])
+    per_state = np.arange(small.n_states)
+    assert_array_equal(small.vectors(per_state), per_state[small.state_table()])
+    assert_array_equal(small.unblock(small.vectors(per_state)), per_state)
+
+
+def test_difference_count_is_eq_7_5_of_the_map(coarse):
+    _, tables, vi8 = coarse
+    _, _, table = materialised(vi8, tables, "difference_count")
+    codes = es.read_map(vi8)
+    ordinary = codes < ts.N_JOINT
+    want = vqd.difference_count_distortion(np.where(ordinary, codes, 0), ts.N_JOINT, ~ordinary)
+    assert_array_equal(table.reshape(want.shape), want)
+
+
+def test_state_value_distortions_vanish_at_the_maps_actions_and_at_virtual_states(coarse):
+    _, tables, vi8 = coarse
+    grid, source, table = materialised(vi8, tables, "state_value")
+    codes = es.read_map(vi8)
+    flat = table.reshape(grid.n_states, ts.N_JOINT)
+    ordinary = np.flatnonzero(codes < ts.N_JOINT)
+    assert not flat[ordinary, codes[ordinary]].any()
+    assert not flat[codes >= ts.N_JOINT].any()
+    assert source.bound == 65_535 and np.abs(flat).max() <= 65_535
+    # one vector on its own is its group's row
+    assert_array_equal(source.vector(17), table[17])
+
+
+def test_split_equals_the_in_memory_doubling_bitwise(coarse, split_run):
+    tmp, tables, vi8 = coarse
+    _, _, table = materialised(vi8, tables, "state_value")
+    sizes = [1, 2, 4, 8, 16]
+    want = doubling_codebooks(table.astype(np.float64), sizes, 40)
+    assert [s["n_codewords"] for s in split_run["stages"]] == sizes
+    folder = Path(split_run["store"])
+    for size in sizes:
+        arrays, _ = store.read_store(folder / f"stage-{size:04d}.zarr")
+        res = want[size][0]
+        assert_array_equal(arrays["codebook"], res.clustering.codebook)
+        assert_array_equal(arrays["assignment"], res.clustering.assignment)
+        assert_array_equal(arrays["history"], res.history)
+
+
+def test_half_step_maps_carry_their_total_distortion(coarse, split_run):
+    tmp, tables, vi8 = coarse
+    grid, _, table = materialised(vi8, tables, "state_value")
+    maps = split_run["maps"]
+    last = split_run["stages"][-1]
+    assert len(maps) == 2 * last["iterations"]
+    assert [m["kind"] for m in maps[:2]] == ["composition", "computation"]
+    for m in maps:
+        vq = sv.read_vqmap(m["path"], grid)
+        cost = table[np.arange(table.shape[0])[:, None], np.arange(table.shape[1])[None, :],
+                     vq.codebook[vq.omega]].sum()
+        assert cost == store.read_attrs(m["path"])["total_distortion"]
+    assert np.all(np.diff([store.read_attrs(m["path"])["total_distortion"]
+                           for m in maps]) <= 0)   # Lloyd never raises the total
+
+
+@pytest.mark.parametrize("start", ["sample", "partition"])
+def test_other_starts_equal_in_memory_lloyd(coarse, start):
+    tmp, tables, vi8 = coarse
+    grid, source, table = materialised(vi8, tables, "state_value")
+    man = sv.compress8(vi8, tables, tmp / "vq", tmp / f"{start}.json", n_codewords=N_C,
+                       start=start, max_iterations=40, checkpoint_seconds=1e9)
+    arrays, _ = store.read_store(Path(man["store"]) / f"stage-{N_C:04d}.zarr")
+    nv = table.shape[0]
+    if start == "sample":
+        init = table[np.arange(N_C) * nv // N_C].argmin(axis=2)
+        want = lloyd(table.astype(np.float64), init)
+        assert_array_equal(arrays["history"], want.history)
+    else:
+        labels = np.arange(nv) * N_C // nv
+        T = np.stack([table[labels == c].sum(axis=0) for c in range(N_C)])
+        want = lloyd(table.astype(np.float64), T.argmin(axis=2))
+        assert arrays["history"][0, 1] == T.min(axis=2).sum()
+        assert_array_equal(arrays["history"][1:], want.history)
+    assert_array_equal(arrays["codebook"], want.clustering.codebook)
+    assert_array_equal(arrays["assignment"], want.clustering.assignment)
+
+
+RUN = """
+import sys
+from vqmdp.experiments import scoring_vq as sv
+sv.compress8(sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], n_codewords=16,
+             start="split", max_iterations=40, checkpoint_seconds=0.3)
+"""
+
+
+def test_killed_by_sigkill_anywhere_it_resumes_bitwise(coarse, split_run, tmp_path):
+    """The job in a process of its own, killed (SIGKILL) at random moments while it saves a
+    checkpoint every 0.3 s inside its passes, then run again to the end: every stage and every half-step
+    map equals the uninterrupted run's."""
+    _, tables, vi8 = coarse
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "2"}
+    args = [sys.executable, "-c", RUN, str(vi8), str(tables), str(tmp_path / "vq"),
+            str(tmp_path / "split.json")]
+    rng = np.random.default_rng(3)
+    kills = 0
+    for delay in rng.uniform(2.0, 12.0, 3):
+        proc = subprocess.Popen(args, env=env, start_new_session=True)
+        time.sleep(delay)
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            kills += 1
+        proc.wait()
+    assert kills >= 2
+    subprocess.run(args, env=env, check=True, timeout=600)
+    got = json.loads((tmp_path / "split.json").read_text())
+    assert [s["total"] for s in got["stages"]] == [s["total"] for s in split_run["stages"]]
+    want_folder, got_folder = Path(split_run["store"]), Path(got["store"])
+    for s in split_run["stages"]:
+        name = f"stage-{s['n_codewords']:04d}.zarr"
+        a, b = store.read_store(want_folder / name)[0], store.read_store(got_folder / name)[0]
+        for key in a:
+            assert_array_equal(a[key], b[key])
+    assert len(got["maps"]) == len(split_run["maps"])
+    for m, n in zip(split_run["maps"], got["maps"]):
+        assert_array_equal(store.read_array(m["path"], "packed"),
+                           store.read_array(n["path"], "packed"))

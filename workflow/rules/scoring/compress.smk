@@ -1,0 +1,163 @@
+# Compression of the 8-D map (Sec. 6.5, 7.2.4): Lloyd out of core on distortions recomputed
+# per vector, each half-step's map evaluated (Fig. 6.30, 7.5), Tables 6.17 and 7.6, the
+# quantisation tables (Fig. 6.31-6.33) and the chosen map bit-packed for a robot.
+# The Lloyd work folders live in scoring.vq8.store_dir (Snakemake deletes declared outputs);
+# the outputs are manifests naming the finished folders. A kill loses at most
+# scoring.vq8.checkpoint_seconds of a pass.
+
+if SCORING:
+    VQ8 = SCORING["vq8"]
+
+    wildcard_constraints:
+        measure="state_value|difference_count",
+        start="split|partition|sample",
+
+    rule scoring_vq8_sizes:
+        output:
+            f"{SCORING_DIR}/vq8_sizes.csv",
+        params:
+            grid=SCORING["grid"],
+            code=code_hash("vqmdp.experiments.scoring_vq"),
+        log:
+            logfile("scoring/vq8_sizes"),
+        benchmark:
+            benchfile("scoring/vq8_sizes")
+        script:
+            "../../scripts/scoring_vq8_sizes.py"
+
+    rule scoring_vq8:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi8=f"{SCORING_DIR}/vi8.json",
+        output:
+            f"{SCORING_DIR}/vq8_{{measure}}_{{start}}.json",
+        params:
+            vq8=VQ8,
+            code=code_hash("vqmdp.experiments.scoring_vq"),
+        threads: 2
+        resources:
+            mem_mb=8000,
+        log:
+            logfile("scoring/vq8_{measure}_{start}"),
+        benchmark:
+            benchfile("scoring/vq8_{measure}_{start}")
+        script:
+            "../../scripts/scoring_vq8.py"
+
+    rule scoring_vq8_half_steps:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi8=f"{SCORING_DIR}/vi8.json",
+            vq8=f"{SCORING_DIR}/vq8_{{measure}}_{{start}}.json",
+        output:
+            f"{SCORING_DIR}/vq8_{{measure}}_{{start}}_half_steps.csv",
+        params:
+            evaluation=SCORING["evaluation"],
+            code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 2
+        log:
+            logfile("scoring/vq8_{measure}_{start}_half_steps"),
+        benchmark:
+            benchfile("scoring/vq8_{measure}_{start}_half_steps")
+        script:
+            "../../scripts/scoring_vq8_half_steps.py"
+
+    # Fig. 6.30 (state-value distortion, every start) and Fig. 7.5 (difference count)
+    rule scoring_vq8_convergence:
+        input:
+            lambda w: [f"{SCORING_DIR}/vq8_{'state_value' if w.figure == '6_30' else 'difference_count'}_{s}_half_steps.csv" for s in
+                       ([VQ8["start"]] + [s for s in VQ8["compare_starts"] if s != VQ8["start"]]
+                        if w.figure == "6_30" else [VQ8["start"]])],
+        output:
+            csv=f"{SCORING_DIR}/fig{{figure}}.csv",
+            png=report(f"{SCORING_DIR}/fig{{figure}}.png", caption="../../report/scoring.rst", category="Scoring"),
+        wildcard_constraints:
+            figure="6_30|7_5",
+        params:
+            measure=lambda w: "state_value" if w.figure == "6_30" else "difference_count",
+            code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        log:
+            logfile("scoring/fig{figure}"),
+        benchmark:
+            benchfile("scoring/fig{figure}")
+        script:
+            "../../scripts/scoring_vq8_convergence.py"
+
+    rule scoring_table6_17:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi8=f"{SCORING_DIR}/vi8.json",
+            vi5=f"{SCORING_DIR}/vi5.zarr",
+            vq8=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}.json",
+            half_steps=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}_half_steps.csv",
+        output:
+            f"{SCORING_DIR}/table6_17.csv",
+        params:
+            evaluation=SCORING["evaluation"],
+            code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 2
+        log:
+            logfile("scoring/table6_17"),
+        benchmark:
+            benchfile("scoring/table6_17")
+        script:
+            "../../scripts/scoring_table6_17.py"
+
+    rule scoring_table7_6:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi8=f"{SCORING_DIR}/vi8.json",
+            **{f"vq8_{m}": f"{SCORING_DIR}/vq8_{m}_{VQ8['start']}.json"
+               for m in ("state_value", "difference_count")},
+            **{f"half_steps_{m}": f"{SCORING_DIR}/vq8_{m}_{VQ8['start']}_half_steps.csv"
+               for m in ("state_value", "difference_count")},
+        output:
+            f"{SCORING_DIR}/table7_6.csv",
+        params:
+            evaluation=SCORING["evaluation"],
+            code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 2
+        log:
+            logfile("scoring/table7_6"),
+        benchmark:
+            benchfile("scoring/table7_6")
+        script:
+            "../../scripts/scoring_table7_6.py"
+
+    rule scoring_vq8_figures:
+        input:
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi8=f"{SCORING_DIR}/vi8.json",
+            vq8=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}.json",
+            half_steps=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}_half_steps.csv",
+        output:
+            fig6_31=report(f"{SCORING_DIR}/fig6_31.png", caption="../../report/scoring.rst", category="Scoring"),
+            fig6_32=report(f"{SCORING_DIR}/fig6_32.png", caption="../../report/scoring.rst", category="Scoring"),
+            fig6_33=report(f"{SCORING_DIR}/fig6_33.png", caption="../../report/scoring.rst", category="Scoring"),
+        params:
+            max_decisions=SCORING["evaluation"]["max_decisions"],
+            code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        log:
+            logfile("scoring/vq8_figures"),
+        benchmark:
+            benchfile("scoring/vq8_figures")
+        script:
+            "../../scripts/scoring_vq8_figures.py"
+
+    # the smallest-step VQ map of Table 6.17 as a robot stores it: omega, then the codebook,
+    # one bit stream of Eq. 6.22's length rounded up to whole bytes
+    rule scoring_vq8_export:
+        input:
+            vq8=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}.json",
+            half_steps=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}_half_steps.csv",
+        output:
+            bin=f"{SCORING_DIR}/vq8_map.bin",
+            json=f"{SCORING_DIR}/vq8_map.json",
+        params:
+            code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        log:
+            logfile("scoring/vq8_export"),
+        benchmark:
+            benchfile("scoring/vq8_export")
+        script:
+            "../../scripts/scoring_vq8_export.py"
