@@ -132,3 +132,4 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: mad
     max_iterations: 60             # Lloyd iterations at most (the thesis ran 40 compositions)
     checkpoint_seconds: 300        # save the accumulators this often inside a pass
     store_dir: results/scoring/store   # where the Lloyd work folders live
+    restart: false                 # true discards a Lloyd folder made by other code, map or settings

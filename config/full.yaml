@@ -138,3 +138,4 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6
     max_iterations: 60
     checkpoint_seconds: 300
     store_dir: results/scoring/store
+    restart: false

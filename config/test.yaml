@@ -112,3 +112,4 @@ scoring:                           # the coarse grid (72,900 8-D states): the ch
     max_iterations: 30
     checkpoint_seconds: 5
     store_dir: results/scoring/store
+    restart: false

@@ -211,3 +211,27 @@ def test_killed_by_sigkill_anywhere_it_resumes_bitwise(coarse, split_run, tmp_pa
     for m, n in zip(split_run["maps"], got["maps"]):
         assert_array_equal(store.read_array(m["path"], "packed"),
                            store.read_array(n["path"], "packed"))
+
+
+def test_inspect_shows_where_the_lloyd_run_stands(split_run, capsys):
+    from vqmdp import cli
+
+    assert cli.main(["inspect", split_run["store"]]) == 0
+    out = capsys.readouterr().out
+    assert "(finished)" in out and "start: split   N_c: 16" in out
+    last = split_run["stages"][-1]
+    assert f"N_c =    16: {last['iterations']:>3} iterations, total {last['total']:,}" in out
+    assert f"half-step maps stored: {len(split_run['maps'])}" in out
+
+
+def test_a_work_folder_of_other_settings_is_refused_naming_them(coarse, tmp_path):
+    _, tables, vi8 = coarse
+    work = tmp_path / "vq" / "vq8-state_value-sample-4.work"
+    work.mkdir(parents=True)
+    (work / "run.json").write_text(json.dumps({"fingerprint": {"code": "old"}, "stages": []}))
+    with pytest.raises(sv.CheckpointMismatch, match="code, map, settings"):
+        sv.compress8(vi8, tables, tmp_path / "vq", tmp_path / "m.json", n_codewords=4,
+                     start="sample", max_iterations=2, parts={"code": "new"})
+    man = sv.compress8(vi8, tables, tmp_path / "vq", tmp_path / "m.json", n_codewords=4,
+                       start="sample", max_iterations=2, parts={"code": "new"}, restart=True)
+    assert man["iterations"] <= 2 and Path(man["store"]).name == "vq8-state_value-sample-4"

@@ -27,6 +27,8 @@ def _inspect(args) -> int:
     from . import store
 
     run = None
+    if (Path(args.store) / "run.json").is_file():    # an 8-D map's Lloyd folder
+        return _lloyd_progress(Path(args.store))
     if (Path(args.store) / "store.zarr").is_dir():   # an 8-D value iteration's folder
         run, args.store = Path(args.store), str(Path(args.store) / "store.zarr")
     group = store.open_store(args.store)
@@ -93,6 +95,24 @@ def _value_iteration_progress(path, attrs) -> None:
             done |= {r["slab"] for r in json.loads(mark.read_text())}
         print(f"sweep {sweep} in progress: {len(done)} of {n_slabs} slabs done, "
               f"{n_slabs - len(done)} to do")
+
+
+def _lloyd_progress(path) -> int:
+    """Where the compression of the 8-D scoring map stands: its stages and its pass."""
+    from .experiments.scoring_vq import progress
+
+    p = progress(path)
+    print(f"Lloyd folder: {path}   ({'finished' if p['finished'] else 'in progress'})")
+    print(f"measure: {p['measure']}   start: {p['start']}   N_c: {p['n_codewords']}")
+    for s in p["stages"]:
+        print(f"  N_c = {s['n_codewords']:>5}: {s['iterations']:>3} iterations, total "
+              f"{s['total']:,}, {s['seconds']:8.1f} s")
+    if p["current"]:
+        c = p["current"]
+        print(f"N_c = {c['n_codewords']} in progress: iteration {c['iteration'] + 1}, "
+              f"{c['groups_done']} of {c['n_groups']} groups of its pass done (as last saved)")
+    print(f"half-step maps stored: {p['half_step_maps']}")
+    return 0
 
 
 def _puddle(args) -> int:

@@ -269,3 +269,4 @@ scoring:
     max_iterations: 30
     checkpoint_seconds: 5
     store_dir: results/scoring/store
+    restart: false

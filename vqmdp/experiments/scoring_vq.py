@@ -49,6 +49,7 @@ from ..vq.blocking import Blocking
 from ..vq.streaming import COMPUTATION, StreamingLloyd
 from ..vq.vqmap import VQMap, max_codewords, vq_size_bits
 from .scoring import load_tables, open_result, run_history
+from .scoring_vi import CheckpointMismatch, part_fingerprints
 
 log = logging.getLogger(__name__)
 
@@ -178,9 +179,11 @@ def read_vqmap(path, grid: ts.ScoringGrid) -> VQMap:
 def compress8(vi8, tables_path, store_dir, manifest_path, measure: str = "state_value",
               start: str = "split", n_codewords: int = THESIS_N_CODEWORDS,
               max_iterations: int = 60, checkpoint_seconds: float = 300.0,
-              parts: dict | None = None) -> dict:
+              parts: dict | None = None, restart: bool = False) -> dict:
     """The workflow's job: Lloyd (Fig. 3.9) on the 8-D map of ``vi8`` (manifest or run
-    folder), every half-step's map of the last stage kept, resumed from its checkpoints."""
+    folder), every half-step's map of the last stage kept, resumed from its checkpoints. A
+    work folder made from another map, other settings or other ``parts`` (the code) is
+    refused, naming which, unless ``restart``."""
     if measure not in MEASURES:
         raise ValueError(f"distortion measure must be one of {MEASURES}, got {measure!r}")
     if start not in STARTS:
@@ -193,22 +196,30 @@ def compress8(vi8, tables_path, store_dir, manifest_path, measure: str = "state_
     name = f"vq8-{measure}-{start}-{n_codewords}"
     store_dir = Path(store_dir)
     work, final = store_dir / f"{name}.work", store_dir / name
-    fp = fingerprint(vi8=store.read_attrs(open_result(vi8)[1]).get("fingerprint"),
-                     measure=measure, start=start, n_codewords=n_codewords,
-                     max_iterations=max_iterations, parts=parts or {})
+    fp = part_fingerprints({
+        "map": store.read_attrs(open_result(vi8)[1]).get("fingerprint"),
+        "settings": {"measure": measure, "start": start, "n_codewords": n_codewords,
+                     "max_iterations": max_iterations}, **(parts or {})})
     if final.exists() and not work.exists():
         done = json.loads((final / "run.json").read_text())
         if done["fingerprint"] == fp:
             log.info("%s is this run's finished compression", final)
             return _manifest(manifest_path, final, done)
-        shutil.rmtree(final)
+        # a finished run of other settings stays until this one replaces it
     if work.exists():
         try:
             found = json.loads((work / "run.json").read_text())["fingerprint"]
         except (FileNotFoundError, KeyError, ValueError):
-            found = None
-        if found != fp:
-            log.info("discarding %s (made by another run)", work)
+            found = {}
+        found = found if isinstance(found, dict) else {}
+        differ = sorted(k for k in set(found) | set(fp) if found.get(k) != fp.get(k))
+        if differ and not restart:
+            raise CheckpointMismatch(
+                f"{work} was made with other {', '.join(differ)} than this run's; to discard "
+                "it and start afresh, run with restart (config: scoring.vq8.restart: true) "
+                "or delete it")
+        if differ:
+            log.info("restart: discarding %s (other %s)", work, ", ".join(differ))
             shutil.rmtree(work)
     (work / "halfsteps").mkdir(parents=True, exist_ok=True)
     run = {"fingerprint": fp, "measure": measure, "start": start, "n_codewords": n_codewords,
@@ -244,7 +255,7 @@ def compress8(vi8, tables_path, store_dir, manifest_path, measure: str = "state_
                            VQMap(assignment, cb, blocking, ts.N_JOINT), kind, iteration,
                            total, size)
 
-        checkpoint = Checkpoint(work / f"lloyd-{size:04d}", fingerprint(fp=fp, stage=size),
+        checkpoint = Checkpoint(work / f"lloyd-{size:04d}", fingerprint(run=fp, stage=size),
                                 every_seconds=checkpoint_seconds)
         result = StreamingLloyd(source, size, max_iterations=max_iterations,
                                 checkpoint=checkpoint, on_half_step=on_half_step,
@@ -274,6 +285,28 @@ def _atomic_json(path: Path, obj):
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     tmp.write_text(json.dumps(store.jsonable(obj), indent=1))
     os.replace(tmp, path)
+
+
+def progress(folder) -> dict:
+    """A Lloyd folder's finished stages and, from its checkpoint, where the current one is."""
+    folder = Path(folder)
+    run = json.loads((folder / "run.json").read_text())
+    done = {s["n_codewords"] for s in run["stages"]}
+    current = None
+    for ck in sorted(folder.glob("lloyd-*")):
+        size = int(ck.name.split("-")[1])
+        slot = ck / "latest"
+        if size in done or not slot.exists():
+            continue
+        attrs = store.read_attrs(ck / slot.read_text().strip())
+        grid = ts.ScoringGrid.from_dict(run["grid"])
+        current = {"n_codewords": size, **{k: attrs["progress"][k] for k in
+                                           ("iteration", "groups_done")},
+                   "n_groups": grid.shape5[0] ** 2 * grid.shape5[1]}
+    return {"measure": run["measure"], "start": run["start"],
+            "n_codewords": run["n_codewords"], "stages": run["stages"], "current": current,
+            "finished": not folder.name.endswith(".work"),
+            "half_step_maps": len(list((folder / "halfsteps").glob("*.zarr")))}
 
 
 def half_step_maps(folder) -> list[dict]:

@@ -518,7 +518,7 @@ $defs:
         description: Compression of the 8-D map by Lloyd out of core (Sec. 6.5, 7.2.4).
         type: object
         additionalProperties: false
-        required: [in_scoring, n_codewords, start, compare_starts, max_iterations, checkpoint_seconds, store_dir]
+        required: [in_scoring, n_codewords, start, compare_starts, max_iterations, checkpoint_seconds, store_dir, restart]
         properties:
           in_scoring: {type: boolean, description: "Whether the 'scoring' target makes Fig. 6.30, Tables 6.17 and 7.6 and their maps."}
           n_codewords: {type: integer, minimum: 1, maximum: 65535, description: "N_c (thesis 256); at most the grid's vectors."}
@@ -531,6 +531,7 @@ $defs:
           max_iterations: {type: integer, minimum: 1}
           checkpoint_seconds: {type: number, minimum: 0, description: "Seconds between saves of a Lloyd pass's accumulators."}
           store_dir: {type: string, minLength: 1, description: "Folder of the Lloyd work folders; may be outside the work tree."}
+          restart: {type: boolean, description: "Discard a Lloyd work folder made from another map, other settings or other code and start afresh."}
       grid: {enum: [thesis, between, coarse], description: "Table 6.12's grid (610,829,100 states), half its x and y cells (47,131,875), or a coarse one (72,900) for tests."}
       tables:
         type: object

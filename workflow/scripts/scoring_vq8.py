@@ -7,4 +7,5 @@ scoring_vq.compress8(
     snakemake.input.vi8, snakemake.input.tables, v["store_dir"], snakemake.output[0],
     measure=snakemake.wildcards.measure, start=snakemake.wildcards.start,
     n_codewords=v["n_codewords"], max_iterations=v["max_iterations"],
-    checkpoint_seconds=v["checkpoint_seconds"], parts={"code": snakemake.params.code})
+    checkpoint_seconds=v["checkpoint_seconds"], parts={"code": snakemake.params.code},
+    restart=v["restart"])
