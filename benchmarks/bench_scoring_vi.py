@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from common import machine_info, machine_markdown, markdown_table
+from common import machine_info, machine_markdown, markdown_table, peak_rss_gib
 
 from vqmdp.experiments import scoring as es
 from vqmdp.experiments import scoring_vi as sv
@@ -35,13 +35,6 @@ from vqmdp.tasks import ball as tb
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "bench"
-
-
-def peak_rss_gib() -> float:
-    for line in Path("/proc/self/status").read_text().splitlines():
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 2**20
-    return float("nan")
 
 
 def sweeps_to(history, delta):

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from common import machine_info, machine_markdown, markdown_table
+from common import machine_info, machine_markdown, markdown_table, peak_rss_gib
 
 from vqmdp.checkpoint import Checkpoint
 from vqmdp.experiments import scoring_vq as sv
@@ -33,13 +33,6 @@ from vqmdp.vq.streaming import StreamingLloyd
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "bench"
-
-
-def peak_rss_gib() -> float:
-    for line in Path("/proc/self/status").read_text().splitlines():
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 2**20
-    return float("nan")
 
 
 def folder_bytes(path: Path) -> int:

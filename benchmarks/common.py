@@ -62,6 +62,12 @@ def _proc_status(key):
     return None
 
 
+def peak_rss_gib() -> float:
+    """This process's resident-memory high-water mark [GiB] (NaN where unknown)."""
+    hwm = _proc_status("VmHWM")
+    return hwm / 2**30 if hwm is not None else float("nan")
+
+
 def peak_memory(fn):
     """(tracemalloc peak bytes, RSS high-water-mark rise in bytes, result) of one call.
 

@@ -2,7 +2,6 @@
 beside their output and end bitwise equal to an uninterrupted run; a changed parameter
 starts afresh; a damaged checkpoint is discarded."""
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -16,7 +15,6 @@ from vqmdp import store
 from vqmdp.checkpoint import Checkpoint, ResumableSweeps, fingerprint, resumable_steps
 from vqmdp.experiments import puddle as exp
 from vqmdp.experiments import puddle_vq
-from vqmdp.tasks import puddle
 from vqmdp.vq.blocking import Blocking
 
 VI = dict(theta=1e-12, max_sweeps=10_000, order="ascending")

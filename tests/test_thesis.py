@@ -5,7 +5,6 @@ value iteration to 1e-6, 10^6 starts, seed 20040, cap 1000). Each n takes one to
 """
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from conftest import ref_penalty

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import dp, store
+from .. import dp
 from ..mdp.stored import load_mdp
 from ..tasks import puddle
 from .puddle import load_solution

@@ -58,7 +58,6 @@ STARTS = ("split", "partition", "sample")
 MEMORY_LIMIT_BITS = 8 * 10 * 2 ** 20     # 10 MB on the ERS-210 (Sec. 6.5.1)
 THESIS_N_CODEWORDS = 256
 THESIS_SIZE_BITS = {256: 69_074_208, 310: 83_633_634}   # Eq. 6.22, 6.23
-THESIS_MAX_CODEWORDS = 310
 
 
 def blocking8(grid: ts.ScoringGrid) -> Blocking:
