@@ -235,3 +235,33 @@ def test_a_work_folder_of_other_settings_is_refused_naming_them(coarse, tmp_path
     man = sv.compress8(vi8, tables, tmp_path / "vq", tmp_path / "m.json", n_codewords=4,
                        start="sample", max_iterations=2, parts={"code": "new"}, restart=True)
     assert man["iterations"] <= 2 and Path(man["store"]).name == "vq8-state_value-sample-4"
+
+
+def test_evaluation_chooses_and_exports_the_smallest_step_map(coarse, split_run, tmp_path):
+    from vqmdp.experiments import scoring_vq_eval as ev
+
+    tmp, tables, vi8 = coarse
+    man = tmp / "split.json"
+    csv = tmp_path / "half_steps.csv"
+    df = ev.half_step_table(tables, vi8, man, csv, 200, 0, 60)
+    assert list(df["half_step"]) == list(range(len(split_run["maps"]) + 1))
+    assert df.loc[0, "kind"] == "8d map"
+    # the 8-D map's row is a run of the 8-D map itself
+    e = ev.Evaluation(tables, vi8, 200, 0, 60)
+    assert df.loc[0, "success_rate"] == e.run8(e.map8).success_rate
+    chosen = ev.chosen_maps(df)
+    vq = df[df["half_step"] > 0]
+    assert chosen["convergent_vq"]["half_step"] == vq["half_step"].max()
+    steps = vq["mean_steps_common_8d"].fillna(np.inf)
+    assert chosen["smallest_step_vq"]["half_step"] == vq.loc[steps.idxmin(), "half_step"]
+    assert steps[vq["half_step"] == chosen["smallest_step_vq"]["half_step"]].iloc[0] == steps.min()
+    info = ev.export_chosen(man, csv, tmp_path / "map.bin", tmp_path / "map.json")
+    data = (tmp_path / "map.bin").read_bytes()
+    assert len(data) == info["size_bytes"] == -(-info["size_bits"] // 8)
+    grid = ts.GRIDS["coarse"]
+    stored = sv.read_vqmap(next(m["path"] for m in split_run["maps"]
+                                if m["half_step"] == info["half_step"]), grid)
+    back = VQMap.frombytes(data, sv.blocking8(grid), info["n_codewords"], ts.N_JOINT)
+    i = np.arange(grid.n_states)
+    assert_array_equal(back.lookup(i), stored.to_policy())
+    assert json.loads((tmp_path / "map.json").read_text())["sha256"] == info["sha256"]
