@@ -265,3 +265,26 @@ def test_evaluation_chooses_and_exports_the_smallest_step_map(coarse, split_run,
     i = np.arange(grid.n_states)
     assert_array_equal(back.lookup(i), stored.to_policy())
     assert json.loads((tmp_path / "map.json").read_text())["sha256"] == info["sha256"]
+
+
+def test_inspect_shows_the_pass_of_an_interrupted_run(coarse, tmp_path, monkeypatch, capsys):
+    from vqmdp import cli
+
+    _, tables, vi8 = coarse
+    real, calls = sv.ScoringDistortions.distortions, {"n": 0}
+
+    def dying(self, group):
+        calls["n"] += 1
+        if calls["n"] > 150:          # the second pass of the single stage, 42 groups in
+            raise KeyboardInterrupt
+        return real(self, group)
+
+    monkeypatch.setattr(sv.ScoringDistortions, "distortions", dying)
+    with pytest.raises(KeyboardInterrupt):
+        sv.compress8(vi8, tables, tmp_path, tmp_path / "m.json", n_codewords=8,
+                     start="partition", max_iterations=5, checkpoint_seconds=0.0)
+    work = tmp_path / "vq8-state_value-partition-8.work"
+    assert cli.main(["inspect", str(work)]) == 0
+    out = capsys.readouterr().out
+    assert "(in progress)" in out and "half-step maps stored: 1" in out
+    assert "N_c = 8 in progress: iteration 2, 42 of 108 groups of its pass done" in out

@@ -254,8 +254,7 @@ def compress8(vi8, tables_path, store_dir, manifest_path, measure: str = "state_
                            VQMap(assignment, cb, blocking, ts.N_JOINT), kind, iteration,
                            total, size)
 
-        checkpoint = Checkpoint(work / f"lloyd-{size:04d}", fingerprint(run=fp, stage=size),
-                                every_seconds=checkpoint_seconds)
+        checkpoint = _checkpoint(work, size, fp, checkpoint_seconds)
         result = StreamingLloyd(source, size, max_iterations=max_iterations,
                                 checkpoint=checkpoint, on_half_step=on_half_step,
                                 **kwargs).run()
@@ -280,6 +279,12 @@ def compress8(vi8, tables_path, store_dir, manifest_path, measure: str = "state_
     return _manifest(manifest_path, final, run)
 
 
+def _checkpoint(work: Path, size: int, fp, every_seconds: float = 0.0) -> Checkpoint:
+    """The Lloyd checkpoint of stage ``size`` (``.lloyd-NNNN.checkpoint/`` in the folder)."""
+    return Checkpoint(work / f"lloyd-{size:04d}", fingerprint(run=fp, stage=size),
+                      every_seconds=every_seconds)
+
+
 def _atomic_json(path: Path, obj):
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     tmp.write_text(json.dumps(store.jsonable(obj), indent=1))
@@ -292,14 +297,13 @@ def progress(folder) -> dict:
     run = json.loads((folder / "run.json").read_text())
     done = {s["n_codewords"] for s in run["stages"]}
     current = None
-    for ck in sorted(folder.glob("lloyd-*")):
-        size = int(ck.name.split("-")[1])
-        slot = ck / "latest"
-        if size in done or not slot.exists():
+    for size in _stage_sizes(run["start"], run["n_codewords"]):
+        ck = _checkpoint(folder, size, "")
+        if size in done or not ck.dir.exists():
             continue
-        attrs = store.read_attrs(ck / slot.read_text().strip())
+        found = store.read_attrs(ck.dir / (ck.dir / "latest").read_text().strip())
         grid = ts.ScoringGrid.from_dict(run["grid"])
-        current = {"n_codewords": size, **{k: attrs["progress"][k] for k in
+        current = {"n_codewords": size, **{k: found["progress"][k] for k in
                                            ("iteration", "groups_done")},
                    "n_groups": grid.shape5[0] ** 2 * grid.shape5[1]}
     return {"measure": run["measure"], "start": run["start"],
