@@ -1,0 +1,236 @@
+"""vqmdp.export: the C export compiled as a robot would build it, under gcc and tcc.
+
+A small driver prints the action of every state and, for random float observations read from
+stdin, the state index, the mirror flag and the action decided; each is compared with Python's
+own ``lookup`` of the map and with ``Grid.index`` (and ``acrobot_grid.cell_of`` /
+``torque_index`` for the Acrobot). The maps are small ones built by the project's functions.
+"""
+from __future__ import annotations
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from vqmdp import dp
+from vqmdp import export as ex
+from vqmdp.grid import Grid
+from vqmdp.mdp import fanout
+from vqmdp.samap import StateActionMap
+from vqmdp.tasks import acrobot_grid as ag
+from vqmdp.tasks import puddle
+from vqmdp.tasks.acrobot import TORQUES
+from vqmdp.tasks.ball_blockings import grid_from, xy_blocking
+from vqmdp.vq import distortion as vqd
+from vqmdp.vq.blocking import Blocking
+from vqmdp.vq.lloyd import lloyd
+from vqmdp.vq.multilayer import QuantisedTable, layered_vqmap
+from vqmdp.vq.partition import PartitionedMap
+from vqmdp.vq.pnn import pnn
+from vqmdp.vq.vqmap import VQMap
+
+STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
+COMPILERS = {"gcc": ["gcc", *STRICT], "tcc": ["tcc", "-Wall", "-Werror"]}
+N_POINTS = 3000
+
+DRIVER = r"""
+#include <stdio.h>
+#include "{p}.h"
+int main(void)
+{{
+    uint32_t i;
+    float x[{P}_N_DIMS];
+    for (i = 0; i < {P}_N_STATES; i++) printf("%d\n", {p}_action(i));
+    printf("%d\n", {p}_action({P}_N_STATES));
+    for (;;) {{
+        int k, mirrored;
+        long s;
+        for (k = 0; k < {P}_N_DIMS; k++)
+            if (scanf("%f", &x[k]) != 1) return 0;
+        s = (long){p}_state_index(x, &mirrored);
+        printf("%ld %d %d\n", s, mirrored, {p}_decide(x));
+    }}
+}}
+"""
+
+
+def compiler(name):
+    if shutil.which(name) is None:
+        pytest.skip(f"{name} is not installed (.ci/run installs it with apt-get where it can)")
+    return COMPILERS[name]
+
+
+def run_export(tmp_path, samap, quantiser, prefix, cc, points):
+    """Export, compile with ``cc``, run the driver; (actions of every state, rows per point)."""
+    exp = ex.export_c(samap, quantiser, tmp_path, prefix)
+    (tmp_path / "driver.c").write_text(DRIVER.format(p=prefix, P=prefix.upper()))
+    binary = tmp_path / f"driver_{cc[0]}"
+    done = subprocess.run([*cc, "-I", str(tmp_path), str(tmp_path / "driver.c"), str(exp.source),
+                           "-o", str(binary), "-lm"], capture_output=True, text=True)
+    assert done.returncode == 0 and not done.stderr, done.stderr
+    stdin = "\n".join(" ".join(float(v).hex() for v in p) for p in points) + "\n"
+    out = subprocess.run([str(binary)], input=stdin, capture_output=True, text=True, check=True)
+    lines = out.stdout.split("\n")
+    n = exp.n_states
+    actions = np.array(lines[:n + 1], dtype=np.int64)
+    assert actions[-1] == -1                         # an index past the map
+    rows = np.array([r.split() for r in lines[n + 1:] if r], dtype=np.int64).reshape(-1, 3)
+    return exp, actions[:-1], rows
+
+
+def random_points(quantiser, rng, n=N_POINTS):
+    """float32 points over each axis and 10 % beyond (several turns on periodic axes), with
+    every edge itself among them."""
+    cols = []
+    for axis in quantiser.grid.axes:
+        span = axis.high - axis.low
+        margin = 2 * span if axis.periodic else 0.1 * span
+        c = rng.uniform(axis.low - margin, axis.high + margin, n)
+        c[: axis.edges.size] = axis.edges[: n]
+        cols.append(rng.permutation(c))
+    return np.stack(cols, axis=1).astype(np.float32)
+
+
+# ----------------------------------------------------------------------------- the maps
+@pytest.fixture(scope="module")
+def puddle_maps():
+    """The N = 20^2 map, its VQ map (horizontal blocking, PNN + Lloyd, N_c = 4), its DLVQ map."""
+    n = 20
+    model = puddle.build_model(n)
+    res = dp.value_iteration(model, theta=1e-6)
+    d = vqd.state_value_distortion(model, res.V, res.policy)
+    blocking = Blocking.horizontal((n, n))
+    table = blocking.vectors(d)
+    refined = lloyd(table, pnn(table, [4])[4].codebook, max_iterations=50)
+    vq = VQMap.from_clustering(refined.clustering, blocking, 4)
+    return {"plain": StateActionMap(res.policy, 4), "vq": vq, "dlvq": layered_vqmap(vq, 2)}, n
+
+
+@pytest.fixture(scope="module")
+def acrobot_map():
+    """A coarse Acrobot grid solved by the fan-out value iteration, its (theta1, theta2)
+    slices clustered by Lloyd into 4 codewords (Sec. 5.4)."""
+    from vqmdp.experiments.acrobot_vq import distortion_table, doubling_codebooks, slice_blocking
+
+    g = ag.AcrobotGrid(12, 12, 4, 6, final_rule="centre")
+    mdp = ag.build_mdp(g)
+    res = fanout.value_iteration(mdp, theta=1e-5, max_sweeps=5000, tie_order=ag.TIE_ORDER)
+    table = distortion_table(mdp, res.V, res.policy.astype(np.int64), g)
+    (clustered, _), = doubling_codebooks(table, [4], 50).values()
+    return g, VQMap.from_clustering(clustered.clustering, slice_blocking(g), len(TORQUES))
+
+
+@pytest.fixture(scope="module")
+def ball_maps(tmp_path_factory):
+    """The coarse ball grid's partitioned VQ map (3 slabs along theta, each (x, y) cell one
+    vector, N_c = 6, PNN as Sec. 6.2.3) and the same with each slab double layered."""
+    from vqmdp.experiments import ball as eb
+    from vqmdp.experiments.ball_vq import vq_map
+
+    d = tmp_path_factory.mktemp("ball")
+    grid = grid_from("coarse")
+    eb.build_tables(grid.to_dict(), d / "tables.zarr", d / "a.csv", d / "b.csv", 3000, 1500,
+                    0.01, 0)
+    eb.value_iterate(d / "tables.zarr", d / "vi.zarr", "zero", 3000)
+    vq = vq_map(d / "tables.zarr", d / "vi.zarr", xy_blocking(grid, 3), 6, 3)
+    dlvq = PartitionedMap(vq.partition, [layered_vqmap(s, 2) for s in vq.submaps])
+    return grid, {"vq": vq, "dlvq": dlvq}
+
+
+# ----------------------------------------------------------------------------- checks
+def check(tmp_path, samap, quantiser, prefix, cc, seed=0):
+    rng = np.random.default_rng(seed)
+    points = random_points(quantiser, rng)
+    exp, actions, rows = run_export(tmp_path, samap, quantiser, prefix, cc, points)
+    everything = np.arange(exp.n_states)
+    np.testing.assert_array_equal(actions, samap.lookup(everything))     # every state
+    assert exp.data_bytes == -(-samap.size_bits // 8)
+    index, mirrored = quantiser.index(points.astype(np.float64))
+    np.testing.assert_array_equal(rows[:, 0], index)
+    np.testing.assert_array_equal(rows[:, 1], mirrored)
+    assert (index >= 0).sum() > N_POINTS // 3
+    return points, rows
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+@pytest.mark.parametrize("kind", ["plain", "vq", "dlvq"])
+def test_puddle_maps_read_the_same_in_c(tmp_path, puddle_maps, cc, kind):
+    maps, n = puddle_maps
+    if kind == "dlvq":
+        assert isinstance(maps[kind], QuantisedTable) and maps[kind].n_layers == 2
+    q = ex.puddle_quantiser(n)
+    points, rows = check(tmp_path, maps[kind], q, f"puddle_{kind}", compiler(cc))
+    # Grid.index(clip=True), as the simulator reads a point on a wall: no point is outside
+    np.testing.assert_array_equal(rows[:, 0], q.grid.index(points.astype(float), clip=True))
+    np.testing.assert_array_equal(rows[:, 2], maps[kind].lookup(rows[:, 0]))
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+def test_acrobot_vq_map_reads_the_same_in_c_under_the_mirror(tmp_path, acrobot_map, cc):
+    g, vq = acrobot_map
+    q = ex.acrobot_quantiser(g)
+    points, rows = check(tmp_path, vq, q, "acrobot", compiler(cc))
+    index, mirrored = ag.cell_of(g, points.astype(np.float64))
+    np.testing.assert_array_equal(rows[:, 0], index)                     # the simulator's cells
+    np.testing.assert_array_equal(rows[index >= 0, 1], mirrored[index >= 0])
+    assert rows[:, 1].any() and not rows[rows[:, 1] == 1, 0].min() < 0
+    policy = vq.to_policy()
+    np.testing.assert_array_equal(rows[:, 2], ag.torque_index(g, policy, points.astype(float)))
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+@pytest.mark.parametrize("kind", ["vq", "dlvq"])
+def test_ball_partitioned_maps_read_the_same_in_c(tmp_path, ball_maps, cc, kind):
+    grid, maps = ball_maps
+    samap = maps[kind]
+    assert samap.partition.n_parts == 3
+    q = ex.ball_quantiser(grid)
+    assert not q.grid.axes[3].is_uniform and q.grid.axes[2].periodic      # r uneven, theta wraps
+    points, rows = check(tmp_path, samap, q, f"ball_{kind}", compiler(cc))
+    assert (rows[:, 0] < 0).any()
+    np.testing.assert_array_equal(rows[:, 0], grid.grid.index(points.astype(np.float64)))
+    expect = np.where(rows[:, 0] >= 0, samap.lookup(np.maximum(rows[:, 0], 0)), -1)
+    np.testing.assert_array_equal(rows[:, 2], expect)
+
+
+def test_data_is_the_maps_own_bytes(tmp_path, puddle_maps):
+    """The exported array is tobytes() of the map: Eq. 2.2, Eq. 3.18 and Eq. 4.11 sizes."""
+    from vqmdp.vq.multilayer import tobytes
+
+    maps, n = puddle_maps
+    for kind, own in (("plain", maps["plain"].tobytes()), ("vq", maps["vq"].tobytes()),
+                      ("dlvq", tobytes(maps["dlvq"]))):
+        exp = ex.export_c(maps[kind], ex.puddle_quantiser(n), tmp_path, kind)
+        assert exp.data_bytes == len(own) == -(-maps[kind].size_bits // 8)
+        assert bytes(np.packbits(ex.map_bits(maps[kind]))) == own
+    assert maps["plain"].size_bits == 2 * n * n
+
+
+def test_one_codeword_map_has_no_omega_bits(tmp_path):
+    """N_c = 1: omega takes 0 bits (Eq. 3.18), the codebook alone is the data."""
+    blocking = Blocking((4, 6), (1, 6))
+    vq = VQMap(np.zeros(4, dtype=np.int64), np.array([[0, 1, 2, 3, 2, 1]]), blocking, 4)
+    q = ex.Quantiser(Grid.uniform(("y", "x"), (0, 0), (1, 1), (4, 6)))
+    _, actions, rows = run_export(tmp_path, vq, q, "one", compiler("gcc"),
+                                  np.array([[0.1, 0.99], [1.0, 0.5]], dtype=np.float32))
+    np.testing.assert_array_equal(actions, vq.to_policy())
+    assert ex.export_c(vq, q, tmp_path, "one").data_bytes == 2               # 12 bit
+    np.testing.assert_array_equal(rows, [[5, 0, 1], [-1, 0, -1]])             # [1.0 is outside
+
+
+def test_mismatched_grid_and_bad_prefix_are_refused(tmp_path, puddle_maps):
+    maps, n = puddle_maps
+    with pytest.raises(ValueError, match="400 states"):
+        ex.export_c(maps["vq"], ex.puddle_quantiser(n + 1), tmp_path)
+    with pytest.raises(ValueError, match="C identifier"):
+        ex.export_c(maps["vq"], ex.puddle_quantiser(n), tmp_path, "9lives")
+
+
+def test_object_sizes_reads_code_and_map(tmp_path, puddle_maps):
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc is not installed")
+    maps, n = puddle_maps
+    exp = ex.export_c(maps["vq"], ex.puddle_quantiser(n), tmp_path, "vq")
+    sizes = ex.object_sizes(exp.source)
+    assert sizes["rodata_bytes"] >= exp.data_bytes and 0 < sizes["code_bytes"] < 4096

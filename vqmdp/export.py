@@ -1,0 +1,421 @@
+"""State-action maps as plain C99 for a robot: one header, one source, no heap.
+
+Every kind of map the project makes is written: the plain map (Eq. 2.2), VQ maps (Fig. 3.6),
+multi-layered (DLVQ) tables (Eq. 4.8) and partitioned maps (Eq. 4.14), nested as they are in
+Python. The map's data is one ``static const uint8_t`` bit string, the leaves' fields one
+after another in the order Python's ``tobytes`` writes them (a partitioned map: its slabs in
+order, without padding between them), so the array has ceil(size_bits / 8) bytes. nu, epsilon,
+kappa and iota are integer code with the grid's constants folded in, as Sec. 3.3 counts them.
+
+    int <prefix>_action(uint32_t state_index)   the map's action, -1 for an index outside it
+    int32_t <prefix>_state_index(const float *x, int *mirrored)
+                                                 the stored state of an observation, -1 outside
+    int <prefix>_decide(const float *x)          the action to take at x (mirror undone)
+
+The quantiser repeats ``Grid.index`` (and its ``clip``) in double precision on the float
+observation: uniform axes by floor((x - low) * cells / span), uneven ones by a binary search
+over a static edges table, periodic axes wrapped as numpy's ``mod`` does. Constants are
+written as C99 hexadecimal floats, so both sides compute with the same doubles. A mirror
+(the Acrobot map, Sec. 5.3.1) stores only the cells whose first axis is in its lower half; a
+cell in the upper half is read as its mirror cell (every axis index k -> n_k - 1 - k) with the
+action mapped back through ``mirror_actions`` -- what ``acrobot_grid.torque_index`` does.
+"""
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .grid import Axis, Grid
+from .samap import StateActionMap, bits_per_action
+from .tasks import acrobot_grid as ag
+from .tasks import puddle
+from .tasks.acrobot import TORQUES
+from .tasks.ball import BallGrid
+from .vq.blocking import Blocking, strides
+from .vq.multilayer import PlainTable, QuantisedTable, from_vqmap, to_bits
+from .vq.partition import PartitionedMap
+from .vq.vqmap import VQMap
+
+MAX_FIELD_BITS = 24     # a field spans at most 4 bytes: 7 bits of offset + 24 + 1 spare
+
+# where a non-periodic axis puts a point beyond its ends
+OPEN = "open"           # outside the grid: [low, high), as Grid.index
+CLOSED = "closed"       # [low, high]: the upper end is in the last cell (Table 5.3's velocities)
+CLIP = "clip"           # the nearest cell, as Grid.index(clip=True) (the puddle world's walls)
+ENDS = (OPEN, CLOSED, CLIP)
+
+
+@dataclass(frozen=True)
+class Quantiser:
+    """From a continuous observation (coordinates in ``grid``'s axis order) to a state index.
+
+    ``ends`` is one of OPEN / CLOSED / CLIP per axis (ignored on periodic axes). With
+    ``mirror_actions`` the map stores only the lower half of the first axis (which must have
+    an even number of cells) and ``mirror_actions[a]`` is the action a means on the mirror side.
+    """
+
+    grid: Grid
+    ends: tuple[str, ...] = ()
+    mirror_actions: tuple[int, ...] | None = None
+
+    def __post_init__(self):
+        ends = tuple(self.ends) or (OPEN,) * self.grid.ndim
+        if len(ends) != self.grid.ndim or any(e not in ENDS for e in ends):
+            raise ValueError(f"ends must give one of {ENDS} for each of {self.grid.ndim} axes, "
+                             f"got {self.ends}")
+        object.__setattr__(self, "ends", ends)
+        if self.mirror_actions is not None:
+            if self.grid.shape[0] % 2:
+                raise ValueError(f"a mirrored grid needs an even first axis, got {self.grid.shape}")
+            object.__setattr__(self, "mirror_actions", tuple(int(a) for a in self.mirror_actions))
+
+    @property
+    def stored_shape(self) -> tuple[int, ...]:
+        shape = self.grid.shape
+        return (shape[0] // 2,) + shape[1:] if self.mirror_actions is not None else shape
+
+    @property
+    def n_states(self) -> int:
+        return int(np.prod(self.stored_shape))
+
+    def index(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(stored state index, mirrored) of each point, -1 outside: what the C quantiser
+        computes, by ``Grid``'s own interval rule."""
+        points = np.asarray(points, dtype=np.float64)
+        multi, outside = [], np.zeros(points.shape[:-1], dtype=bool)
+        for k, (axis, end) in enumerate(zip(self.grid.axes, self.ends)):
+            idx = axis.interval(points[..., k])
+            if end == CLOSED and not axis.periodic:
+                idx = np.where(points[..., k] == axis.high, axis.size - 1, idx)
+            if end == CLIP:
+                idx = np.clip(idx, 0, axis.size - 1)
+            outside |= (idx < 0) | (idx >= axis.size)
+            multi.append(np.clip(idx, 0, axis.size - 1))
+        multi = np.stack(multi, axis=-1)
+        mirrored = np.zeros(outside.shape, dtype=bool)
+        if self.mirror_actions is not None:
+            mirrored = multi[..., 0] >= self.grid.shape[0] // 2
+            multi = np.where(mirrored[..., None], np.array(self.grid.shape) - 1 - multi, multi)
+        flat = multi @ strides(self.stored_shape)
+        return np.where(outside, -1, flat), mirrored & ~outside
+
+
+def puddle_quantiser(n: int) -> Quantiser:
+    """(y, x) on the unit square; a point on a wall is in the nearest cell, as the simulator
+    reads it (min(n - 1, int(x n)))."""
+    return Quantiser(puddle.grid(n), (CLIP, CLIP))
+
+
+def acrobot_quantiser(grid: ag.AcrobotGrid) -> Quantiser:
+    """(theta1, theta2, dtheta1, dtheta2) in rad and rad/s on the full grid: angles wrap,
+    velocities are in the closed intervals of Table 5.3, theta1 >= 180 deg reads the mirror
+    cell with the torque negated (``acrobot_grid.cell_of`` and ``torque_index``)."""
+    v1, v2 = grid.velocity_limits
+    full = Grid((Axis("theta1", np.linspace(0.0, 2 * np.pi, grid.n_theta1 + 1), True),
+                 Axis("theta2", np.linspace(0.0, 2 * np.pi, grid.n_theta2 + 1), True),
+                 Axis("dtheta1", np.linspace(-v1, v1, grid.n_dtheta1 + 1)),
+                 Axis("dtheta2", np.linspace(-v2, v2, grid.n_dtheta2 + 1))))
+    return Quantiser(full, (OPEN, OPEN, CLOSED, CLOSED),
+                     mirror_actions=tuple(len(TORQUES) - 1 - a for a in range(len(TORQUES))))
+
+
+def ball_quantiser(grid: BallGrid) -> Quantiser:
+    """(x, y, theta, r, phi) in mm and deg: theta wraps, r's intervals are uneven (Eq. 6.2)."""
+    return Quantiser(grid.grid)
+
+
+# ----------------------------------------------------------------------------- the map's bits
+def as_table(samap):
+    """The map as the tree the C code mirrors: plain and VQ maps become tables (Eq. 4.8 with
+    one layer); partitioned maps keep their slabs."""
+    if isinstance(samap, StateActionMap):
+        return PlainTable(samap.actions, samap.n_actions)
+    if isinstance(samap, VQMap):
+        return from_vqmap(samap)
+    if isinstance(samap, (PlainTable, QuantisedTable)):
+        return samap
+    if isinstance(samap, PartitionedMap):
+        return PartitionedMap(samap.partition, [as_table(s) for s in samap.submaps])
+    raise TypeError(f"cannot export a {type(samap).__name__}")
+
+
+def map_bits(samap) -> np.ndarray:
+    """The map's data as one bit sequence (uint8 0/1): ``size_bits`` of them."""
+    node = as_table(samap)
+    if isinstance(node, PartitionedMap):
+        parts = [map_bits(s) for s in node.submaps]
+        return np.concatenate(parts) if parts else np.zeros(0, dtype=np.uint8)
+    return to_bits(node)
+
+
+def n_actions_of(samap) -> int:
+    node = as_table(samap)
+    if isinstance(node, PartitionedMap):
+        return max(n_actions_of(s) for s in node.submaps)
+    return int(node.n_symbols)
+
+
+# ----------------------------------------------------------------------------- C code
+def _hex(x: float) -> str:
+    return float(x).hex()
+
+
+def _times(expr: str, factor: int) -> str:
+    return expr if factor == 1 else f"({expr}) * {factor}u"
+
+
+def _minus(var: str, low: float) -> str:
+    """var - low, written without a double minus (the same double either way)."""
+    return f"{var} + {_hex(-low)}" if low < 0 else f"{var} - {_hex(low)}"
+
+
+def _index_terms(blocking: Blocking, var: str):
+    """C expressions of nu(i) and epsilon(i) (Eq. 3.10-3.11), constant terms folded."""
+    nu, eps = [], []
+    for m_stride, size, w, b_stride, w_stride in zip(strides(blocking.shape), blocking.shape,
+                                                     blocking.widths,
+                                                     strides(blocking.blocks_shape),
+                                                     strides(blocking.widths)):
+        coord = f"{var} / {m_stride}u" if m_stride > 1 else var
+        if m_stride * size < blocking.n_states:
+            coord = f"({coord}) % {size}u"
+        if w < size:
+            nu.append(_times(f"({coord}) / {w}u" if w > 1 else coord, b_stride))
+        if w > 1:
+            eps.append(_times(f"({coord}) % {w}u" if w < size else coord, w_stride))
+    return " + ".join(nu) or "0u", " + ".join(eps) or "0u"
+
+
+@dataclass
+class _Writer:
+    prefix: str
+    pos_type: str
+    functions: list = field(default_factory=list)
+    offset: int = 0
+
+    def emit(self, node) -> str:
+        """Write the C function reading ``node``'s entry i; return its name."""
+        name = f"{self.prefix}_t{len(self.functions)}"
+        self.functions.append(None)             # reserve the number before the children
+        slot = len(self.functions) - 1
+        if isinstance(node, PlainTable):
+            bits = bits_per_action(node.n_symbols)
+            if bits > MAX_FIELD_BITS:
+                raise ValueError(f"a table of {node.n_symbols} symbols needs {bits}-bit fields; "
+                                 f"the reader takes at most {MAX_FIELD_BITS}")
+            if bits == 0:
+                body = "    (void)i;\n    return 0u;   /* one symbol: no bits (Eq. 3.18, N_c = 1) */"
+            else:
+                body = (f"    return {self.prefix}_field(({self.pos_type}){self.offset}u + "
+                        f"({self.pos_type})i * {bits}u, {bits}u);")
+            doc = f"plain table of {node.values.size} entries, {bits} bit each, from bit {self.offset}"
+            self.offset += node.values.size * bits
+        elif isinstance(node, QuantisedTable):
+            omega = self.emit(node.omega)
+            codebook = self.emit(node.codebook)
+            nu, eps = _index_terms(node.blocking, "i")
+            n_eps = node.blocking.n_elements
+            body = (f"    uint32_t nu = {nu};\n    uint32_t eps = {eps};\n"
+                    f"    return {codebook}({omega}(nu) * {n_eps}u + eps);")
+            doc = (f"c[omega[nu(i)], eps(i)]: blocking {node.blocking.shape} by "
+                   f"{node.blocking.widths}, N_c = {node.n_codewords}")
+        elif isinstance(node, PartitionedMap):
+            part = node.partition
+            after = int(np.prod(part.shape[part.axis + 1:]))
+            length = part.shape[part.axis]
+            subs = [self.emit(s) for s in node.submaps]
+            coord = f"(i / {after}u) % {length}u" if after > 1 else f"i % {length}u"
+            lines = [f"    uint32_t lead = i / {after * length}u;",
+                     f"    uint32_t c = {coord};", f"    uint32_t rest = i % {after}u;"]
+            bounds = part.bounds
+            for j, sub in enumerate(subs):
+                lo, hi = int(bounds[j]), int(bounds[j + 1])
+                local = f"(lead * {hi - lo}u + (c - {lo}u)) * {after}u + rest"
+                test = f"if (c < {hi}u) " if j < len(subs) - 1 else ""
+                lines.append(f"    {test}return {sub}({local});")
+            body = "\n".join(lines)
+            doc = (f"pi_kappa(i)(iota(i)): {part.n_parts} slabs of axis {part.axis} of "
+                   f"{part.shape}")
+        else:
+            raise TypeError(f"cannot export a {type(node).__name__}")
+        self.functions[slot] = (f"/* {doc} */\nstatic uint32_t {name}(uint32_t i)\n{{\n"
+                                f"{body}\n}}\n")
+        return name
+
+
+def _c_array(name: str, ctype: str, values, per_line: int = 12) -> str:
+    items = [str(v) for v in values]
+    rows = [", ".join(items[k:k + per_line]) for k in range(0, len(items), per_line)]
+    return f"static const {ctype} {name}[{len(items)}] = {{\n    " + ",\n    ".join(rows) + "\n};\n"
+
+
+def _quantiser_code(q: Quantiser, prefix: str) -> str:
+    """The body of <prefix>_state_index: one block per axis, then the mirror and the index."""
+    lines = ["    int32_t k[%d];" % q.grid.ndim, "    double u;", "    int32_t cell;",
+             "    if (mirrored) *mirrored = 0;"]
+    tables = []
+    for a, (axis, end) in enumerate(zip(q.grid.axes, q.ends)):
+        low, high, n = axis.low, axis.high, axis.size
+        lines.append(f"    /* {axis.name}: {n} cells on [{low:g}, {high:g}]"
+                     f"{', periodic' if axis.periodic else ''}"
+                     f"{'' if axis.is_uniform else ', uneven'} */")
+        lines.append(f"    u = (double)x[{a}];")
+        if axis.periodic:   # low + numpy's mod(u - low, span): the result takes span's sign
+            span = high - low
+            lines += [f"    u = fmod({_minus('u', low)}, {_hex(span)});",
+                      f"    if (u < 0.0) u += {_hex(span)};",
+                      "    if (u == 0.0) u = 0.0;   /* numpy's mod gives +0 */",
+                      f"    u = {_hex(low)} + u;"]
+        if axis.is_uniform:
+            scale = axis.size / (high - low)
+            lines.append(f"    cell = (int32_t)floor(({_minus('u', low)}) * {_hex(scale)});")
+        else:
+            edges = f"{prefix}_edges{a}"
+            tables.append(_c_array(edges, "double", [_hex(e) for e in axis.edges], 4))
+            lines += [f"    {{   /* searchsorted(edges, u, 'right') - 1 */",
+                      f"        int32_t lo = 0, hi = {axis.edges.size};",
+                      "        while (lo < hi) {",
+                      "            int32_t mid = (lo + hi) / 2;",
+                      f"            if ({edges}[mid] <= u) lo = mid + 1; else hi = mid;",
+                      "        }", "        cell = lo - 1;", "    }"]
+        lines += [f"    if (u < {_hex(low)}) cell = -1;",
+                  f"    else if (u >= {_hex(high)}) cell = {n};"]
+        if axis.periodic or end == CLIP:
+            lines.append(f"    if (cell < 0) cell = 0; else if (cell > {n - 1}) cell = {n - 1};")
+        else:
+            if end == CLOSED:
+                lines.append(f"    if (u == {_hex(high)}) cell = {n - 1};")
+            lines.append(f"    if (cell < 0 || cell > {n - 1}) return -1;")
+        lines.append(f"    k[{a}] = cell;")
+    shape = q.grid.shape
+    if q.mirror_actions is not None:
+        lines.append(f"    if (k[0] >= {shape[0] // 2}) {{   /* the mirror cell (Sec. 5.3.1) */")
+        lines += [f"        k[{a}] = {n - 1} - k[{a}];" for a, n in enumerate(shape)]
+        lines += ["        if (mirrored) *mirrored = 1;", "    }"]
+    expr = "k[0]"
+    for a, n in enumerate(q.stored_shape[1:], start=1):
+        expr = f"({expr}) * {n} + k[{a}]"
+    lines.append(f"    return {expr};")
+    return "".join(tables), "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class Export:
+    header: Path
+    source: Path
+    prefix: str
+    size_bits: int
+    data_bytes: int             # the packed map: ceil(size_bits / 8)
+    table_bytes: int            # the quantiser's edges tables and the mirror's action table
+    n_states: int
+    n_actions: int
+
+
+def export_c(samap, quantiser: Quantiser, out_dir, prefix: str = "vqmap",
+             description: str = "", action_names=None) -> Export:
+    """Write ``<prefix>.h`` and ``<prefix>.c`` for a map and its observation grid."""
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", prefix):
+        raise ValueError(f"prefix {prefix!r} is not a C identifier")
+    node = as_table(samap)
+    n_states = int(node.n_states) if isinstance(node, PartitionedMap) else int(np.prod(node.shape))
+    if n_states != quantiser.n_states:
+        raise ValueError(f"the map has {n_states} states, the quantiser's grid stores "
+                         f"{quantiser.n_states}")
+    if n_states >= 2 ** 31:
+        raise ValueError(f"{n_states} states do not fit the int32_t state index")
+    n_actions = n_actions_of(samap)
+    bits = map_bits(samap)
+    size_bits = int(samap.size_bits)
+    if bits.size != size_bits:
+        raise AssertionError(f"{bits.size} bits written for a map of {size_bits}")
+    data = np.packbits(bits)
+    pos_type = "uint32_t" if size_bits < 2 ** 32 else "uint64_t"
+    writer = _Writer(prefix, pos_type)
+    root = writer.emit(node)
+    tables, quantise = _quantiser_code(quantiser, prefix)
+    mirror = ""
+    table_bytes = sum(8 * a.edges.size for a in quantiser.grid.axes if not a.is_uniform)
+    if quantiser.mirror_actions is not None:
+        mirror = _c_array(f"{prefix}_mirror_action", "uint8_t", quantiser.mirror_actions)
+        table_bytes += len(quantiser.mirror_actions)
+    P = prefix.upper()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    axes = ", ".join(f"{a.name} ({a.size})" for a in quantiser.grid.axes)
+    names = ""
+    if action_names is not None:
+        names = "".join(f" *   {k}: {nm}\n" for k, nm in enumerate(action_names))
+        names = " * actions:\n" + names
+    header = (
+        f"/* {prefix}.h -- a state-action map exported by vqmdp. {description}\n"
+        f" * {n_states} states, {n_actions} actions, {size_bits} bit of data.\n"
+        f" * observation x[]: {axes}, in this order.\n{names} */\n"
+        f"#ifndef {P}_H\n#define {P}_H\n\n#include <stdint.h>\n\n"
+        f"#define {P}_N_STATES {n_states}u\n#define {P}_N_ACTIONS {n_actions}\n"
+        f"#define {P}_N_DIMS {quantiser.grid.ndim}\n#define {P}_SIZE_BITS {size_bits}u\n"
+        f"#define {P}_DATA_BYTES {data.size}u\n\n"
+        f"/* the action of a stored state, -1 for an index outside the map */\n"
+        f"int {prefix}_action(uint32_t state_index);\n"
+        f"/* the stored state holding observation x, -1 outside the grid; *mirrored (when not\n"
+        f"   NULL) is set to 1 when the map is read on the mirror side, else 0 */\n"
+        f"int32_t {prefix}_state_index(const float *x, int *mirrored);\n"
+        f"/* the action to take at observation x, -1 outside the grid */\n"
+        f"int {prefix}_decide(const float *x);\n\n#endif\n")
+    field_reader = ""
+    if data.size:
+        field_reader = (
+            _c_array(f"{prefix}_data", "uint8_t", data.tolist(), 16)
+            + f"\n/* the width-bit field at bit position bit, most significant bit first */\n"
+            f"static uint32_t {prefix}_field({pos_type} bit, uint32_t width)\n{{\n"
+            f"    {pos_type} byte = bit >> 3;\n"
+            f"    uint32_t need = (uint32_t)(bit & 7u) + width;\n"
+            f"    uint32_t window = 0u, got = 0u;\n"
+            f"    while (got < need) {{\n"
+            f"        window = (window << 8) | {prefix}_data[byte++];\n"
+            f"        got += 8u;\n    }}\n"
+            f"    return (window >> (got - need)) & ((1u << width) - 1u);\n}}\n")
+    decide = (f"    int mirrored = 0;\n    int32_t s = {prefix}_state_index(x, &mirrored);\n"
+              f"    int a;\n    if (s < 0) return -1;\n    a = {prefix}_action((uint32_t)s);\n")
+    decide += (f"    return mirrored ? {prefix}_mirror_action[a] : a;\n"
+               if quantiser.mirror_actions is not None else "    (void)mirrored;\n    return a;\n")
+    source = (
+        f"/* {prefix}.c -- generated by vqmdp.export; the map's data is {data.size} bytes. */\n"
+        f'#include <math.h>\n#include <stdint.h>\n#include <stddef.h>\n#include "{prefix}.h"\n\n'
+        f"{field_reader}\n" + "\n".join(reversed(writer.functions)) + "\n"
+        f"int {prefix}_action(uint32_t state_index)\n{{\n"
+        f"    if (state_index >= {P}_N_STATES) return -1;\n"
+        f"    return (int){root}(state_index);\n}}\n\n{tables}{mirror}\n"
+        f"int32_t {prefix}_state_index(const float *x, int *mirrored)\n{{\n"
+        f"{quantise}\n}}\n\n"
+        f"int {prefix}_decide(const float *x)\n{{\n{decide}}}\n")
+    (out_dir / f"{prefix}.h").write_text(header)
+    (out_dir / f"{prefix}.c").write_text(source)
+    return Export(out_dir / f"{prefix}.h", out_dir / f"{prefix}.c", prefix, size_bits,
+                  int(data.size), int(table_bytes), n_states, n_actions)
+
+
+def object_sizes(source, compiler: str = "gcc", flags=("-std=c99", "-Os")) -> dict | None:
+    """Section sizes (bytes) of the compiled source: code (.text) and read-only data
+    (.rodata: the map and the quantiser's tables), by ``size -A``; None without the tools."""
+    if shutil.which(compiler) is None or shutil.which("size") is None:
+        return None
+    source = Path(source)
+    with tempfile.TemporaryDirectory() as tmp:
+        obj = Path(tmp) / "map.o"
+        subprocess.run([compiler, *flags, "-c", str(source), "-I", str(source.parent), "-o",
+                        str(obj)], check=True, capture_output=True, text=True)
+        out = subprocess.run(["size", "-A", str(obj)], check=True, capture_output=True,
+                             text=True).stdout
+    sections = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
+            sections[parts[0]] = int(parts[1])
+    return {"code_bytes": sum(v for k, v in sections.items() if k.startswith(".text")),
+            "rodata_bytes": sum(v for k, v in sections.items() if k.startswith(".rodata"))}
