@@ -234,3 +234,30 @@ def test_object_sizes_reads_code_and_map(tmp_path, puddle_maps):
     exp = ex.export_c(maps["vq"], ex.puddle_quantiser(n), tmp_path, "vq")
     sizes = ex.object_sizes(exp.source)
     assert sizes["rodata_bytes"] >= exp.data_bytes and 0 < sizes["code_bytes"] < 4096
+
+
+def test_cli_exports_a_vq_store_and_prints_data_and_code_bytes(tmp_path, capsys):
+    """`vqmdp export STORE --format c --out DIR` on the workflow's own puddle stores."""
+    from vqmdp.cli import main
+    from vqmdp.experiments import puddle as ep
+    from vqmdp.experiments import puddle_vq
+
+    n = 10
+    ep.discretise(n, tmp_path / "grid.json")
+    ep.transitions(n, tmp_path / "mdp.zarr", 1e-7, True, 10)
+    ep.value_iterate(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", 1e-6, 10_000, "ascending")
+    puddle_vq.distortions(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", tmp_path / "d.zarr",
+                          "state_value", n, 1)
+    puddle_vq.cluster(tmp_path / "d.zarr", tmp_path / "vq.zarr", [2, 3], 20)
+    out = tmp_path / "c"
+    assert main(["export", str(tmp_path / "vq.zarr"), "--out", str(out)]) == 2   # which N_c?
+    assert "--n-codewords" in capsys.readouterr().err
+    assert main(["export", str(tmp_path / "vq.zarr"), "--format", "c", "--out", str(out),
+                 "--prefix", "pw", "--n-codewords", "3"]) == 0
+    printed = capsys.readouterr().out
+    vq = puddle_vq.load_vqmaps(tmp_path / "vq.zarr")[3]
+    assert vq.size_bits == 10 * 2 + 10 * 3 * 2                              # Eq. 3.18
+    assert f"data bytes: {-(-vq.size_bits // 8)} " in printed
+    assert "code bytes: " in printed and (out / "pw.h").is_file() and (out / "pw.c").is_file()
+    assert main(["export", str(tmp_path / "vi.zarr"), "--out", str(out), "--prefix", "plain"]) == 0
+    assert f"data bytes: {-(-2 * n * n // 8)} " in capsys.readouterr().out  # Eq. 2.2

@@ -1,4 +1,5 @@
-"""Command line: ``vqmdp run``, ``vqmdp validate``, ``vqmdp inspect``, ``vqmdp puddle``."""
+"""Command line: ``vqmdp run``, ``vqmdp validate``, ``vqmdp inspect``, ``vqmdp export``,
+``vqmdp puddle``."""
 from __future__ import annotations
 
 import argparse
@@ -115,6 +116,22 @@ def _lloyd_progress(path) -> int:
     return 0
 
 
+def _export(args) -> int:
+    from .experiments.export_store import export_store
+
+    out = export_store(args.store, args.out, args.prefix, args.n_codewords)
+    print(f"wrote {out['header']} and {out['source']}")
+    print(f"map: {out['n_states']:,} states, {out['n_actions']} actions, {out['size_bits']:,} bit")
+    print(f"data bytes: {out['data_bytes']:,} (the packed map, ceil(size_bits / 8)); quantiser "
+          f"tables: {out['table_bytes']:,}")
+    if out["code_bytes"] is None:
+        print("code bytes: not measured (needs gcc and size)")
+    else:
+        print(f"code bytes: {out['code_bytes']:,} (.text of gcc -std=c99 -Os -c, by size -A); "
+              f".rodata {out['rodata_bytes']:,}")
+    return 0
+
+
 def _puddle(args) -> int:
     from . import dp
     from .samap import StateActionMap
@@ -163,6 +180,13 @@ def main(argv=None) -> int:
     p.add_argument("store")
     p.add_argument("--verify", action="store_true", help="read every chunk and check its checksum")
     p.set_defaults(func=_inspect)
+    p = sub.add_parser("export", help="write a map store as a C header and source")
+    p.add_argument("store")
+    p.add_argument("--format", choices=["c"], default="c")
+    p.add_argument("--out", required=True, help="folder for <prefix>.h and <prefix>.c")
+    p.add_argument("--prefix", default="vqmap", help="C name prefix")
+    p.add_argument("--n-codewords", type=int, help="which map of a store of several N_c")
+    p.set_defaults(func=_export)
     p = sub.add_parser("puddle", help="solve and evaluate one puddle-world map")
     p.add_argument("--n", type=int, default=40, help="cells per axis (N = n^2)")
     p.add_argument("--eta", type=float, default=1e-7)

@@ -278,7 +278,7 @@ def _quantiser_code(q: Quantiser, prefix: str) -> str:
         else:
             edges = f"{prefix}_edges{a}"
             tables.append(_c_array(edges, "double", [_hex(e) for e in axis.edges], 4))
-            lines += [f"    {{   /* searchsorted(edges, u, 'right') - 1 */",
+            lines += ["    {   /* searchsorted(edges, u, 'right') - 1 */",
                       f"        int32_t lo = 0, hi = {axis.edges.size};",
                       "        while (lo < hi) {",
                       "            int32_t mid = (lo + hi) / 2;",

@@ -1,0 +1,84 @@
+"""``vqmdp export``: a map store of the workflow as C (vqmdp.export) with its task's quantiser.
+
+Stores read: value iteration of the puddle world, the Acrobot and the ball (the plain map,
+Eq. 2.2), the puddle world's and the Acrobot's VQ map stores (Fig. 3.6, one N_c of them) and
+the puddle world's DLVQ store (Eq. 4.8). The ball task's partitioned maps (Eq. 4.14) are not
+stored by the workflow (they are rebuilt from PNN when needed); ``export_c`` takes them from
+Python (tests/test_export_c.py exports them so).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import export, store
+from ..samap import StateActionMap
+from ..tasks import ball as tb
+from ..tasks import puddle
+from ..tasks.acrobot import TORQUES
+from ..vq import multilayer
+from . import acrobot_vq, puddle_vq
+from .acrobot import grid_from as acrobot_grid_from
+
+KINDS = ("value_iteration", "vq_maps", "acrobot_vqmaps", "dlvq")
+
+
+def _pick(maps: dict, n_codewords, path):
+    if n_codewords is None:
+        if len(maps) != 1:
+            raise ValueError(f"{path} holds maps of N_c {sorted(maps)}: choose one with "
+                             f"--n-codewords")
+        n_codewords = next(iter(maps))
+    if int(n_codewords) not in maps:
+        raise ValueError(f"{path} has no map of N_c = {n_codewords}; it has {sorted(maps)}")
+    return int(n_codewords), maps[int(n_codewords)]
+
+
+def load_map(path, n_codewords=None):
+    """(map, quantiser, description, action names) of a store."""
+    attrs = store.read_attrs(path)
+    kind, task = attrs.get("kind"), attrs.get("task")
+    if kind == "value_iteration":
+        policy = store.read_array(path, "policy").astype(np.int64)
+        if task == "puddle":
+            return (StateActionMap(policy, len(puddle.ACTIONS)),
+                    export.puddle_quantiser(int(attrs["n"])),
+                    f"puddle world, N = {int(attrs['n'])}^2", puddle.ACTIONS)
+        if task == "acrobot":
+            grid = acrobot_grid_from(attrs["grid"])
+            return (StateActionMap(policy, len(TORQUES)), export.acrobot_quantiser(grid),
+                    f"Acrobot, grid {grid.shape} stored", [f"tau = {t:g} N m" for t in TORQUES])
+        if task == "ball":
+            grid = tb.BallGrid.from_dict(attrs["grid"])
+            return (StateActionMap(policy, len(tb.ACTIONS)), export.ball_quantiser(grid),
+                    f"going to ball, grid {grid.shape}", None)
+        raise ValueError(f"{path}: no quantiser for the value iteration of task {task!r}")
+    if kind == "vq_maps":
+        c, vq = _pick(puddle_vq.load_vqmaps(path), n_codewords, path)
+        return (vq, export.puddle_quantiser(int(attrs["n"])),
+                f"puddle world VQ map, N = {int(attrs['n'])}^2, N_c = {c}", puddle.ACTIONS)
+    if kind == "acrobot_vqmaps":
+        grid, maps = acrobot_vq.load_vqmaps(path)
+        c, vq = _pick(maps, n_codewords, path)
+        return (vq, export.acrobot_quantiser(grid), f"Acrobot VQ map, N_c = {c}",
+                [f"tau = {t:g} N m" for t in TORQUES])
+    if kind == "dlvq":
+        structures = attrs["structures"]
+        maps = {int(c): s for c, s in structures.items()}
+        c, structure = _pick(maps, n_codewords, path)
+        table = multilayer.frombytes(store.read_array(path, f"bits_{c}").tobytes(), structure)
+        return (table, export.puddle_quantiser(int(attrs["n"])),
+                f"puddle world DLVQ map, N = {int(attrs['n'])}^2, N_c = {c}", puddle.ACTIONS)
+    raise ValueError(f"{path}: cannot export a store of kind {kind!r}; exportable: {KINDS}")
+
+
+def export_store(path, out_dir, prefix: str = "vqmap", n_codewords=None) -> dict:
+    """Write the C files; the data bytes (the packed array) and, where gcc and size are
+    installed, the code bytes (.text of ``gcc -std=c99 -Os -c``)."""
+    samap, quantiser, description, names = load_map(path, n_codewords)
+    out = export.export_c(samap, quantiser, out_dir, prefix, description, names)
+    sizes = export.object_sizes(out.source)
+    return {"header": str(out.header), "source": str(out.source), "size_bits": out.size_bits,
+            "data_bytes": out.data_bytes, "table_bytes": out.table_bytes,
+            "n_states": out.n_states, "n_actions": out.n_actions,
+            **(sizes or {"code_bytes": None, "rodata_bytes": None})}
+
