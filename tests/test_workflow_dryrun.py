@@ -45,7 +45,8 @@ def _dry_run(directory, targets):
 def planned(tmp_path_factory):
     """One dry run of every task's targets (each job is planned once, whichever target asks)."""
     return _dry_run(tmp_path_factory.mktemp("dry"),
-                    ["all", "ball", "scoring", *CHAPTER4_TARGETS, *BASELINE_TARGETS, *ACROBOT_TARGETS])
+                    ["all", "ball", "scoring", "summary", *CHAPTER4_TARGETS, *BASELINE_TARGETS,
+                     *ACROBOT_TARGETS])
 
 
 @needs_snakemake
@@ -77,6 +78,7 @@ def test_dry_run_plans_the_baseline_targets(planned, tmp_path):
     # not in the default target unless puddle.baselines.in_all
     plain, _ = _dry_run(tmp_path, ["all"])
     assert "puddle_peers" not in plain and "acrobot_" not in plain and "ball_" not in plain
+    assert "summary_tables" not in plain
 
 
 @needs_snakemake
@@ -107,6 +109,19 @@ def test_dry_run_plans_the_scoring_targets(planned):
                  "scoring_figures_5d"):
         assert count(rule) == 1, rule
     assert "results/scoring/table6_14.csv" in out and "results/scoring/fig6_26.png" in out
+
+
+@needs_snakemake
+def test_dry_run_plans_the_summary_tables(planned):
+    """Ch. 7's tables: the puddle world's results (in the default run) are inputs; the tasks
+    made on demand are read when present, so they are not planned for the summary's sake."""
+    out, count = planned
+    assert count("summary_tables") == 1
+    job = out[out.index("rule summary_tables:"):]
+    job = job[:job.index("jobid:")]
+    assert "results/puddle/table3_1.csv" in job and "results/puddle/fig7_1.csv" in job
+    assert "results/puddle/n~10/vi.zarr" in job and "results/acrobot" not in job
+    assert "results/summary/table7_7.csv" in job and "results/logs/summary/tables.log" in job
 
 
 @needs_snakemake
@@ -181,7 +196,7 @@ def test_rules_live_in_one_folder_per_task():
     top = ROOT / "workflow" / "rules"
     assert sorted(p.name for p in top.glob("*.smk")) == ["common.smk"]
     tasks = sorted(p.name for p in top.iterdir() if p.is_dir())
-    assert tasks == ["acrobot", "ball", "puddle", "scoring"]
+    assert tasks == ["acrobot", "ball", "puddle", "scoring", "summary"]
     for task in tasks:
         assert (top / task / "common.smk").exists()
     snakefile = (ROOT / "Snakefile").read_text()

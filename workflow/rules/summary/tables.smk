@@ -1,0 +1,20 @@
+rule summary_tables:
+    input:
+        SUMMARY_REQUIRED,
+    output:
+        **{t: f"{SUMMARY_DIR}/{t}.csv" for t in SUMMARY_TABLES},
+    params:
+        sources=SUMMARY_SOURCES,
+        present=SUMMARY_PRESENT,
+        code=code_hash("vqmdp.experiments.summary"),
+    log:
+        logfile("summary/tables"),
+    benchmark:
+        benchfile("summary/tables")
+    script:
+        "../../scripts/summary_tables.py"
+
+
+rule summary:
+    input:
+        SUMMARY_TARGETS,
