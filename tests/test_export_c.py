@@ -139,10 +139,34 @@ def ball_maps(tmp_path_factory):
 
 
 # ----------------------------------------------------------------------------- checks
+def non_finite_points(quantiser):
+    """A NaN on each axis, and +-inf on each axis: NaN is outside everywhere, an infinite
+    angle too; an infinite coordinate of another axis is beyond its ends."""
+    middle = np.array([0.5 * (a.low + a.high) for a in quantiser.grid.axes])
+    out = []
+    for k in range(quantiser.grid.ndim):
+        for v in (np.nan, np.inf, -np.inf):
+            p = middle.copy()
+            p[k] = v
+            out.append(p)
+    return np.array(out, dtype=np.float32)
+
+
 def check(tmp_path, samap, quantiser, prefix, cc, seed=0):
+    """Every state's action and the random points' rows against Python; the non-finite
+    points' rows against ``Quantiser.index`` (Grid's rule with NaN outside). Returns the
+    random points and their rows."""
     rng = np.random.default_rng(seed)
     points = random_points(quantiser, rng)
-    exp, actions, rows = run_export(tmp_path, samap, quantiser, prefix, cc, points)
+    odd = non_finite_points(quantiser)
+    exp, actions, rows = run_export(tmp_path, samap, quantiser, prefix, cc,
+                                    np.concatenate([points, odd]))
+    rows, odd_rows = rows[:len(points)], rows[len(points):]
+    odd_index, odd_mirrored = quantiser.index(odd.astype(np.float64))
+    np.testing.assert_array_equal(odd_rows[:, 0], odd_index)
+    np.testing.assert_array_equal(odd_rows[:, 1], odd_mirrored)
+    nan_rows = odd_rows[0::3]
+    assert (nan_rows[:, 0] == -1).all() and (nan_rows[:, 2] == -1).all()
     everything = np.arange(exp.n_states)
     np.testing.assert_array_equal(actions, samap.lookup(everything))     # every state
     assert exp.data_bytes == -(-samap.size_bits // 8)

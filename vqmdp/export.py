@@ -14,7 +14,8 @@ kappa and iota are integer code with the grid's constants folded in, as Sec. 3.3
 
 The quantiser repeats ``Grid.index`` (and its ``clip``) in double precision on the float
 observation: uniform axes by floor((x - low) * cells / span), uneven ones by a binary search
-over a static edges table, periodic axes wrapped as numpy's ``mod`` does. Constants are
+over a static edges table, periodic axes wrapped as numpy's ``mod`` does. A NaN coordinate, or
+an infinite angle, is outside (-1) whatever the axis's ends. Constants are
 written as C99 hexadecimal floats, so both sides compute with the same doubles. A mirror
 (the Acrobot map, Sec. 5.3.1) stores only the cells whose first axis is in its lower half; a
 cell in the upper half is read as its mirror cell (every axis index k -> n_k - 1 - k) with the
@@ -90,7 +91,10 @@ class Quantiser:
         points = np.asarray(points, dtype=np.float64)
         multi, outside = [], np.zeros(points.shape[:-1], dtype=bool)
         for k, (axis, end) in enumerate(zip(self.grid.axes, self.ends)):
-            idx = axis.interval(points[..., k])
+            with np.errstate(invalid="ignore"):
+                idx = axis.interval(points[..., k])
+                wrapped = np.mod(points[..., k], 1.0) if axis.periodic else points[..., k]
+            outside |= np.isnan(wrapped)        # NaN, or an infinite angle
             if end == CLOSED and not axis.periodic:
                 idx = np.where(points[..., k] == axis.high, axis.size - 1, idx)
             if end == CLIP:
@@ -272,20 +276,22 @@ def _quantiser_code(q: Quantiser, prefix: str) -> str:
                       f"    if (u < 0.0) u += {_hex(span)};",
                       "    if (u == 0.0) u = 0.0;   /* numpy's mod gives +0 */",
                       f"    u = {_hex(low)} + u;"]
+        # the ends first: a double outside int32_t's range must not be converted
+        lines += ["    if (u != u) return -1;   /* NaN (and an infinite angle): outside */",
+                  f"    if (u < {_hex(low)}) cell = -1;",
+                  f"    else if (u >= {_hex(high)}) cell = {n};"]
         if axis.is_uniform:
             scale = axis.size / (high - low)
-            lines.append(f"    cell = (int32_t)floor(({_minus('u', low)}) * {_hex(scale)});")
+            lines.append(f"    else cell = (int32_t)floor(({_minus('u', low)}) * {_hex(scale)});")
         else:
             edges = f"{prefix}_edges{a}"
             tables.append(_c_array(edges, "double", [_hex(e) for e in axis.edges], 4))
-            lines += ["    {   /* searchsorted(edges, u, 'right') - 1 */",
+            lines += ["    else {   /* searchsorted(edges, u, 'right') - 1 */",
                       f"        int32_t lo = 0, hi = {axis.edges.size};",
                       "        while (lo < hi) {",
                       "            int32_t mid = (lo + hi) / 2;",
                       f"            if ({edges}[mid] <= u) lo = mid + 1; else hi = mid;",
                       "        }", "        cell = lo - 1;", "    }"]
-        lines += [f"    if (u < {_hex(low)}) cell = -1;",
-                  f"    else if (u >= {_hex(high)}) cell = {n};"]
         if axis.periodic or end == CLIP:
             lines.append(f"    if (cell < 0) cell = 0; else if (cell > {n - 1}) cell = {n - 1};")
         else:
