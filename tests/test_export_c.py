@@ -7,6 +7,7 @@ own ``lookup`` of the map and with ``Grid.index`` (and ``acrobot_grid.cell_of`` 
 """
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 
@@ -135,7 +136,7 @@ def ball_maps(tmp_path_factory):
     eb.value_iterate(d / "tables.zarr", d / "vi.zarr", "zero", 3000)
     vq = vq_map(d / "tables.zarr", d / "vi.zarr", xy_blocking(grid, 3), 6, 3)
     dlvq = PartitionedMap(vq.partition, [layered_vqmap(s, 2) for s in vq.submaps])
-    return grid, {"vq": vq, "dlvq": dlvq}
+    return grid, {"vq": vq, "dlvq": dlvq}, d
 
 
 # ----------------------------------------------------------------------------- checks
@@ -206,7 +207,7 @@ def test_acrobot_vq_map_reads_the_same_in_c_under_the_mirror(tmp_path, acrobot_m
 @pytest.mark.parametrize("cc", sorted(COMPILERS))
 @pytest.mark.parametrize("kind", ["vq", "dlvq"])
 def test_ball_partitioned_maps_read_the_same_in_c(tmp_path, ball_maps, cc, kind):
-    grid, maps = ball_maps
+    grid, maps, _ = ball_maps
     samap = maps[kind]
     assert samap.partition.n_parts == 3
     q = ex.ball_quantiser(grid)
@@ -285,3 +286,20 @@ def test_cli_exports_a_vq_store_and_prints_data_and_code_bytes(tmp_path, capsys)
     assert "code bytes: " in printed and (out / "pw.h").is_file() and (out / "pw.c").is_file()
     assert main(["export", str(tmp_path / "vi.zarr"), "--out", str(out), "--prefix", "plain"]) == 0
     assert f"data bytes: {-(-2 * n * n // 8)} " in capsys.readouterr().out  # Eq. 2.2
+
+
+def test_cli_exports_the_chosen_ball_map(tmp_path, ball_maps, capsys):
+    """chosen.json is rebuilt from the tables and values beside it, as ball_vq.chosen made it."""
+    from vqmdp.cli import main
+    from vqmdp.tasks.ball_blockings import blocking_name
+
+    grid, maps, d = ball_maps
+    vq = maps["vq"]
+    (d / "chosen.json").write_text(json.dumps(
+        {"rule": "fewest failures", "blocking": blocking_name(xy_blocking(grid, 3)),
+         "n_codewords": 6, "size_bits": int(vq.size_bits)}))
+    assert main(["export", str(d / "chosen.json"), "--out", str(tmp_path), "--prefix", "ball"]) == 0
+    assert f"data bytes: {-(-vq.size_bits // 8)} " in capsys.readouterr().out
+    own = ex.export_c(vq, ex.ball_quantiser(grid), tmp_path / "own", "ball")
+    assert (tmp_path / "ball.c").read_text().split("*/", 1)[1] == own.source.read_text().split(
+        "*/", 1)[1]                       # the same C but for the header comment

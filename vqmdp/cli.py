@@ -119,7 +119,7 @@ def _lloyd_progress(path) -> int:
 def _export(args) -> int:
     from .experiments.export_store import export_store
 
-    out = export_store(args.store, args.out, args.prefix, args.n_codewords)
+    out = export_store(args.store, args.out, args.prefix, args.n_codewords, args.n_parts)
     print(f"wrote {out['header']} and {out['source']}")
     print(f"map: {out['n_states']:,} states, {out['n_actions']} actions, {out['size_bits']:,} bit")
     print(f"data bytes: {out['data_bytes']:,} (the packed map, ceil(size_bits / 8)); quantiser "
@@ -181,11 +181,13 @@ def main(argv=None) -> int:
     p.add_argument("--verify", action="store_true", help="read every chunk and check its checksum")
     p.set_defaults(func=_inspect)
     p = sub.add_parser("export", help="write a map store as a C header and source")
-    p.add_argument("store")
+    p.add_argument("store", help="a map store, or results/ball/chosen.json")
     p.add_argument("--format", choices=["c"], default="c")
     p.add_argument("--out", required=True, help="folder for <prefix>.h and <prefix>.c")
     p.add_argument("--prefix", default="vqmap", help="C name prefix")
     p.add_argument("--n-codewords", type=int, help="which map of a store of several N_c")
+    p.add_argument("--n-parts", type=int, default=3,
+                   help="partitions of the ball task's chosen map (ball.vq.n_parts)")
     p.set_defaults(func=_export)
     p = sub.add_parser("puddle", help="solve and evaluate one puddle-world map")
     p.add_argument("--n", type=int, default=40, help="cells per axis (N = n^2)")

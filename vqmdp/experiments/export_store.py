@@ -2,11 +2,13 @@
 
 Stores read: value iteration of the puddle world, the Acrobot and the ball (the plain map,
 Eq. 2.2), the puddle world's and the Acrobot's VQ map stores (Fig. 3.6, one N_c of them) and
-the puddle world's DLVQ store (Eq. 4.8). The ball task's partitioned maps (Eq. 4.14) are not
-stored by the workflow (they are rebuilt from PNN when needed); ``export_c`` takes them from
-Python (tests/test_export_c.py exports them so).
+the puddle world's DLVQ store (Eq. 4.8), and the ball task's chosen partitioned map (Eq. 4.14),
+which the workflow keeps as chosen.json and rebuilds by PNN from the tables and value
+iteration beside it.
 """
 from __future__ import annotations
+
+import json
 
 import numpy as np
 
@@ -33,8 +35,36 @@ def _pick(maps: dict, n_codewords, path):
     return int(n_codewords), maps[int(n_codewords)]
 
 
-def load_map(path, n_codewords=None):
-    """(map, quantiser, description, action names) of a store."""
+def load_chosen_ball_map(path, n_parts: int = 3):
+    """The going-to-ball map that ``ball_vq.chosen`` picked (chosen.json), rebuilt by the same
+    PNN from tables.zarr and vi.zarr beside it (the workflow keeps no store of it)."""
+    from pathlib import Path
+
+    from ..tasks.ball_blockings import parse_blocking
+    from .ball_vq import vq_map
+
+    path = Path(path)
+    chosen = json.loads(path.read_text())
+    tables, vi = path.parent / "tables.zarr", path.parent / "vi.zarr"
+    for p in (tables, vi):
+        if not p.is_dir():
+            raise ValueError(f"{path}: the chosen map is rebuilt from {p}, which is absent")
+    samap = vq_map(tables, vi, parse_blocking(chosen["blocking"]), int(chosen["n_codewords"]),
+                   n_parts)
+    if samap.size_bits != int(chosen["size_bits"]):
+        raise ValueError(f"{path}: the rebuilt map has {samap.size_bits} bit, the choice "
+                         f"{chosen['size_bits']} (other tables or code?)")
+    grid = tb.BallGrid.from_dict(store.read_attrs(vi)["grid"])
+    return (samap, export.ball_quantiser(grid),
+            f"going to ball, partitioned VQ map {chosen['blocking']}, N_c = "
+            f"{chosen['n_codewords']}, {n_parts} partitions", None)
+
+
+def load_map(path, n_codewords=None, n_parts: int = 3):
+    """(map, quantiser, description, action names) of a store, or of the ball task's
+    chosen.json."""
+    if str(path).endswith(".json"):
+        return load_chosen_ball_map(path, n_parts)
     attrs = store.read_attrs(path)
     kind, task = attrs.get("kind"), attrs.get("task")
     if kind == "value_iteration":
@@ -71,10 +101,10 @@ def load_map(path, n_codewords=None):
     raise ValueError(f"{path}: cannot export a store of kind {kind!r}; exportable: {KINDS}")
 
 
-def export_store(path, out_dir, prefix: str = "vqmap", n_codewords=None) -> dict:
+def export_store(path, out_dir, prefix: str = "vqmap", n_codewords=None, n_parts: int = 3) -> dict:
     """Write the C files; the data bytes (the packed array) and, where gcc and size are
     installed, the code bytes (.text of ``gcc -std=c99 -Os -c``)."""
-    samap, quantiser, description, names = load_map(path, n_codewords)
+    samap, quantiser, description, names = load_map(path, n_codewords, n_parts)
     out = export.export_c(samap, quantiser, out_dir, prefix, description, names)
     sizes = export.object_sizes(out.source)
     return {"header": str(out.header), "source": str(out.source), "size_bits": out.size_bits,
