@@ -24,12 +24,22 @@ def _summary_sources():
         rows["puddle"]["table3_1"] = f"{PUDDLE_DIR}/table3_1.csv"
         comp["puddle"] = f"{PUDDLE_DIR}/fig7_1.csv"
         required += [rows["puddle"]["table3_1"], comp["puddle"]]
+        # each step on the largest map it runs on: PNN + Lloyd on every VQ map, VQ value
+        # iteration and DLVQ on those of puddle.vq.vqvi.maps
         n_vq = max(VQ["maps"])
-        steps = ["distortion", "cluster"] + (["vq_value_iteration"] if VQVI else []) \
-            + (["dlvq"] if LAYERED else [])
-        bench["puddle"] = {**bench["puddle"], "vq_what": f"N = {n_vq}^2, horizontal, state value",
-                           "vq_files": [benchfile(horizontal_state_value(n_vq, s)) for s in steps],
-                           "algorithms": ", ".join(steps)}
+        steps, algorithms = [(n_vq, "distortion"), (n_vq, "cluster")], ["PNN", "Lloyd"]
+        if VQVI:
+            n_vi = max(VQVI["maps"])
+            steps.append((n_vi, "vq_value_iteration"))
+            algorithms.append("VI")
+            if LAYERED:
+                steps.append((n_vi, "dlvq"))
+                algorithms.append("DLVQ")
+        bench["puddle"] = {**bench["puddle"],
+                           "vq_what": "horizontal, state value: " + ", ".join(
+                               f"{s} at N = {n}^2" for n, s in steps),
+                           "vq_files": [benchfile(horizontal_state_value(n, s)) for n, s in steps],
+                           "algorithms": ", ".join(algorithms)}
     measure = "state_value"
     acro_map = ACROBOT["vq"]["map"] if ACROBOT else "normal"
     acrobot = {"vi": acrobot_map(acro_map, "vi.zarr"), "table5_6": f"{ACROBOT_DIR}/table5_6.csv"}
