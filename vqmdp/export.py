@@ -15,8 +15,8 @@ kappa and iota are integer code with the grid's constants folded in, as Sec. 3.3
 The quantiser repeats ``Grid.index`` (and its ``clip``) in double precision on the float
 observation: uniform axes by floor((x - low) * cells / span), uneven ones by a binary search
 over a static edges table, periodic axes wrapped as numpy's ``mod`` does. A NaN coordinate, or
-an infinite angle, is outside (-1) whatever the axis's ends. Constants are
-written as C99 hexadecimal floats, so both sides compute with the same doubles. A mirror
+an infinite angle, is outside (-1) whatever the axis's ends. Constants are written as C99
+hexadecimal floats, so both sides compute with the same doubles. A mirror
 (the Acrobot map, Sec. 5.3.1) stores only the cells whose first axis is in its lower half; a
 cell in the upper half is read as its mirror cell (every axis index k -> n_k - 1 - k) with the
 action mapped back through ``mirror_actions`` -- what ``acrobot_grid.torque_index`` does.
@@ -119,7 +119,9 @@ def puddle_quantiser(n: int) -> Quantiser:
 def acrobot_quantiser(grid: ag.AcrobotGrid) -> Quantiser:
     """(theta1, theta2, dtheta1, dtheta2) in rad and rad/s on the full grid: angles wrap,
     velocities are in the closed intervals of Table 5.3, theta1 >= 180 deg reads the mirror
-    cell with the torque negated (``acrobot_grid.cell_of`` and ``torque_index``)."""
+    cell with the torque negated (``acrobot_grid.cell_of`` and ``torque_index``). cell_of
+    divides by the cell width where Grid multiplies by cells / span; the two can differ only
+    for a point within rounding of a cell edge (the test finds none in 3,000 random points)."""
     v1, v2 = grid.velocity_limits
     full = Grid((Axis("theta1", np.linspace(0.0, 2 * np.pi, grid.n_theta1 + 1), True),
                  Axis("theta2", np.linspace(0.0, 2 * np.pi, grid.n_theta2 + 1), True),
