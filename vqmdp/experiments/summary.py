@@ -347,6 +347,9 @@ def _cost_table(bench: dict, thesis: dict, path, vq: bool) -> pd.DataFrame:
             line["thesis_algorithms"] = thesis[task][0]
         line.update(dict(zip(("thesis_time", "thesis_seconds_low", "thesis_seconds_high",
                               "thesis_cpu", "thesis_memory_bits"), t)))
+        # Sec. 7.1.2: the Acrobot's and scoring's memory is the size of their tables
+        line["thesis_memory_reading"] = ("sizes of the look-up tables" if task in
+                                         ("acrobot", "scoring") else "measured by the OS")
         out.append(line)
     df = pd.DataFrame(out)
     df.to_csv(path, index=False, float_format="%.6g")
