@@ -189,3 +189,24 @@ def test_fine_puddle_row_is_the_200_map_when_there_is_one(tmp_path):
     assert (fine["N"], fine["size_bits"], fine["vq_size_bits"]) == (40000, 80000, 13000)
     assert fine["p_same"] == 1.0 and fine["note"].startswith("N = 200^2")
     assert fine["t2"] == (160000, 400, 400, None, 36)            # Table 7.2's fine row
+
+
+def test_scoring_row_reads_the_exported_map_and_the_8d_map(tmp_path):
+    from vqmdp.experiments.scoring_vq import blocking8
+    from vqmdp.tasks import scoring as ts
+
+    grid = ts.grid_from("coarse")
+    b = blocking8(grid)
+    (tmp_path / "vq8_map.json").write_text(json.dumps(
+        {"grid": grid.to_dict(), "blocking": b.to_dict(), "n_codewords": 4, "n_actions": 73,
+         "size_bits": 1234}))
+    r = sm.scoring_row({"vq8_map": tmp_path / "vq8_map.json"})
+    assert r["N"] == grid.n_states == 72_900 and r["size_bits"] == 72_900 * 7
+    assert r["t2"] == (72_900, 6 * 6 * 3 * 3, 5 * 5 * 3 * 3, None, 4)
+    assert "P_same not computed" in r["note"] and "p_same" not in r
+    policy = np.random.default_rng(4).integers(0, 3, grid.n_states).astype(np.uint8)
+    store.write_store(tmp_path / "final" / "store.zarr", {"map": policy.reshape(36, -1)})
+    (tmp_path / "vi8.json").write_text(json.dumps({"store": str(tmp_path / "final")}))
+    r = sm.scoring_row({"vq8_map": tmp_path / "vq8_map.json", "vi8": tmp_path / "vi8.json"})
+    ref = sm.p_same(policy, grid.shape8, (False,) * 4 + (True, True, False, False))
+    assert r["p_same"] == ref["p_same"] and 0.3 < r["p_same"] < 0.37   # 3 random actions

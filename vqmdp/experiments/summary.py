@@ -262,13 +262,15 @@ def scoring_row(src: dict) -> dict:
            "ratio": int(info["size_bits"]) / size, "ratio_kind": "self",
            "note": f"exported smallest-step map, N_c = {info['n_codewords']}",
            "t2": (grid.n_states, b.n_vectors, b.n_elements, None, int(info["n_codewords"]))}
-    policy = src.get("policy")
-    if policy is not None and Path(policy).exists():
-        # Eq. 6.20's axes x1, x2, y1, y2, theta1, theta2, r, phi: the two headings wrap
-        row.update(p_same(store.read_array(policy, "policy"), grid.shape8,
-                          (False,) * 4 + (True, True) + (False,) * 2))
+    vi8 = src.get("vi8")
+    if vi8 is not None and Path(vi8).is_file():
+        # the 8-D value iteration's manifest names its store; the map is (slab, state in slab)
+        # in Eq. 6.20's order x1, x2, y1, y2, theta1, theta2, r, phi: the two headings wrap
+        final = Path(json.loads(Path(vi8).read_text())["store"]) / "store.zarr"
+        policy = store.read_array(final, "map").reshape(-1)
+        row.update(p_same(policy, grid.shape8, (False,) * 4 + (True, True) + (False,) * 2))
     else:
-        row["note"] += "; P_same not computed (no 8-D policy store given)"
+        row["note"] += "; P_same not computed (no 8-D value iteration, vi8.json)"
     return row
 
 

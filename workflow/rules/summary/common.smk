@@ -62,7 +62,7 @@ def _summary_sources():
     if BALL and BALL["in_all"]:
         required += [rows["ball"]["vi"], rows["ball"]["chosen"]]
     start = SCORING["vq8"]["start"] if SCORING else "split"
-    rows["scoring"] = {"vq8_map": f"{SCORING_DIR}/vq8_map.json"}
+    rows["scoring"] = {"vq8_map": f"{SCORING_DIR}/vq8_map.json", "vi8": f"{SCORING_DIR}/vi8.json"}
     comp["scoring"] = f"{SCORING_DIR}/table7_6.csv"
     bench["scoring"] = {"what": "tables, 8-D value iteration",
                         "files": [benchfile("scoring/tables"),
