@@ -132,6 +132,7 @@ def test_tables_from_hand_made_results_mark_the_absent_tasks(tmp_path):
     # no 20^2 map has a VQ choice: the fine row would be the coarse one again, so it is missing
     assert t1.loc["puddle_fine", "status"] == sm.MISSING
     assert "only one map" in t1.loc["puddle_fine", "missing"]
+    assert t1.loc["puddle_coarse", "note"].startswith("Table 3.1")      # no Table 4.3 given
     assert t1.loc["puddle_fine", "thesis_size_bits_corrected"] == 8.0e4
     assert t1.loc["acrobot", "thesis_vq_size_bits_corrected"] == 9.3e4
     for task in ("acrobot", "ball", "scoring"):
@@ -187,8 +188,32 @@ def test_fine_puddle_row_is_the_200_map_when_there_is_one(tmp_path):
     rows = sm.puddle_rows({"table3_1": str(t31), "vi": vi})
     fine = rows["puddle_fine"]
     assert (fine["N"], fine["size_bits"], fine["vq_size_bits"]) == (40000, 80000, 13000)
-    assert fine["p_same"] == 1.0 and fine["note"].startswith("N = 200^2")
+    assert fine["p_same"] == 1.0 and fine["note"].startswith("Table 3.1 (VQ map; no Table 4.3")
+    assert "N = 200^2 as the thesis" in fine["note"]
     assert fine["t2"] == (160000, 400, 400, None, 36)            # Table 7.2's fine row
+
+
+def test_puddle_rows_take_table_4_3_when_it_exists(tmp_path):
+    """Table 7.1's 142 bit and 0.71 are Table 4.3's tuned DLVQ map of the 20^2 map (N_c = 3)."""
+    t43 = tmp_path / "table4_3.csv"
+    pd.DataFrame({"N": [100, 400], "size_bits": [200, 800], "minus_J_steps": [21.29, 20.87],
+                  "vq_N": [400, 1600], "vq_n_codewords": [3, 4], "vq_size_bits": [160, 400],
+                  "dlvq_size_bits": [142, 326],
+                  "compression_ratio": [0.71, 0.4075]}).to_csv(t43, index=False)
+    t31 = tmp_path / "table3_1.csv"
+    pd.DataFrame({"N": [100], "size_bits": [200], "vq_N": [1600], "vq_n_codewords": [3],
+                  "vq_size_bits": [320], "effective_compression_ratio": [1.6]}).to_csv(t31)
+    vi = {}
+    for n in (10, 20):
+        vi[str(n)] = str(tmp_path / f"vi{n}.zarr")
+        store.write_store(vi[str(n)], {"policy": np.arange(n * n) % 2}, {"n": n})
+    rows = sm.puddle_rows({"table4_3": str(t43), "table3_1": str(t31), "vi": vi})
+    coarse, fine = rows["puddle_coarse"], rows["puddle_fine"]
+    assert (coarse["vq_N"], coarse["vq_size_bits"], coarse["ratio"]) == (400, 142, 0.71)
+    assert coarse["t2"] == (400, 20, 20, None, 3) and coarse["note"].startswith("Table 4.3")
+    # alternating actions along x, equal along y (10 is even): x pairs never agree
+    assert coarse["p_same"] == pytest.approx(90 / 180)
+    assert fine["N"] == 400 and "the finest map" in fine["note"]
 
 
 def test_scoring_row_reads_the_exported_map_and_the_8d_map(tmp_path):

@@ -120,6 +120,7 @@ def test_dry_run_plans_the_summary_tables(planned):
     job = out[out.index("rule summary_tables:"):]
     job = job[:job.index("jobid:")]
     assert "results/puddle/table3_1.csv" in job and "results/puddle/fig7_1.csv" in job
+    assert "results/puddle/table4_3.csv" in job              # Table 7.1 takes its rows
     assert "results/puddle/n~10/vi.zarr" in job and "results/acrobot" not in job
     assert "results/summary/table7_7.csv" in job and "results/logs/summary/tables.log" in job
 

@@ -11,9 +11,11 @@ Readings:
   last and first cell are adjacent too (angles wrap). Every state of the map counts, final
   ones included. ``p_same_unwrapped`` and ``p_same_per_axis`` are beside it. The Acrobot's
   map is read on its full grid: the stored half and its mirror (Sec. 5.3.1).
-- Table 7.1's VQ map is each task's chosen map: puddle world, the effective-compression
-  choice of Table 3.1 (a VQ map from a finer map no worse in -J) for the coarsest map and for
-  the fine map (N = 200^2 as in the thesis, else the finest map that has such a choice); the
+- Table 7.1's VQ map is each task's chosen map: puddle world, Table 4.3's row (the DLVQ map,
+  after VQ value iteration, of the finer map whose N_c is tuned to be no worse in -J: the
+  thesis's 142 bit and 12.9 kbit, N_c = 3 and 36 of Table 7.2, are Table 4.3's) for the
+  coarsest map and for the fine map (N = 200^2 as in the thesis, else the finest map of the
+  table; ``config/chapter4.yaml`` tunes 200^2), Table 3.1's choice where no Table 4.3 exists; the
   Acrobot, the smallest VQ map of Table 5.6 that swings up from every start; going to ball, the
   chosen map of Sec. 6.2.4 (chosen.json); scoring, the exported smallest-step map (Sec. 6.5).
   Ratios are the thesis's: effective (VQ size / the coarse map's size) for the puddle world,
@@ -148,52 +150,60 @@ def _need(*paths):
     return {"status": MISSING, "missing": ";".join(absent)} if absent else None
 
 
-def _puddle_choice(table3_1, vi_paths, which: str):
-    """The row of Table 3.1 Table 7.1 takes (see the module docstring) and its map's store."""
-    t = pd.read_csv(table3_1)
-    t = t[t["vq_size_bits"].notna()] if "vq_size_bits" in t else t.iloc[0:0]
+# where Table 7.1's puddle VQ map comes from: the column of its size and of its ratio
+PUDDLE_CHOICES = {"table4_3": ("Table 4.3 (tuned DLVQ map after VQ value iteration)",
+                               "dlvq_size_bits", "compression_ratio"),
+                  "table3_1": ("Table 3.1 (VQ map; no Table 4.3 made)", "vq_size_bits",
+                               "effective_compression_ratio")}
+
+
+def _puddle_choice(src: dict, which: str):
+    """(row, its table's name, note) of the map Table 7.1 takes, or (None, None, why)."""
+    name = next((k for k in PUDDLE_CHOICES if src.get(k) and Path(src[k]).is_file()), None)
+    if name is None:
+        return None, None, ";".join(str(src.get(k)) for k in PUDDLE_CHOICES)
+    label, size_col, _ = PUDDLE_CHOICES[name]
+    t = pd.read_csv(src[name])
+    t = t[t[size_col].notna()] if size_col in t else t.iloc[0:0]
     if t.empty:
-        return None, "Table 3.1 has no effective-compression choice"
+        return None, None, f"{src[name]} has no compressed map"
     if which == "coarse":
-        row = t.sort_values("N").iloc[0]
-        note = "the coarsest map with a choice"
+        row, note = t.sort_values("N").iloc[0], "the coarsest map with a choice"
     else:
+        if len(t) == 1:
+            return None, None, f"only one map of {src[name]} has a choice (the coarse row's)"
         fine = t[t["N"] == 200 ** 2]
         row = fine.iloc[0] if len(fine) else t.sort_values("N").iloc[-1]
         note = "N = 200^2 as the thesis" if len(fine) else "the finest map with a choice"
-        if len(t) == 1:
-            return None, "only one map of Table 3.1 has a choice (the coarse row's)"
-    n = int(round(np.sqrt(row["N"])))
-    return (row, n, vi_paths.get(str(n)) or vi_paths.get(n)), note
+    return row, name, f"{label}: {note}"
 
 
 def puddle_rows(src: dict) -> dict:
+    """Table 7.1's puddle rows are Table 4.3's (10^2 -> 20^2, N_c = 3, DLVQ 142 bit, 0.71;
+    200^2 -> 400^2, N_c = 36, 12.9k, 0.16 in the thesis), Table 3.1's where that is absent."""
     out = {}
     for which in ("coarse", "fine"):
         key = f"puddle_{which}"
-        miss = _need(src.get("table3_1"))
-        if miss:
-            out[key] = miss
-            continue
-        choice, note = _puddle_choice(src["table3_1"], src.get("vi", {}), which)
-        if choice is None:
+        row, name, note = _puddle_choice(src, which)
+        if row is None:
             out[key] = {"status": MISSING, "missing": note}
             continue
-        row, n, vi = choice
+        n = int(round(np.sqrt(row["N"])))
+        vi = src.get("vi", {}).get(str(n))
         miss = _need(vi)
         if miss:
             out[key] = miss
             continue
-        policy = store.read_array(vi, "policy")
-        vq_n = int(round(np.sqrt(row["vq_N"])))
+        _, size_col, ratio_col = PUDDLE_CHOICES[name]
+        vq_n, n_c = int(round(np.sqrt(row["vq_N"]))), int(row["vq_n_codewords"])
         out[key] = {"status": "ok", "n": 2, "M": 4, "N": int(row["N"]),
                     "size_bits": int(row["size_bits"]),
-                    **p_same(policy, (n, n), (False, False)),
-                    "vq_N": int(row["vq_N"]), "vq_size_bits": int(row["vq_size_bits"]),
-                    "ratio": float(row["effective_compression_ratio"]), "ratio_kind": "effective",
-                    "note": f"{note}; VQ map from N = {vq_n}^2, N_c = {int(row['vq_n_codewords'])}",
+                    **p_same(store.read_array(vi, "policy"), (n, n), (False, False)),
+                    "vq_N": int(row["vq_N"]), "vq_size_bits": int(row[size_col]),
+                    "ratio": float(row[ratio_col]), "ratio_kind": "effective",
+                    "note": f"{note}; VQ map from N = {vq_n}^2, N_c = {n_c}",
                     # Table 7.2: horizontal blocking (Eq. 3.31) of the VQ map's grid
-                    "t2": (int(row["vq_N"]), vq_n, vq_n, None, int(row["vq_n_codewords"]))}
+                    "t2": (int(row["vq_N"]), vq_n, vq_n, None, n_c)}
     return out
 
 

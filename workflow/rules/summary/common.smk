@@ -24,6 +24,9 @@ def _summary_sources():
         rows["puddle"]["table3_1"] = f"{PUDDLE_DIR}/table3_1.csv"
         comp["puddle"] = f"{PUDDLE_DIR}/fig7_1.csv"
         required += [rows["puddle"]["table3_1"], comp["puddle"]]
+        if LAYERED:     # Table 7.1's puddle rows are Table 4.3's (tuned DLVQ maps)
+            rows["puddle"]["table4_3"] = f"{PUDDLE_DIR}/table4_3.csv"
+            required.append(rows["puddle"]["table4_3"])
         # each step on the largest map it runs on: PNN + Lloyd on every VQ map, VQ value
         # iteration and DLVQ on those of puddle.vq.vqvi.maps
         n_vq = max(VQ["maps"])
