@@ -20,20 +20,25 @@ BENCH_TSV = ("s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_
              "{s}\t0:00:{s:02.0f}\t{rss}\t900.1\t200.0\t210.0\t0.1\t2.0\t95.0\t{s}\n")
 
 
-def brute_p_same(a, periodic):
+def brute_p_same(a, periodic, moore=False):
     """Every unordered pair of cells that differ by one step along one axis (wrapping where
-    periodic), counted once."""
+    periodic), counted once; with ``moore`` every pair whose indices differ by at most one on
+    each axis (diagonals too)."""
     shape = a.shape
     pairs = set()
+    steps = ([o for o in itertools.product((-1, 0, 1), repeat=len(shape)) if any(o)] if moore
+             else [tuple(int(k == m) for m in range(len(shape))) for k in range(len(shape))])
     for idx in itertools.product(*map(range, shape)):
-        for k, wrap in enumerate(periodic):
-            j = list(idx)
-            j[k] += 1
-            if j[k] == shape[k]:
-                if not wrap or shape[k] < 3:
-                    continue
-                j[k] = 0
-            pairs.add(frozenset((idx, tuple(j))))
+        for o in steps:
+            j = [i + d for i, d in zip(idx, o)]
+            ok = True
+            for k, wrap in enumerate(periodic):
+                if not 0 <= j[k] < shape[k]:
+                    if not wrap or shape[k] < 3:
+                        ok = False
+                    j[k] %= shape[k]
+            if ok:
+                pairs.add(frozenset((idx, tuple(j))))
     same = sum(a[tuple(sorted(p)[0])] == a[tuple(sorted(p)[-1])] for p in pairs)
     return same / len(pairs)
 
@@ -56,8 +61,16 @@ def test_p_same_of_a_hand_made_map():
 def test_p_same_equals_brute_force(periodic):
     rng = np.random.default_rng(3)
     a = rng.integers(0, 3, (4, 2, 5))
-    assert sm.p_same(a.ravel(), a.shape, periodic)["p_same"] == pytest.approx(
-        brute_p_same(a, periodic))
+    r = sm.p_same(a.ravel(), a.shape, periodic)
+    assert r["p_same"] == pytest.approx(brute_p_same(a, periodic))
+    assert r["p_same_moore"] == pytest.approx(brute_p_same(a, periodic, moore=True))
+
+
+def test_p_same_moore_of_a_hand_made_map():
+    # 2 x 2: 0 0 / 0 1 -- faces (0,0) (0,1) (0,0) (0,1): 2 of 4; diagonals (0,1) (0,0): 1 of 2
+    a = np.array([[0, 0], [0, 1]])
+    assert sm.p_same_moore(a.ravel(), a.shape, (False, False)) == pytest.approx(3 / 6)
+    assert sm.p_same(a.ravel(), a.shape, (False, False))["p_same"] == pytest.approx(2 / 4)
 
 
 def test_acrobot_full_map_reads_the_mirror_cells():

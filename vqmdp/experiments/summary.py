@@ -33,6 +33,7 @@ Readings:
 """
 from __future__ import annotations
 
+import itertools
 import json
 import platform
 from pathlib import Path
@@ -108,8 +109,40 @@ def p_same(policy, shape, periodic) -> dict:
             p += a.size // n
         same, pairs = same + s, pairs + p
         per_axis.append(s / p)
-    return {"p_same": same / pairs, "p_same_unwrapped": same_open / pairs_open,
-            "p_same_per_axis": per_axis}
+    out = {"p_same": same / pairs, "p_same_unwrapped": same_open / pairs_open,
+           "p_same_per_axis": per_axis}
+    if len(shape) <= MOORE_MAX_DIMS:
+        out["p_same_moore"] = p_same_moore(a, shape, periodic)
+    return out
+
+
+MOORE_MAX_DIMS = 5     # 3^n - 1 neighbours: the 8-D scoring map's 3,280 offsets are too many
+
+
+def p_same_moore(policy, shape, periodic) -> float:
+    """The same share over every pair of cells that touch, diagonals included (each index
+    differs by at most one): the reading that comes closer to the thesis's puddle values."""
+    a = np.asarray(policy).reshape(shape)
+    n = len(shape)
+    wraps = [bool(w) and s > 2 for w, s in zip(periodic, shape)]
+    same = pairs = 0
+    for offset in itertools.product((-1, 0, 1), repeat=n):
+        if next((d for d in offset if d), 0) <= 0:      # each unordered pair once
+            continue
+        rolled = [k for k, d in enumerate(offset) if d and wraps[k]]
+        b = np.roll(a, [-offset[k] for k in rolled], axis=rolled) if rolled else a
+        lo, hi = [], []
+        for k, d in enumerate(offset):
+            if d == 0 or wraps[k]:
+                lo.append(slice(None))
+                hi.append(slice(None))
+            else:
+                lo.append(slice(0, shape[k] - 1) if d > 0 else slice(1, shape[k]))
+                hi.append(slice(1, shape[k]) if d > 0 else slice(0, shape[k] - 1))
+        x, y = a[tuple(lo)], b[tuple(hi)]
+        same += int(np.count_nonzero(x == y))
+        pairs += x.size
+    return same / pairs if pairs else float("nan")
 
 
 def acrobot_full_policy(grid: ag.AcrobotGrid, policy) -> np.ndarray:
@@ -300,7 +333,8 @@ def table7_1(rows: dict, path) -> pd.DataFrame:
         t = THESIS_TABLE7_1[task]
         line = {"task": task, "status": r["status"],
                 **{k: r.get(k, np.nan) for k in ("n", "M", "N", "size_bits", "p_same",
-                                                 "p_same_unwrapped", "vq_N", "vq_size_bits",
+                                                 "p_same_unwrapped", "p_same_moore", "vq_N",
+                                                 "vq_size_bits",
                                                  "ratio", "ratio_kind")},
                 "p_same_per_axis": ";".join(f"{v:.4f}" for v in r.get("p_same_per_axis", [])),
                 "p_same_reading": "pooled over axes, periodic axes wrapped",
