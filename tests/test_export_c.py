@@ -303,3 +303,23 @@ def test_cli_exports_the_chosen_ball_map(tmp_path, ball_maps, capsys):
     own = ex.export_c(vq, ex.ball_quantiser(grid), tmp_path / "own", "ball")
     assert (tmp_path / "ball.c").read_text().split("*/", 1)[1] == own.source.read_text().split(
         "*/", 1)[1]                       # the same C but for the header comment
+
+
+def test_cli_exports_a_tuned_dlvq_store(tmp_path, puddle_maps, capsys):
+    """Table 4.3's map (kind tuned_dlvq: the DLVQ bits and their structure, as
+    puddle_layered.tune writes them) is Table 7.1's puddle map; its C reads as Python does."""
+    from vqmdp import store
+    from vqmdp.cli import main
+    from vqmdp.vq import multilayer
+
+    maps, n = puddle_maps
+    dlvq = maps["dlvq"]
+    store.write_store(tmp_path / "tuned.zarr",
+                      {"dlvq_bits": np.frombuffer(multilayer.tobytes(dlvq), dtype=np.uint8)},
+                      {"kind": "tuned_dlvq", "task": "puddle", "n": n, "target": 100,
+                       "selected": 4, "structure": dlvq.to_dict()})
+    assert main(["export", str(tmp_path / "tuned.zarr"), "--out", str(tmp_path / "c"),
+                 "--prefix", "tuned"]) == 0
+    assert f"data bytes: {-(-dlvq.size_bits // 8)} " in capsys.readouterr().out
+    own = ex.export_c(dlvq, ex.puddle_quantiser(n), tmp_path / "own", "tuned")
+    assert (tmp_path / "c" / "tuned.c").read_text() == own.source.read_text()

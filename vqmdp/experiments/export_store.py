@@ -2,7 +2,7 @@
 
 Stores read: value iteration of the puddle world, the Acrobot and the ball (the plain map,
 Eq. 2.2), the puddle world's and the Acrobot's VQ map stores (Fig. 3.6, one N_c of them) and
-the puddle world's DLVQ store (Eq. 4.8), and the ball task's chosen partitioned map (Eq. 4.14),
+the puddle world's DLVQ stores (Eq. 4.8; the tuned one of Table 4.3 too), and the ball task's chosen partitioned map (Eq. 4.14),
 which the workflow keeps as chosen.json and rebuilds by PNN from the tables and value
 iteration beside it.
 """
@@ -21,7 +21,7 @@ from ..vq import multilayer
 from . import acrobot_vq, puddle_vq
 from .acrobot import grid_from as acrobot_grid_from
 
-KINDS = ("value_iteration", "vq_maps", "acrobot_vqmaps", "dlvq")
+KINDS = ("value_iteration", "vq_maps", "acrobot_vqmaps", "dlvq", "tuned_dlvq")
 
 
 def _pick(maps: dict, n_codewords, path):
@@ -98,6 +98,15 @@ def load_map(path, n_codewords=None, n_parts: int = 3):
         table = multilayer.frombytes(store.read_array(path, f"bits_{c}").tobytes(), structure)
         return (table, export.puddle_quantiser(int(attrs["n"])),
                 f"puddle world DLVQ map, N = {int(attrs['n'])}^2, N_c = {c}", puddle.ACTIONS)
+    if kind == "tuned_dlvq":    # Table 4.3's map: the finer map's DLVQ map tuned to a coarser
+        if attrs.get("selected") is None:
+            raise ValueError(f"{path}: no N_c met the target, so no map was selected")
+        table = multilayer.frombytes(store.read_array(path, "dlvq_bits").tobytes(),
+                                     attrs["structure"])
+        return (table, export.puddle_quantiser(int(attrs["n"])),
+                f"puddle world tuned DLVQ map (Table 4.3), N = {int(attrs['n'])}^2, N_c = "
+                f"{attrs['selected']}, no worse than the N = {attrs['target']} map",
+                puddle.ACTIONS)
     raise ValueError(f"{path}: cannot export a store of kind {kind!r}; exportable: {KINDS}")
 
 
