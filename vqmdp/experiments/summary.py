@@ -9,8 +9,12 @@ Readings:
   the share of pairs of cells adjacent along one axis (index k and k + 1, other axes equal) with
   the same action, **pooled** over all axes (every pair counts once); on a periodic axis the
   last and first cell are adjacent too (angles wrap). Every state of the map counts, final
-  ones included. ``p_same_unwrapped`` and ``p_same_per_axis`` are beside it. The Acrobot's
-  map is read on its full grid: the stored half and its mirror (Sec. 5.3.1).
+  ones included. ``p_same_unwrapped`` and ``p_same_per_axis`` are beside it, and
+  ``p_same_moore``: every pair of touching cells, diagonals included (up to 5-D). On the puddle
+  maps the face reading gives 0.772 (10^2) and 0.966 (200^2), the touching one 0.711 and 0.961,
+  against the thesis's 0.69 and 0.96; the text says "adjoining" and no more, so both are
+  given and the face reading, the grid's own neighbours, is the headline. The Acrobot's map is
+  read on its full grid: the stored half and its mirror (Sec. 5.3.1).
 - Table 7.1's VQ map is each task's chosen map: puddle world, Table 4.3's row (the DLVQ map,
   after VQ value iteration, of the finer map whose N_c is tuned to be no worse in -J: the
   thesis's 142 bit and 12.9 kbit, N_c = 3 and 36 of Table 7.2, are Table 4.3's) for the
