@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import shutil
 import tempfile
 import time
@@ -90,9 +92,12 @@ def main():
     def on_half_step(kind, iteration, assignment, codebook, total):
         passes.append((kind, iteration, total, time.perf_counter(), timed.seconds))
 
+    cpu0 = resource.getrusage(resource.RUSAGE_SELF)
     t0 = time.perf_counter()
     StreamingLloyd(timed, args.n_codewords, codebook=start, max_iterations=args.iterations,
                    checkpoint=checkpoint, on_half_step=on_half_step).run()
+    cpu1 = resource.getrusage(resource.RUSAGE_SELF)
+    cpu_s = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
     rows, last_t, last_d = [], t0, 0.0
     for kind, iteration, total, t, d in passes:
         if kind == "computation":
@@ -112,7 +117,10 @@ def main():
              f"elements, N_c = {args.n_codewords}; values and map loaded in {load_s:.0f} s; "
              f"the start's {args.n_codewords} codewords in {start_s:.0f} s",
              f"- one Lloyd iteration (both half-steps, one pass): {per_iteration:.0f} s "
-             f"(target 900 s; thesis 116 min = 6,960 s on a Pentium D)",
+             f"(target 900 s; thesis 116 min = 6,960 s on a Pentium D); CPU time "
+             f"{cpu_s / args.iterations:.0f} s an iteration, {cpu_s / (time.perf_counter() - t0):.2f} "
+             f"cores busy on average at load average {os.getloadavg()[0]:.1f} (two cores "
+             f"wholly ours: about {cpu_s / args.iterations / 2:.0f} s, a projection)",
              f"- peak resident memory {rss:.2f} GiB (target 8); peak disk of the work folder "
              f"{peak_disk:.2f} GB over {len(disk)} checkpoint saves (target 40 GB; the "
              f"thesis's distortion files: 89 GB)"]
