@@ -30,6 +30,15 @@ start below the least fixed point and still end on it (a state no backup raises 
 super-solution, and the least fixed point is the least super-solution, Knaster-Tarski). Neither
 device changes a value: the sweeps give the costs of plain Gauss-Seidel sweeps, sweep for sweep
 (tested).
+
+Options for tasks that penalise rather than forbid (the goalkeeper, App. C), all off by default
+(then the arithmetic is the going-to-ball kernel's, bit for bit): final states with fixed
+non-zero costs (``terminal_cost``); a successor outside S that ends the trial at ``out_cost``
+instead of forbidding the action; and a block of "ball-invisible" states, one per pose cell
+(i, j, k), stored after the grid's states at ``prod(shape) + (i ny + j) nt + k``: ball rows
+``LOST`` lead there, at ``lost_cost`` plus ``invisible_cost`` of the successor's pose cell,
+and an invisible state moves by the pose rows alone and pays ``invisible_cost`` each step. All
+costs are >= 0, so the monotone devices above stay exact.
 """
 from __future__ import annotations
 
@@ -41,6 +50,7 @@ import numpy as np
 import pandas as pd
 
 OUT = -1   # the relative row of a successor outside the state space
+LOST = -2  # the relative row of a ball out of view: a ball-invisible state (FactoredMDP)
 
 
 @dataclass
@@ -104,25 +114,38 @@ INITIAL_VALUES = ("zero", "saturated")
 class FactoredMDP:
     """The factored Bellman operator: tables plus the final-state mask, and optionally the
     virtual "teleport" states of the scoring task (Sec. 6.4.4): ``teleport[s] = h' >= 0``
-    makes state (i, j, k, h, l) take the value of (i, j, k, h', l) at no cost (-1: none)."""
+    makes state (i, j, k, h, l) take the value of (i, j, k, h', l) at no cost (-1: none).
+
+    The goalkeeper's options (module docstring): ``invisible`` adds the ball-invisible block
+    (then ``n_states`` counts it and ``terminal``, ``terminal_cost`` cover it); costs are in
+    fixed-point units (``COST_UNIT``); ``out_cost`` < 0 forbids actions that may leave S."""
 
     tables: FactorTables
     terminal: np.ndarray  # (N,) bool
-    teleport: np.ndarray | None = None  # (N,) int8
+    teleport: np.ndarray | None = None  # (prod(shape),) int8
+    terminal_cost: np.ndarray | None = None  # (N,) uint16, the fixed costs of final states
+    out_cost: int = -1
+    invisible: bool = False
+    lost_cost: int = 0
+    invisible_cost: np.ndarray | None = None  # (nx ny nt,) uint16, per successor pose cell
 
     def __post_init__(self):
         t = self.tables
         self.shape = tuple(int(s) for s in t.shape)
-        self.n_states = int(np.prod(self.shape))
+        self.n_grid = int(np.prod(self.shape))
+        n_poses = self.shape[0] * self.shape[1] * self.shape[2]
+        self.n_states = self.n_grid + (n_poses if self.invisible else 0)
         if self.terminal.shape != (self.n_states,):
             raise ValueError(f"terminal mask must have {self.n_states} entries")
         if self.teleport is None:
-            self.teleport = np.full(self.n_states, -1, dtype=np.int8)
+            self.teleport = np.full(self.n_grid, -1, dtype=np.int8)
         self.teleport = np.ascontiguousarray(self.teleport, dtype=np.int8)
-        if self.teleport.shape != (self.n_states,):
-            raise ValueError(f"teleport must have {self.n_states} entries")
+        if self.teleport.shape != (self.n_grid,):
+            raise ValueError(f"teleport must have {self.n_grid} entries")
         if np.any(self.teleport >= self.shape[3]):
             raise ValueError("teleport targets must be r intervals of the grid")
+        self.terminal_cost = _costs(self.terminal_cost, self.n_states, "terminal_cost")
+        self.invisible_cost = _costs(self.invisible_cost, n_poses, "invisible_cost")
         self.n_actions = t.n_actions
         M, nt = self.n_actions, self.shape[2]
         keys = np.repeat(np.arange(M * nt), np.diff(t.robot_ptr))
@@ -130,24 +153,49 @@ class FactoredMDP:
         self.di_max = _group(np.maximum, t.robot_di, keys, M * nt, -(1 << 20))
         self.dj_min = _group(np.minimum, t.robot_dj, keys, M * nt, 1 << 20)
         self.dj_max = _group(np.maximum, t.robot_dj, keys, M * nt, -(1 << 20))
-        self.ball_ok = np.ascontiguousarray(t.ball_allowed().ravel())
+        self._ball_rows(t)
         self.colours = int(np.max(np.abs(t.robot_di))) + 1
         # flat-index offsets: successor = index of (i, j, k, 0, 0) + robot offset + ball offset
-        nx, ny, nt, nr, nph = self.shape
+        _, ny, nt, nr, nph = self.shape
         k = keys % nt
-        self.robot_offset = (((t.robot_di * ny + t.robot_dj) * nt + (t.robot_k - k)) * nr
-                             * nph).astype(np.int64)
+        block_offset = ((t.robot_di * ny + t.robot_dj) * nt + (t.robot_k - k)).astype(np.int64)
+        self.robot_offset = block_offset * (nr * nph)
         # robot rows by falling probability inside each (a, k), so partial sums grow fast
         order = np.lexsort((-t.robot_p, keys))
         self.robot_offset, self.robot_p = self.robot_offset[order], t.robot_p[order]
+        self.robot_block_offset = block_offset[order]  # of the pose cell (invisible block)
+        self.robot_di = t.robot_di[order].astype(np.int64)
+        self.robot_dj = t.robot_dj[order].astype(np.int64)
         self.hint = np.zeros(self.n_states, dtype=np.uint8)  # best action of the last sweep
         # per theta interval k, every (Delta i, Delta j, k') some action may reach
         nbr = [np.unique(np.column_stack([t.robot_di, t.robot_dj, t.robot_k])[keys % nt == kk],
                          axis=0) for kk in range(nt)]
         self.nbr_ptr = np.concatenate([[0], np.cumsum([len(n) for n in nbr])]).astype(np.int64)
         self.nbr_off = np.ascontiguousarray(np.concatenate(nbr).astype(np.int64))
-        self.ball_offset = np.where(t.ball_h < 0, 0, t.ball_h * nph + t.ball_l).astype(np.int64)
         self.reset_stamps()
+
+    def _ball_rows(self, t: FactorTables):
+        """Ball rows with the in-S rows first in each block (a stable partition, so a block
+        without OUT or LOST rows keeps its order), where they end, and per block the
+        probability of OUT and of LOST; ``ball_ok``: the block may be used."""
+        nph = self.shape[4]
+        key = np.repeat(np.arange(t.ball_ptr.size - 1), np.diff(t.ball_ptr))
+        lost = t.ball_h == LOST
+        gone = (t.ball_h < 0) & ~lost if self.invisible else t.ball_h < 0
+        order = np.lexsort((t.ball_h < 0, key))
+        h, l = t.ball_h[order], t.ball_l[order]
+        self.ball_p = np.ascontiguousarray(t.ball_p[order])
+        self.ball_offset = np.where(h < 0, 0, h * nph + l).astype(np.int64)
+        n_blocks = t.ball_ptr.size - 1
+        self.ball_in_end = t.ball_ptr[:-1] + np.bincount(key, t.ball_h >= 0, n_blocks).astype(
+            np.int64)
+        self.ball_out_p = np.bincount(key, np.where(gone, t.ball_p, 0.0), n_blocks)
+        self.ball_lost_p = np.bincount(key, np.where(lost & self.invisible, t.ball_p, 0.0),
+                                       n_blocks)
+        usable = np.diff(t.ball_ptr) > 0
+        if self.out_cost < 0:
+            usable &= ~np.bincount(key, gone, n_blocks).astype(bool)
+        self.ball_ok = np.ascontiguousarray(usable)
 
     def reset_stamps(self):
         """Forget which robot blocks are settled and every action-cost bound: the next sweep
@@ -157,6 +205,14 @@ class FactoredMDP:
         self.change_stamp = np.full(n_blocks, -1, dtype=np.int64)
         self.sweeps_done = 0
         self.q_bound = None  # (N, M) float32, allocated by the first ascending sweep
+
+
+def _costs(values, n: int, name: str) -> np.ndarray:
+    out = np.zeros(n, dtype=np.uint16) if values is None else np.ascontiguousarray(
+        values, dtype=np.uint16)
+    if out.shape != (n,):
+        raise ValueError(f"{name} must have {n} entries")
+    return out
 
 
 def _group(ufunc, values, keys, n, init):
@@ -176,15 +232,89 @@ def _store(C, s, new, ascending):
 
 
 @numba.njit(cache=True)
-def _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min, di_max,
-          dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
-          eval_stamp, change_stamp, q_bound):
-    """Back up every state of the x-slab i in index order. With an empty ``Q`` the new costs
-    are written in place (Gauss-Seidel) and the largest change is returned; otherwise Q[s, a]
-    gets the backed-up cost of each action [units] (inf: not allowed) and C is left alone.
-    A non-empty ``q_bound`` (N, M) selects the ascending sweep (module docstring)."""
+def _backup(C, s, s_block, blk, i, j, k, h, l, visible, terminal, shape, n_grid, rptr, roff,
+            rblk, rdi, rdj, rp, bptr, bend, boff, bp, bout, blost, ball_ok, di_min, di_max,
+            dj_min, dj_max, step_units, out_cost, lost_cost, invisible_cost, saturated, Q, hint,
+            q_bound, fill_q, ascending):
+    """Back up one state over every action (or fill its row of Q when ``fill_q``): the state
+    of pose block ``blk`` (index of (i, j, k, 0, 0): ``s_block``) and ball cell (h, l), or
+    that block's ball-invisible state when not ``visible``. Returns the change of its cost."""
     nx, ny, nt, nr, nph = shape[0], shape[1], shape[2], shape[3], shape[4]
     M = (rptr.size - 1) // nt
+    if terminal[s]:
+        if fill_q:
+            Q[s, :] = 0.0
+        return 0
+    best = np.inf
+    arg = hint[s]
+    # the previous sweep's best action first: with every term >= 0 a partial sum above the
+    # best so far can stop early, and the minimum is unchanged
+    for t in range(M):
+        a = arg if t == 0 else (t - 1 if t - 1 < arg else t)
+        if ascending and q_bound[s, a] > best:
+            continue
+        bkey = (a * nr + h) * nph + l
+        rkey = a * nt + k
+        whole = (i + di_min[rkey] >= 0 and i + di_max[rkey] < nx and j + dj_min[rkey] >= 0
+                 and j + dj_max[rkey] < ny)
+        q = np.inf
+        if (ball_ok[bkey] or not visible) and (whole or out_cost >= 0.0):
+            b0, b1 = bptr[bkey], bend[bkey]
+            p_out, p_lost = bout[bkey], blost[bkey]
+            q = step_units
+            for rr in range(rptr[rkey], rptr[rkey + 1]):
+                if not whole:
+                    i2, j2 = i + rdi[rr], j + rdj[rr]
+                    if i2 < 0 or i2 >= nx or j2 < 0 or j2 >= ny:
+                        q += rp[rr] * out_cost  # the pose leaves S: the trial ends
+                        if q > best and not fill_q:
+                            break
+                        continue
+                if visible:
+                    base = s_block + roff[rr]
+                    acc = 0.0
+                    for bb in range(b0, b1):
+                        acc += bp[bb] * C[base + boff[bb]]
+                    if p_out > 0.0:
+                        acc += p_out * out_cost
+                    if p_lost > 0.0:
+                        b2 = blk + rblk[rr]
+                        acc += p_lost * (lost_cost + invisible_cost[b2] + C[n_grid + b2])
+                    q += rp[rr] * acc
+                else:
+                    b2 = blk + rblk[rr]
+                    q += rp[rr] * (invisible_cost[b2] + C[n_grid + b2])
+                if q > best and not fill_q:
+                    break
+        if fill_q:
+            Q[s, a] = q
+            continue
+        if ascending:
+            # float32 rounds to nearest: shrink so the bound stays below q
+            q_bound[s, a] = np.float32(q * (1.0 - 1e-6))
+        if q < best:
+            best = q
+            hint[s] = a
+    if fill_q:
+        return 0
+    new = saturated
+    if best < np.inf:
+        new = min(saturated, int(best + 0.5))
+    return _store(C, s, new, ascending)
+
+
+@numba.njit(cache=True)
+def _slab(C, terminal, teleport, shape, i, n_grid, rptr, roff, rblk, rdi, rdj, rp, bptr, bend,
+          boff, bp, bout, blost, ball_ok, di_min, di_max, dj_min, dj_max, step_units, out_cost,
+          lost_cost, invisible_cost, saturated, Q, hint, nbr_ptr, nbr_off, stamp0, eval_stamp,
+          change_stamp, q_bound):
+    """Back up every state of the x-slab i in index order, each pose block's ball-invisible
+    state (when the operator has them) after its visible states. With an empty ``Q`` the new
+    costs are written in place (Gauss-Seidel) and the largest change is returned; otherwise
+    Q[s, a] gets the backed-up cost of each action [units] (inf: not allowed) and C is left
+    alone. A non-empty ``q_bound`` (N, M) selects the ascending sweep (module docstring)."""
+    nx, ny, nt, nr, nph = shape[0], shape[1], shape[2], shape[3], shape[4]
+    invisible = C.size > n_grid
     fill_q = Q.shape[0] > 0
     ascending = q_bound.shape[0] > 0 and not fill_q
     delta = 0
@@ -201,79 +331,48 @@ def _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_
                 stale = eval_stamp[blk] < 0 or change_stamp[blk] >= eval_stamp[blk]
                 for e in range(nbr_ptr[k], nbr_ptr[k + 1]):
                     i2, j2 = i + nbr_off[e, 0], j + nbr_off[e, 1]
-                    if 0 <= i2 < nx and 0 <= j2 < ny:
-                        if change_stamp[(i2 * ny + j2) * nt + nbr_off[e, 2]] >= eval_stamp[blk]:
-                            stale = True
-                            break
+                    if (0 <= i2 < nx and 0 <= j2 < ny and change_stamp[
+                            (i2 * ny + j2) * nt + nbr_off[e, 2]] >= eval_stamp[blk]):
+                        stale = True
+                        break
                 if not stale:
                     s += nr * nph
                     continue
                 eval_stamp[blk] = stamp
             for h in range(nr):
                 for l in range(nph):
-                    if terminal[s]:
-                        if fill_q:
-                            Q[s, :] = 0.0
-                        s += 1
-                        continue
-                    if teleport[s] >= 0 and not fill_q:
+                    if teleport[s] >= 0 and not terminal[s] and not fill_q:
                         # virtual transition: the value of the inner cell, no reward
                         d = _store(C, s, int(C[s + (teleport[s] - h) * nph]), ascending)
-                        if d > 0:
-                            change_stamp[blk] = stamp
-                            delta = max(delta, d)
-                        s += 1
-                        continue
-                    best = np.inf
-                    arg = hint[s]
-                    # the previous sweep's best action first: with every term >= 0 a partial
-                    # sum above the best so far can stop early, and the minimum is unchanged
-                    for t in range(M):
-                        a = arg if t == 0 else (t - 1 if t - 1 < arg else t)
-                        if ascending and q_bound[s, a] > best:
-                            continue
-                        bkey = (a * nr + h) * nph + l
-                        rkey = a * nt + k
-                        q = np.inf
-                        if (ball_ok[bkey] and i + di_min[rkey] >= 0 and i + di_max[rkey] < nx
-                                and j + dj_min[rkey] >= 0 and j + dj_max[rkey] < ny):
-                            b0, b1 = bptr[bkey], bptr[bkey + 1]
-                            q = step_units
-                            for rr in range(rptr[rkey], rptr[rkey + 1]):
-                                base = s_block + roff[rr]
-                                acc = 0.0
-                                for bb in range(b0, b1):
-                                    acc += bp[bb] * C[base + boff[bb]]
-                                q += rp[rr] * acc
-                                if q > best and not fill_q:
-                                    break
-                        if fill_q:
-                            Q[s, a] = q
-                            continue
-                        if ascending:
-                            # float32 rounds to nearest: shrink so the bound stays below q
-                            q_bound[s, a] = np.float32(q * (1.0 - 1e-6))
-                        if q < best:
-                            best = q
-                            hint[s] = a
-                    if not fill_q:
-                        new = saturated
-                        if best < np.inf:
-                            new = min(saturated, int(best + 0.5))
-                        d = _store(C, s, new, ascending)
-                        if d > 0:
-                            change_stamp[blk] = stamp
-                            delta = max(delta, d)
+                    else:
+                        d = _backup(C, s, s_block, blk, i, j, k, h, l, True, terminal, shape,
+                                    n_grid, rptr, roff, rblk, rdi, rdj, rp, bptr, bend, boff,
+                                    bp, bout, blost, ball_ok, di_min, di_max, dj_min, dj_max,
+                                    step_units, out_cost, lost_cost, invisible_cost, saturated,
+                                    Q, hint, q_bound, fill_q, ascending)
+                    if d > 0:
+                        change_stamp[blk] = stamp
+                        delta = max(delta, d)
                     s += 1
+            if invisible:
+                d = _backup(C, n_grid + blk, s_block, blk, i, j, k, 0, 0, False, terminal,
+                            shape, n_grid, rptr, roff, rblk, rdi, rdj, rp, bptr, bend, boff, bp,
+                            bout, blost, ball_ok, di_min, di_max, dj_min, dj_max, step_units,
+                            out_cost, lost_cost, invisible_cost, saturated, Q, hint, q_bound,
+                            fill_q, ascending)
+                if d > 0:
+                    change_stamp[blk] = stamp
+                    delta = max(delta, d)
     return delta
 
 
 # one parallel kernel only: numba names a cache entry by function and line, so a serial and a
 # parallel compilation of the same function share the entry and one silently replaces the other
 @numba.njit(cache=True, parallel=True)
-def _sweep_kernel(C, terminal, teleport, shape, colours, rptr, roff, rp, bptr, boff, bp, ball_ok, di_min,
-                  di_max, dj_min, dj_max, step_units, saturated, Q, hint, nbr_ptr, nbr_off,
-                  sweep_no, eval_stamp, change_stamp, q_bound):
+def _sweep_kernel(C, terminal, teleport, shape, colours, n_grid, rptr, roff, rblk, rdi, rdj, rp,
+                  bptr, bend, boff, bp, bout, blost, ball_ok, di_min, di_max, dj_min, dj_max,
+                  step_units, out_cost, lost_cost, invisible_cost, saturated, Q, hint, nbr_ptr,
+                  nbr_off, sweep_no, eval_stamp, change_stamp, q_bound):
     nx = shape[0]
     per_slab = shape[1] * shape[2]
     deltas = np.zeros(nx, dtype=np.int64)
@@ -283,9 +382,11 @@ def _sweep_kernel(C, terminal, teleport, shape, colours, rptr, roff, rp, bptr, b
         stamp0 = (sweep_no * colours + c) * per_slab
         for m in numba.prange(n_slabs):
             i = c + m * colours
-            deltas[i] = _slab(C, terminal, teleport, shape, i, rptr, roff, rp, bptr, boff, bp, ball_ok,
-                              di_min, di_max, dj_min, dj_max, step_units, saturated, Q, hint,
-                              nbr_ptr, nbr_off, stamp0, eval_stamp, change_stamp, q_bound)
+            deltas[i] = _slab(C, terminal, teleport, shape, i, n_grid, rptr, roff, rblk, rdi,
+                              rdj, rp, bptr, bend, boff, bp, bout, blost, ball_ok, di_min,
+                              di_max, dj_min, dj_max, step_units, out_cost, lost_cost,
+                              invisible_cost, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
+                              eval_stamp, change_stamp, q_bound)
     return deltas.max()
 
 
@@ -294,9 +395,12 @@ _NO_Q = np.empty((0, 1), dtype=np.float32)
 
 def _args(op: FactoredMDP):
     t = op.tables
-    return (np.array(op.shape, dtype=np.int64), op.colours, t.robot_ptr, op.robot_offset, op.robot_p,
-            t.ball_ptr, op.ball_offset, t.ball_p, op.ball_ok, op.di_min, op.di_max, op.dj_min,
-            op.dj_max)
+    return (np.array(op.shape, dtype=np.int64), op.colours, op.n_grid, t.robot_ptr,
+            op.robot_offset, op.robot_block_offset, op.robot_di, op.robot_dj, op.robot_p,
+            t.ball_ptr, op.ball_in_end, op.ball_offset, op.ball_p, op.ball_out_p,
+            op.ball_lost_p, op.ball_ok, op.di_min, op.di_max, op.dj_min, op.dj_max,
+            float(round(1.0 / COST_UNIT)), float(op.out_cost), float(op.lost_cost),
+            op.invisible_cost)
 
 
 def initial_costs(op: FactoredMDP, initial: str = "zero") -> np.ndarray:
@@ -304,7 +408,7 @@ def initial_costs(op: FactoredMDP, initial: str = "zero") -> np.ndarray:
     if initial not in INITIAL_VALUES:
         raise ValueError(f"initial values must be one of {INITIAL_VALUES}, got {initial!r}")
     C = np.full(op.n_states, 0 if initial == "zero" else SATURATED, dtype=np.uint16)
-    C[op.terminal] = 0
+    C[op.terminal] = op.terminal_cost[op.terminal]
     return C
 
 
@@ -329,9 +433,9 @@ def sweep(op: FactoredMDP, C: np.ndarray, continuing: bool = False,
         if op.q_bound is None:
             op.q_bound = np.zeros((op.n_states, op.n_actions), dtype=np.float32)
         q_bound = op.q_bound
-    d = _sweep_kernel(C, op.terminal, op.teleport, *_args(op), round(1.0 / COST_UNIT), SATURATED, _NO_Q,
-                      op.hint, op.nbr_ptr, op.nbr_off, op.sweeps_done, op.eval_stamp,
-                      op.change_stamp, q_bound)
+    d = _sweep_kernel(C, op.terminal, op.teleport, *_args(op), SATURATED, _NO_Q, op.hint,
+                      op.nbr_ptr, op.nbr_off, op.sweeps_done, op.eval_stamp, op.change_stamp,
+                      q_bound)
     op.sweeps_done += 1
     return d * COST_UNIT
 
@@ -362,9 +466,9 @@ def q_costs(op: FactoredMDP, C: np.ndarray) -> np.ndarray:
     """Q as expected cost [steps] of each (state, action), float32 (N, M); inf = not allowed,
     0 in final states."""
     out = np.empty((op.n_states, op.n_actions), dtype=np.float32)
-    _sweep_kernel(C, op.terminal, op.teleport, *_args(op), round(1.0 / COST_UNIT), SATURATED, out,
-                  op.hint.copy(), op.nbr_ptr, op.nbr_off, 0, op.eval_stamp.copy(),
-                  op.change_stamp.copy(), _NO_Q)
+    _sweep_kernel(C, op.terminal, op.teleport, *_args(op), SATURATED, out, op.hint.copy(),
+                  op.nbr_ptr, op.nbr_off, 0, op.eval_stamp.copy(), op.change_stamp.copy(),
+                  _NO_Q)
     out *= COST_UNIT
     return out
 

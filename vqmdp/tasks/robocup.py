@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..mdp.factored import OUT, FactorTables
+from ..mdp.factored import LOST, OUT, FactorTables
 
 # Sec. 6.1.2: the carpet inside the walls is 4.2 m by 2.7 m; each goalmouth 600 mm across and
 # 300 mm deep, the sky-blue goal at +x, the yellow one at -x.
@@ -182,11 +182,16 @@ def _pose_outcomes(ex, ey, et, px, py, pt, dx, dy, dth, out):
 
 
 @numba.njit(cache=True)
-def _ball_outcomes(er, ep, pr, pp, dx, dy, dth, out):
+def _ball_outcomes(er, ep, pr, pp, dx, dy, dth, lost_beyond_phi, out):
     for n in range(pr.size):
         r, p = ball_motion(pr[n], pp[n], dx, dy, dth)
         h, l = interval(er, r), interval(ep, p)
-        out[n] = -1 if (h < 0 or l < 0) else h * 1024 + l
+        if h >= 0 and l >= 0:
+            out[n] = h * 1024 + l
+        elif lost_beyond_phi and l < 0 and r >= er[0]:
+            out[n] = LOST  # out of view, not touching: a ball-invisible state
+        else:
+            out[n] = OUT
 
 
 def pose_table(ex, ey, et, displacements, samples: int = 100_000, cutoff: float = 0.01,
@@ -220,11 +225,13 @@ def pose_table(ex, ey, et, displacements, samples: int = 100_000, cutoff: float 
 
 
 def relative_ball_table(er, ep, displacements, samples: int = 10_000, cutoff: float = 0.01,
-                        seed: int = 1):
+                        seed: int = 1, lost_beyond_phi: bool = False):
     """P_ball(h', l' | h, l, a) (Eq. 6.10) on r edges ``er`` and phi edges ``ep``, one row
     block per (action, r interval, phi interval): arrays (ptr, h', l', p); h' = -1 (``OUT``)
     is "out": the ball leaves the state space, which Eq. 6.12 makes an action that is not
-    allowed. It does not depend on the robot's pose."""
+    allowed. It does not depend on the robot's pose. ``lost_beyond_phi`` (the goalkeeper,
+    App. C): a ball outside the phi range and not nearer than the first r edge is out of view,
+    h' = l' = -2 (``LOST``), rather than out."""
     rng = np.random.default_rng(seed)
     M, nr, nph = displacements.shape[0], er.size - 1, ep.size - 1
     ptr, hh, ll, pp = [0], [], [], []
@@ -234,11 +241,11 @@ def relative_ball_table(er, ep, displacements, samples: int = 10_000, cutoff: fl
             for l in range(nph):
                 pr = rng.uniform(er[h], er[h + 1], samples)
                 ph = rng.uniform(ep[l], ep[l + 1], samples)
-                _ball_outcomes(er, ep, pr, ph, *displacements[a], keys)
+                _ball_outcomes(er, ep, pr, ph, *displacements[a], lost_beyond_phi, keys)
                 values, p = _cut(keys, samples, cutoff)
-                out = values < 0
-                hh.append(np.where(out, OUT, values // 1024))
-                ll.append(np.where(out, OUT, values % 1024))
+                out = values < 0  # OUT or LOST, the key itself
+                hh.append(np.where(out, values, values // 1024))
+                ll.append(np.where(out, values, values % 1024))
                 pp.append(p)
                 ptr.append(ptr[-1] + values.size)
     return (np.array(ptr, dtype=np.int64), _concat(hh, np.int32), _concat(ll, np.int32),
@@ -247,11 +254,12 @@ def relative_ball_table(er, ep, displacements, samples: int = 10_000, cutoff: fl
 
 def factor_tables(edges, displacements, robot_samples: int = 100_000,
                   ball_samples: int = 10_000, cutoff: float = 0.01,
-                  seed: int = 0) -> FactorTables:
+                  seed: int = 0, lost_beyond_phi: bool = False) -> FactorTables:
     """Both tables of a (x, y, theta, r, phi) grid with axis ``edges`` (five arrays); the ball
     table's seed is ``seed + 1``."""
     ex, ey, et, er, ep = edges
     robot = pose_table(ex, ey, et, displacements, robot_samples, cutoff, seed)
-    ball = relative_ball_table(er, ep, displacements, ball_samples, cutoff, seed + 1)
+    ball = relative_ball_table(er, ep, displacements, ball_samples, cutoff, seed + 1,
+                               lost_beyond_phi)
     shape = tuple(e.size - 1 for e in edges)
     return FactorTables(shape, *robot, *ball)
