@@ -89,10 +89,31 @@ class FactorTables:
                              "phi_index": key % nph, "r_index_next": self.ball_h,
                              "phi_index_next": self.ball_l, "p_ball": self.ball_p})
 
+    def of_actions(self, sources) -> FactorTables:
+        """The tables whose action a has the rows of action ``sources[a]`` (repeats of an
+        action share its Monte Carlo rows)."""
+        nt, n_ball = self.shape[2], self.shape[3] * self.shape[4]
+        sources = np.asarray(sources, dtype=np.int64)
+        robot = _select_blocks(self.robot_ptr, (self.robot_di, self.robot_dj, self.robot_k,
+                                                self.robot_p), sources, nt)
+        ball = _select_blocks(self.ball_ptr, (self.ball_h, self.ball_l, self.ball_p), sources,
+                              n_ball)
+        return FactorTables(self.shape, *robot, *ball)
+
     def ball_allowed(self) -> np.ndarray:
         """(M, n_r, n_phi): ``allowed_blocks`` of the ball table."""
         return allowed_blocks(self.ball_ptr, self.ball_h).reshape(
             self.n_actions, self.shape[3], self.shape[4])
+
+
+def _select_blocks(ptr, arrays, sources, per_action: int):
+    """CSR (ptr, *arrays) with the row blocks of the actions ``sources``, in that order."""
+    blocks = (sources[:, None] * per_action + np.arange(per_action)[None]).ravel()
+    sizes = np.diff(ptr)[blocks]
+    rows = np.concatenate([np.arange(ptr[b], ptr[b + 1]) for b in blocks]) if blocks.size \
+        else np.zeros(0, dtype=np.int64)
+    new_ptr = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    return (new_ptr, *(a[rows] for a in arrays))
 
 
 def allowed_blocks(ptr, first_values) -> np.ndarray:
