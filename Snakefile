@@ -37,6 +37,11 @@ include: "workflow/rules/ball/compress.smk"
 include: "workflow/rules/ball/tabulate.smk"
 include: "workflow/rules/ball/figures.smk"
 
+include: "workflow/rules/goalkeeper/common.smk"
+include: "workflow/rules/goalkeeper/tables.smk"
+include: "workflow/rules/goalkeeper/value_iteration.smk"
+include: "workflow/rules/goalkeeper/figures.smk"
+
 include: "workflow/rules/scoring/common.smk"
 include: "workflow/rules/scoring/tables.smk"
 include: "workflow/rules/scoring/value_iteration.smk"

@@ -109,6 +109,14 @@ ball:                              # going to ball, thesis Sec. 6.2: made on dem
     n_trials: 50
     seed: 0
     noise: {position_mm: 233.0, theta_deg: 6.5, ball_distance_rel: 0.3, ball_phi_deg: 0.0}
+goalkeeper:                        # RoboCup goalkeeper, thesis App. C: made on demand
+  in_all: false                    # snakemake --cores 2 goalkeeper (minutes; see results/README.md)
+  grid: thesis                     # Table C.1(a) (2,980,152 states); 'coarse' (1,080) for tests
+  action_set: distinct             # the 40 distinct actions; 'with_repeats': 44, Table C.3's a34-a37 again
+  tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0}
+  initial_values: zero             # Fig. 2.5 from V = 0; 'saturated' starts at 655.35 steps
+  max_sweeps: 3000
+  evaluation: {n_trials: 5000, max_steps: 200, seed: 0}   # beyond the thesis: rates per final kind
 scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: made on demand
   in_all: false                    # snakemake --cores 2 scoring (minutes; see results/README.md)
   grid: thesis                     # Table 6.12 (610,829,100 states); 'coarse' (72,900) for tests

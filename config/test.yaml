@@ -89,6 +89,14 @@ ball:                              # the coarse grid (6,300 states): the whole c
     n_trials: 10
     seed: 0
     noise: {position_mm: 233.0, theta_deg: 6.5, ball_distance_rel: 0.3, ball_phi_deg: 0.0}
+goalkeeper:                        # the coarse grid (1,080 states): the chain in seconds
+  in_all: false
+  grid: coarse
+  action_set: distinct
+  tables: {robot_samples: 4000, ball_samples: 2000, cutoff: 0.01, seed: 0}
+  initial_values: zero
+  max_sweeps: 3000
+  evaluation: {n_trials: 300, max_steps: 200, seed: 0}
 scoring:                           # the coarse grid (72,900 8-D states): the chain in seconds
   in_all: false
   grid: coarse

@@ -45,7 +45,8 @@ def _dry_run(directory, targets):
 def planned(tmp_path_factory):
     """One dry run of every task's targets (each job is planned once, whichever target asks)."""
     return _dry_run(tmp_path_factory.mktemp("dry"),
-                    ["all", "ball", "scoring", *CHAPTER4_TARGETS, *BASELINE_TARGETS, *ACROBOT_TARGETS])
+                    ["all", "ball", "scoring", "goalkeeper", *CHAPTER4_TARGETS, *BASELINE_TARGETS,
+                     *ACROBOT_TARGETS])
 
 
 @needs_snakemake
@@ -77,6 +78,7 @@ def test_dry_run_plans_the_baseline_targets(planned, tmp_path):
     # not in the default target unless puddle.baselines.in_all
     plain, _ = _dry_run(tmp_path, ["all"])
     assert "puddle_peers" not in plain and "acrobot_" not in plain and "ball_" not in plain
+    assert "goalkeeper_" not in plain
 
 
 @needs_snakemake
@@ -107,6 +109,17 @@ def test_dry_run_plans_the_scoring_targets(planned):
                  "scoring_figures_5d"):
         assert count(rule) == 1, rule
     assert "results/scoring/table6_14.csv" in out and "results/scoring/fig6_26.png" in out
+
+
+@needs_snakemake
+def test_dry_run_plans_the_goalkeeper_targets(planned):
+    out, count = planned
+    for rule in ("goalkeeper_tables", "goalkeeper_value_iteration", "goalkeeper_figures"):
+        assert count(rule) == 1, rule
+    for name in ("tableC_2.csv", "figC_4.csv", "figC_4.png", "figC_5.png", "figC_6.png",
+                 "evaluation.csv"):
+        assert f"results/goalkeeper/{name}" in out, name
+    assert "results/benchmarks/goalkeeper/value_iteration.tsv" in out
 
 
 @needs_snakemake
@@ -181,7 +194,7 @@ def test_rules_live_in_one_folder_per_task():
     top = ROOT / "workflow" / "rules"
     assert sorted(p.name for p in top.glob("*.smk")) == ["common.smk"]
     tasks = sorted(p.name for p in top.iterdir() if p.is_dir())
-    assert tasks == ["acrobot", "ball", "puddle", "scoring"]
+    assert tasks == ["acrobot", "ball", "goalkeeper", "puddle", "scoring"]
     for task in tasks:
         assert (top / task / "common.smk").exists()
     snakefile = (ROOT / "Snakefile").read_text()

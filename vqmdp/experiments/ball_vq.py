@@ -77,27 +77,16 @@ def compress_blocking(tables_path, vi_path, widths, csv_path, labels_path, n_par
     costs = store.read_array(vi_path, "costs")
     M = len(tb.ACTIONS)
     d = distortion(grid, op, costs, policy)
-    part = Partition.even(grid.shape, 2, n_parts)
     starts = sim.random_starts(grid, n_trials, start_distribution, seed, op.terminal)
     base = sim.run(policy, grid, starts, max_steps, terminal=op.terminal)
-    labels, entropy, t0 = {}, [], time.perf_counter()
-    per_part = []
-    for j in range(n_parts):
-        states = part.states(j)
-        blocking = Blocking(part.part_shape(j), tuple(widths))
-        entropy.append(normalised_entropy(policy[states], blocking, M))
-        table = blocking.vectors(d[states])
-        cs = [c for c in stops if c <= blocking.n_vectors]
-        clusterings = pnn(table, cs)
-        per_part.append((blocking, clusterings))
-        for c, cl in clusterings.items():
-            labels[f"p{j}_n{c}"] = cl.assignment.astype(np.int32)
+    t0 = time.perf_counter()
+    part, per_part, entropy, labels = partitioned_pnn(d, policy, grid.shape, widths, n_parts,
+                                                      stops, M)
     pnn_seconds = time.perf_counter() - t0
     rows = []
     n_vectors = per_part[0][0].n_vectors
     for c in [c for c in stops if c <= n_vectors]:
-        sub = [VQMap.from_clustering(cl[c], blk, M) for blk, cl in per_part]
-        vq = PartitionedMap(part, sub)
+        vq = partitioned_map(part, per_part, c, M)
         vq_policy = vq.to_policy()
         tr = sim.run(vq_policy, grid, starts, max_steps, terminal=op.terminal)
         both = base.success & tr.success
@@ -119,6 +108,31 @@ def compress_blocking(tables_path, vi_path, widths, csv_path, labels_path, n_par
     np.savez_compressed(labels_path, **labels)
     log.info("%s: PNN %.1f s, %d maps", blocking_name(widths), pnn_seconds, len(rows))
     return df
+
+
+def partitioned_pnn(d, policy, shape, widths, n_parts: int, stops, n_actions: int):
+    """PNN per partition along theta (Eq. 6.13) of the distortions ``d`` (N, M) for one
+    blocking: (partition, [(blocking, {N_c: clustering})] per part, the parts' normalised
+    entropies of ``policy``, labels "p{part}_n{N_c}")."""
+    part = Partition.even(shape, 2, n_parts)
+    labels, entropy, per_part = {}, [], []
+    for j in range(n_parts):
+        states = part.states(j)
+        blocking = Blocking(part.part_shape(j), tuple(widths))
+        entropy.append(normalised_entropy(policy[states], blocking, n_actions))
+        table = blocking.vectors(d[states])
+        cs = [c for c in stops if c <= blocking.n_vectors]
+        clusterings = pnn(table, cs)
+        per_part.append((blocking, clusterings))
+        for c, cl in clusterings.items():
+            labels[f"p{j}_n{c}"] = cl.assignment.astype(np.int32)
+    return part, per_part, entropy, labels
+
+
+def partitioned_map(part, per_part, n_codewords: int, n_actions: int) -> PartitionedMap:
+    """The VQ map of ``partitioned_pnn``'s clusterings with ``n_codewords`` per part."""
+    return PartitionedMap(part, [VQMap.from_clustering(cl[n_codewords], blk, n_actions)
+                                 for blk, cl in per_part])
 
 
 def vq_map(tables_path, vi_path, widths, n_codewords: int, n_parts: int):

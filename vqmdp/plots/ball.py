@@ -76,8 +76,9 @@ def field_slice_of(edges, index_of, n_states, per_state, ball_xy=(0.0, -1200.0),
     return xs, ys, values
 
 
-def fig6_10(deltas, path):
-    """Fig. 6.10: the largest change of the cost-to-go in each sweep [steps], log scale."""
+def fig6_10(deltas, path, title="Value iteration: {sweeps} sweeps (Fig. 6.10)"):
+    """Fig. 6.10: the largest change of the cost-to-go in each sweep [steps], log scale;
+    ``title`` (with ``{sweeps}``) lets another task's figure reuse it (Fig. C.4)."""
     deltas = np.asarray(deltas, dtype=float)
     sweeps = np.arange(1, deltas.size + 1)
     keep = deltas > 0
@@ -89,7 +90,7 @@ def fig6_10(deltas, path):
     ax.set_ylabel("max value change [steps]")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    ax.set_title(f"Value iteration: {deltas.size} sweeps (Fig. 6.10)", fontsize=10)
+    ax.set_title(title.format(sweeps=deltas.size), fontsize=10)
     return save_figure(fig, path, dpi=120)
 
 

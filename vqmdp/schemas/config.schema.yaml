@@ -10,6 +10,8 @@ properties:
     $ref: "#/$defs/ball"
   scoring:
     $ref: "#/$defs/scoring"
+  goalkeeper:
+    $ref: "#/$defs/goalkeeper"
   puddle:
     description: Puddle world, thesis ch. 2, its VQ maps (ch. 3, 4) and baselines.
     type: object
@@ -490,6 +492,34 @@ $defs:
               theta_deg: {type: number, minimum: 0, description: "Mean heading error (thesis 6.5)."}
               ball_distance_rel: {type: number, minimum: 0, description: "Mean relative ball-distance error (thesis about 0.3)."}
               ball_phi_deg: {type: number, minimum: 0}
+  goalkeeper:
+    description: RoboCup goalkeeper, thesis App. C.
+    type: object
+    additionalProperties: false
+    required: [in_all, grid, action_set, tables, initial_values, max_sweeps, evaluation]
+    properties:
+      in_all: {type: boolean, description: "Whether the default target builds the goalkeeper's tables, map and figures."}
+      grid: {enum: [thesis, coarse], description: "Table C.1(a)'s grid or a coarse one for tests."}
+      action_set: {enum: [distinct, with_repeats], description: "Table C.3 read as 40 distinct actions, or 44 with its repeats of a34-a37."}
+      tables:
+        type: object
+        additionalProperties: false
+        required: [robot_samples, ball_samples, cutoff, seed]
+        properties:
+          robot_samples: {type: integer, minimum: 100, description: "Monte Carlo samples per (action, theta interval); thesis 1e5."}
+          ball_samples: {type: integer, minimum: 100, description: "Samples per (action, r, phi interval); thesis 1e4."}
+          cutoff: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "Transitions below this probability are dropped (thesis 0.01)."}
+          seed: {type: integer, minimum: 0}
+      initial_values: {enum: [zero, saturated]}
+      max_sweeps: {type: integer, minimum: 1}
+      evaluation:
+        type: object
+        additionalProperties: false
+        required: [n_trials, max_steps, seed]
+        properties:
+          n_trials: {type: integer, minimum: 1, description: "Random starts per start set (all non-final states; ball-invisible ones)."}
+          max_steps: {type: integer, minimum: 1, description: "A trial still going after this many actions times out."}
+          seed: {type: integer, minimum: 0}
   scoring:
     description: RoboCup scoring by two robots, thesis Sec. 6.3-6.6.
     type: object

@@ -1,0 +1,20 @@
+# RoboCup goalkeeper (thesis App. C): its config section, targets and store paths.
+
+GOALKEEPER = config.get("goalkeeper")
+GOALKEEPER_DIR = "results/goalkeeper"
+
+if GOALKEEPER:
+    from vqmdp.tasks.goalkeeper import grid_from as goalkeeper_grid_from
+
+    GOALKEEPER_GRID = goalkeeper_grid_from(GOALKEEPER["grid"],
+                                           GOALKEEPER["action_set"]).to_dict()
+    GOALKEEPER_TARGETS = [f"{GOALKEEPER_DIR}/{name}" for name in
+                          ["tableC_1_robot.csv", "tableC_1_ball.csv", "tableC_2.csv",
+                           "figC_4.csv", "figC_4_times.csv", "figC_4.png", "figC_5.png",
+                           "figC_6.png", "evaluation.csv"]]
+    if GOALKEEPER["in_all"]:
+        ALL_TARGETS += GOALKEEPER_TARGETS
+
+    rule goalkeeper:
+        input:
+            GOALKEEPER_TARGETS,
