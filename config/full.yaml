@@ -115,6 +115,14 @@ ball:                              # going to ball, thesis Sec. 6.2: made on dem
     n_trials: 50
     seed: 0
     noise: {position_mm: 233.0, theta_deg: 6.5, ball_distance_rel: 0.3, ball_phi_deg: 0.0}
+goalkeeper:                        # RoboCup goalkeeper, thesis App. C
+  in_all: true
+  grid: thesis                     # Table C.1(a) (2,980,152 states)
+  action_set: distinct             # the 40 distinct actions; 'with_repeats': 44
+  tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0}
+  initial_values: zero
+  max_sweeps: 3000
+  evaluation: {n_trials: 5000, max_steps: 200, seed: 0}
 scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6
   in_all: true
   grid: thesis

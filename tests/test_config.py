@@ -32,7 +32,7 @@ def full():
 def test_shipped_configs_pass():
     for path in ("config.yaml", "config/test.yaml", "config/full.yaml"):
         cfg = load_config(ROOT / path)
-        assert set(cfg) == {"puddle", "acrobot", "ball", "scoring"}
+        assert set(cfg) == {"puddle", "acrobot", "ball", "scoring", "goalkeeper"}
         assert {"vq", "baselines"} <= set(cfg["puddle"])            # the puddle world's own
         assert set(cfg["puddle"]["vq"]["maps"]) <= set(cfg["puddle"]["n"])
         assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]
@@ -122,8 +122,8 @@ def test_bad_values_name_the_key(base, dotted, value, key, words):
 
 def test_unknown_top_level_key(base):
     cfg = copy.deepcopy(base)
-    cfg["goalkeeper"] = {}
-    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['goalkeeper'\]"):
+    cfg["penalty_kick"] = {}
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['penalty_kick'\]"):
         validate_config(cfg)
 
 
