@@ -41,6 +41,7 @@ include: "workflow/rules/goalkeeper/common.smk"
 include: "workflow/rules/goalkeeper/tables.smk"
 include: "workflow/rules/goalkeeper/value_iteration.smk"
 include: "workflow/rules/goalkeeper/figures.smk"
+include: "workflow/rules/goalkeeper/compress.smk"
 
 include: "workflow/rules/scoring/common.smk"
 include: "workflow/rules/scoring/tables.smk"

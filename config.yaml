@@ -117,6 +117,7 @@ goalkeeper:                        # RoboCup goalkeeper, thesis App. C: made on 
   initial_values: zero             # Fig. 2.5 from V = 0; 'saturated' starts at 655.35 steps
   max_sweeps: 3000
   evaluation: {n_trials: 5000, max_steps: 200, seed: 0}   # beyond the thesis: rates per final kind
+  vq: {n_parts: 3, min_elements: 100, max_elements: 5000, n_blockings: 4}   # PNN on the 4 blockings of least entropy
 scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: made on demand
   in_all: false                    # snakemake --cores 2 scoring (minutes; see results/README.md)
   grid: thesis                     # Table 6.12 (610,829,100 states); 'coarse' (72,900) for tests

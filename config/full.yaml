@@ -123,6 +123,7 @@ goalkeeper:                        # RoboCup goalkeeper, thesis App. C
   initial_values: zero
   max_sweeps: 3000
   evaluation: {n_trials: 5000, max_steps: 200, seed: 0}
+  vq: {n_parts: 3, min_elements: 100, max_elements: 5000, n_blockings: 4}
 scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6
   in_all: true
   grid: thesis

@@ -97,6 +97,7 @@ goalkeeper:                        # the coarse grid (1,080 states): the chain i
   initial_values: zero
   max_sweeps: 3000
   evaluation: {n_trials: 300, max_steps: 200, seed: 0}
+  vq: {n_parts: 3, min_elements: 4, max_elements: 50, n_blockings: 3}
 scoring:                           # the coarse grid (72,900 8-D states): the chain in seconds
   in_all: false
   grid: coarse

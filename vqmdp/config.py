@@ -60,6 +60,8 @@ def validate_config(config: dict, schema_path=None) -> dict:
         _check_acrobot(config["acrobot"])
     if "ball" in config:
         _check_ball(config["ball"])
+    if "goalkeeper" in config:
+        _check_goalkeeper(config["goalkeeper"])
     return config
 
 
@@ -229,5 +231,21 @@ def _check_ball(cfg: dict) -> None:
         raise ConfigError("config key 'ball.vq.min_elements': larger than ball.vq.max_elements")
     if not blockings(grid, vq["n_parts"], vq["min_elements"], vq["max_elements"]):
         raise ConfigError(f"config key 'ball.vq.min_elements': no blocking of grid "
+                          f"{cfg['grid']!r} has between {vq['min_elements']} and "
+                          f"{vq['max_elements']} elements")
+
+
+def _check_goalkeeper(cfg: dict) -> None:
+    from .tasks.ball_blockings import blockings
+    from .tasks.goalkeeper import blocking_width_choices, grid_from
+
+    grid = grid_from(cfg["grid"])
+    vq = cfg["vq"]
+    if grid.n_theta % vq["n_parts"]:
+        raise ConfigError(f"config key 'goalkeeper.vq.n_parts': {vq['n_parts']} does not divide "
+                          f"the {grid.n_theta} theta intervals of grid {cfg['grid']!r}")
+    if not blockings(grid, vq["n_parts"], vq["min_elements"], vq["max_elements"],
+                     blocking_width_choices(grid, vq["n_parts"])):
+        raise ConfigError(f"config key 'goalkeeper.vq.min_elements': no blocking of grid "
                           f"{cfg['grid']!r} has between {vq['min_elements']} and "
                           f"{vq['max_elements']} elements")

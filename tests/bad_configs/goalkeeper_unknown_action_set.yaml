@@ -252,6 +252,11 @@ goalkeeper:
     n_trials: 300
     max_steps: 200
     seed: 0
+  vq:
+    n_parts: 3
+    min_elements: 4
+    max_elements: 50
+    n_blockings: 3
 scoring:
   in_all: false
   grid: coarse

@@ -496,7 +496,7 @@ $defs:
     description: RoboCup goalkeeper, thesis App. C.
     type: object
     additionalProperties: false
-    required: [in_all, grid, action_set, tables, initial_values, max_sweeps, evaluation]
+    required: [in_all, grid, action_set, tables, initial_values, max_sweeps, evaluation, vq]
     properties:
       in_all: {type: boolean, description: "Whether the default target builds the goalkeeper's tables, map and figures."}
       grid: {enum: [thesis, coarse], description: "Table C.1(a)'s grid or a coarse one for tests."}
@@ -520,6 +520,15 @@ $defs:
           n_trials: {type: integer, minimum: 1, description: "Random starts per start set (all non-final states; ball-invisible ones)."}
           max_steps: {type: integer, minimum: 1, description: "A trial still going after this many actions times out."}
           seed: {type: integer, minimum: 0}
+      vq:
+        type: object
+        additionalProperties: false
+        required: [n_parts, min_elements, max_elements, n_blockings]
+        properties:
+          n_parts: {type: integer, minimum: 1, description: "Partitions along theta (as Eq. 6.13); must divide the theta intervals."}
+          min_elements: {type: integer, minimum: 1, description: "Fewest elements N_eps of a blocking's vector."}
+          max_elements: {type: integer, minimum: 1, description: "Most elements N_eps of a blocking's vector."}
+          n_blockings: {type: integer, minimum: 1, description: "How many blockings of least entropy are compressed by PNN."}
   scoring:
     description: RoboCup scoring by two robots, thesis Sec. 6.3-6.6.
     type: object

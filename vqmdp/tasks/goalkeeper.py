@@ -175,6 +175,14 @@ def grid_from(spec, action_set: str | None = None) -> GoalkeeperGrid:
     return grid
 
 
+def blocking_width_choices(grid: GoalkeeperGrid, n_parts: int):
+    """Every divisor of each axis of a partition along theta (``n_parts`` slabs), as the
+    blocking widths of the compressed maps (``tasks.ball_blockings.blockings``)."""
+    shape = list(grid.shape)
+    shape[2] //= n_parts
+    return tuple(tuple(w for w in range(1, n + 1) if n % w == 0) for n in shape)
+
+
 # ----------------------------------------------------------------------------- final states
 def goal_bearing(x, y, theta) -> np.ndarray:
     """phi_G [deg]: the direction of the goal's centre (2100, 0) from the forward axis."""

@@ -11,7 +11,8 @@ if GOALKEEPER:
     GOALKEEPER_TARGETS = [f"{GOALKEEPER_DIR}/{name}" for name in
                           ["tableC_1_robot.csv", "tableC_1_ball.csv", "tableC_2.csv",
                            "figC_4.csv", "figC_4_times.csv", "figC_4.png", "figC_5.png",
-                           "figC_6.png", "evaluation.csv"]]
+                           "figC_6.png", "evaluation.csv", "compression.csv",
+                           "compression_blockings.csv"]]
     if GOALKEEPER["in_all"]:
         ALL_TARGETS += GOALKEEPER_TARGETS
 
