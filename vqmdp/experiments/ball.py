@@ -15,12 +15,11 @@ import numpy as np
 import pandas as pd
 
 from .. import store
-from ..checkpoint import fingerprint
 from ..mdp import factored as fm
 from ..sim import ball as sim
 from ..tasks import ball as tb
 from ..tasks.ball_blockings import grid_from
-from .factored_vi import factored_value_iterate
+from .factored_vi import sweep_tables, value_iterate_tables
 
 log = logging.getLogger(__name__)
 
@@ -73,10 +72,9 @@ def value_iterate(tables_path, path, initial: str, max_sweeps: int,
     """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta and time
     per sweep."""
     grid, op = load_operator(tables_path)
-    return factored_value_iterate(op, path, fingerprint(tables=store.read_attrs(tables_path),
-                                                        initial=initial, code=code),
-                                  initial, max_sweeps, checkpoint_every_seconds,
-                                  attrs={"task": "ball", "grid": grid.to_dict()})
+    return value_iterate_tables(op, tables_path, path, initial, max_sweeps,
+                                checkpoint_every_seconds, code,
+                                {"task": "ball", "grid": grid.to_dict()})
 
 
 def load_policy(vi_path):
@@ -86,16 +84,8 @@ def load_policy(vi_path):
 
 
 def fig6_10(vi_path, csv_path, times_path) -> pd.DataFrame:
-    """Delta per sweep (``csv_path``, the same on every run) and the wall-clock time of each
-    sweep (``times_path``, which differs from run to run and machine to machine)."""
-    deltas = store.read_array(vi_path, "deltas")
-    seconds = store.read_array(vi_path, "seconds")
-    sweep = np.arange(1, deltas.size + 1)
-    df = pd.DataFrame({"sweep": sweep, "delta_steps": deltas})
-    df.to_csv(csv_path, index=False, float_format="%.6g")
-    pd.DataFrame({"sweep": sweep, "seconds": seconds, "elapsed_s": np.cumsum(seconds)}).to_csv(
-        times_path, index=False, float_format="%.6g")
-    return df
+    """Delta per sweep and the wall-clock time of each sweep (``sweep_tables``)."""
+    return sweep_tables(vi_path, csv_path, times_path)
 
 
 def table6_4(tables_path, vi_path, csv_path) -> pd.DataFrame:

@@ -1,14 +1,16 @@
 """Value iteration of a factored MDP (``mdp.factored``), store to store, checkpointed beside
-its output: the going-to-ball map (Sec. 6.2) and the 5-D scoring map (Sec. 6.4.9)."""
+its output: the going-to-ball map (Sec. 6.2), the 5-D scoring map (Sec. 6.4.9) and the
+goalkeeper's (App. C)."""
 from __future__ import annotations
 
 import logging
 import time
 
 import numpy as np
+import pandas as pd
 
 from .. import store
-from ..checkpoint import ResumableSweeps
+from ..checkpoint import ResumableSweeps, fingerprint
 from ..mdp import factored as fm
 from ..samap import StateActionMap
 
@@ -55,3 +57,25 @@ def factored_value_iterate(op: fm.FactoredMDP, path, fingerprint: str, initial: 
                                        **(attrs or {})))
     sweeps.finish()
     return res
+
+
+def value_iterate_tables(op: fm.FactoredMDP, tables_path, path, initial: str, max_sweeps: int,
+                         checkpoint_every_seconds: float, code: str, attrs: dict):
+    """``factored_value_iterate`` of the operator read from the tables store ``tables_path``,
+    fingerprinted by that store's attributes, ``initial`` and the ``code`` hash."""
+    return factored_value_iterate(op, path, fingerprint(tables=store.read_attrs(tables_path),
+                                                        initial=initial, code=code),
+                                  initial, max_sweeps, checkpoint_every_seconds, attrs=attrs)
+
+
+def sweep_tables(vi_path, csv_path, times_path) -> pd.DataFrame:
+    """Delta per sweep (``csv_path``, the same on every run) and the wall-clock time of each
+    sweep (``times_path``, which differs from run to run and machine to machine)."""
+    deltas = store.read_array(vi_path, "deltas")
+    seconds = store.read_array(vi_path, "seconds")
+    sweep = np.arange(1, deltas.size + 1)
+    df = pd.DataFrame({"sweep": sweep, "delta_steps": deltas})
+    df.to_csv(csv_path, index=False, float_format="%.6g")
+    pd.DataFrame({"sweep": sweep, "seconds": seconds, "elapsed_s": np.cumsum(seconds)}).to_csv(
+        times_path, index=False, float_format="%.6g")
+    return df

@@ -11,11 +11,10 @@ import numpy as np
 import pandas as pd
 
 from .. import store
-from ..checkpoint import fingerprint
 from ..mdp import factored as fm
 from ..sim import goalkeeper as sim
 from ..tasks import goalkeeper as tg
-from .factored_vi import factored_value_iterate
+from .factored_vi import sweep_tables, value_iterate_tables
 
 log = logging.getLogger(__name__)
 
@@ -73,10 +72,9 @@ def value_iterate(tables_path, path, initial: str, max_sweeps: int,
     """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta and time
     per sweep."""
     grid, op = load_operator(tables_path)
-    return factored_value_iterate(op, path, fingerprint(tables=store.read_attrs(tables_path),
-                                                        initial=initial, code=code),
-                                  initial, max_sweeps, checkpoint_every_seconds,
-                                  attrs={"task": "goalkeeper", "grid": grid.to_dict()})
+    return value_iterate_tables(op, tables_path, path, initial, max_sweeps,
+                                checkpoint_every_seconds, code,
+                                {"task": "goalkeeper", "grid": grid.to_dict()})
 
 
 def load_policy(vi_path):
@@ -86,15 +84,8 @@ def load_policy(vi_path):
 
 
 def figC_4(vi_path, csv_path, times_path) -> pd.DataFrame:
-    """Delta per sweep (``csv_path``) and the wall-clock time of each sweep (``times_path``)."""
-    deltas = store.read_array(vi_path, "deltas")
-    seconds = store.read_array(vi_path, "seconds")
-    sweep = np.arange(1, deltas.size + 1)
-    df = pd.DataFrame({"sweep": sweep, "delta_steps": deltas})
-    df.to_csv(csv_path, index=False, float_format="%.6g")
-    pd.DataFrame({"sweep": sweep, "seconds": seconds, "elapsed_s": np.cumsum(seconds)}).to_csv(
-        times_path, index=False, float_format="%.6g")
-    return df
+    """Fig. C.4: Delta per sweep and the wall-clock time of each sweep (``sweep_tables``)."""
+    return sweep_tables(vi_path, csv_path, times_path)
 
 
 def tableC_2(tables_path, vi_path, csv_path) -> pd.DataFrame:

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..grid import Axis, Grid
+from ..grid import Grid
 from ..mdp.factored import FactorTables
 from . import robocup
-from .robocup import (FIELD_X, FIELD_Y, GOAL, ActionTable, interval, pose_table,
-                      relative_ball_table, wrap_deg)
+from .robocup import (FIELD_X, FIELD_Y, GOAL, ActionTable, interval, pose_ball_grid,
+                      pose_table, relative_ball_table, wrap_deg)
 
 # Table 6.2: (delta_x [mm] to the right, delta_y [mm] forward, delta_theta [deg] to the left)
 ACTIONS = (
@@ -93,13 +93,8 @@ class BallGrid:
 
     @property
     def grid(self) -> Grid:
-        return Grid((
-            Axis("x", np.linspace(*FIELD_X, self.n_x + 1)),
-            Axis("y", np.linspace(*FIELD_Y, self.n_y + 1)),
-            Axis("theta", np.linspace(-180.0, 180.0, self.n_theta + 1), periodic=True),
-            Axis("r", np.asarray(self.r_edges)),
-            Axis("phi", np.linspace(*self.phi_range, self.n_phi + 1)),
-        ))
+        return pose_ball_grid(FIELD_X, self.n_x, FIELD_Y, self.n_y, self.n_theta, self.r_edges,
+                              self.phi_range, self.n_phi)
 
     @property
     def shape(self) -> tuple[int, int, int, int, int]:

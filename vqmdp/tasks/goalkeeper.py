@@ -41,11 +41,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..grid import Axis, Grid
+from ..grid import Grid
 from ..mdp import factored as fm
 from . import robocup
 from .ball import ACTIONS as BALL_ACTIONS
-from .robocup import GOAL, ActionTable, interval, relative_ball, wrap_deg
+from .robocup import GOAL, ActionTable, interval, pose_ball_grid, relative_ball, wrap_deg
 
 # Table C.3: (delta_x [mm] to the right, delta_y [mm] forward, delta_theta [deg] to the left)
 ADDED_ACTIONS = (
@@ -105,13 +105,8 @@ class GoalkeeperGrid:
     @property
     def grid(self) -> Grid:
         """The visible states' grid (the invisible block is outside it)."""
-        return Grid((
-            Axis("x", np.linspace(*self.x_range, self.n_x + 1)),
-            Axis("y", np.linspace(*self.y_range, self.n_y + 1)),
-            Axis("theta", np.linspace(-180.0, 180.0, self.n_theta + 1), periodic=True),
-            Axis("r", np.asarray(self.r_edges)),
-            Axis("phi", np.linspace(*self.phi_range, self.n_phi + 1)),
-        ))
+        return pose_ball_grid(self.x_range, self.n_x, self.y_range, self.n_y, self.n_theta,
+                              self.r_edges, self.phi_range, self.n_phi)
 
     @property
     def shape(self) -> tuple[int, int, int, int, int]:

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from ..grid import Axis, Grid
 from ..mdp.factored import LOST, OUT, FactorTables
 
 # Sec. 6.1.2: the carpet inside the walls is 4.2 m by 2.7 m; each goalmouth 600 mm across and
@@ -89,6 +90,18 @@ class ActionTable:
         """The actions of ``names``, in that order (a robot's own set, Table 6.11)."""
         rows = [self.index(n) for n in names]
         return ActionTable(tuple(names), self.displacements[rows], self.kick_targets[rows])
+
+
+def pose_ball_grid(x_range, n_x, y_range, n_y, n_theta, r_edges, phi_range, n_phi) -> Grid:
+    """The (x, y, theta, r, phi) grid of a robot and the ball it sees: uniform x, y, phi
+    intervals, theta around the circle, r on its edges."""
+    return Grid((
+        Axis("x", np.linspace(*x_range, n_x + 1)),
+        Axis("y", np.linspace(*y_range, n_y + 1)),
+        Axis("theta", np.linspace(-180.0, 180.0, n_theta + 1), periodic=True),
+        Axis("r", np.asarray(r_edges)),
+        Axis("phi", np.linspace(*phi_range, n_phi + 1)),
+    ))
 
 
 # ----------------------------------------------------------------------------- motion
