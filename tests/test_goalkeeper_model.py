@@ -227,3 +227,17 @@ def test_repeated_actions_change_nothing():
     p40 = fm.greedy(fm.q_costs(op40, r40.costs), op40.terminal)
     p44 = fm.greedy(fm.q_costs(op44, r44.costs), op44.terminal)
     np.testing.assert_array_equal(p40, p44)
+
+
+@pytest.mark.slow
+def test_thesis_scale_value_iteration_reaches_delta_zero():
+    """Table C.1 at full size: the tables, and value iteration from V = 0 to Delta = 0 with
+    nothing saturated (leaving S is penalised, never forbidden)."""
+    tables = tg.factor_tables(THESIS)
+    assert (tables.ball_h == fm.LOST).any() and (tables.ball_h == fm.OUT).any()
+    op = tg.operator(THESIS, tables)
+    assert op.n_states == 2_980_152
+    res = fm.value_iteration(op, "zero")
+    assert res.converged and res.deltas[-1] == 0
+    assert res.costs.max() < fm.SATURATED
+    np.testing.assert_array_equal(res.costs[op.terminal], op.terminal_cost[op.terminal])
