@@ -253,40 +253,6 @@ def _store(C, s, new, ascending):
 
 
 @numba.njit(cache=True)
-def _penalised_cost(C, s_block, blk, i, j, visible, whole, shape, n_grid, rptr, rkey, roff,
-                    rblk, rdi, rdj, rp, b0, b1, boff, bp, p_out, p_lost, step_units, out_cost,
-                    lost_cost, invisible_cost, best, cut):
-    """An action's cost [units] where a successor may leave S, the ball may be lost from view
-    or the state is ball-invisible (the goalkeeper's options); stops above ``best`` when
-    ``cut``."""
-    nx, ny = shape[0], shape[1]
-    q = step_units
-    for rr in range(rptr[rkey], rptr[rkey + 1]):
-        if not whole:
-            i2, j2 = i + rdi[rr], j + rdj[rr]
-            if i2 < 0 or i2 >= nx or j2 < 0 or j2 >= ny:
-                q += rp[rr] * out_cost  # the pose leaves S: the trial ends
-                if q > best and cut:
-                    break
-                continue
-        b2 = blk + rblk[rr]
-        if visible:
-            base = s_block + roff[rr]
-            acc = 0.0
-            for bb in range(b0, b1):
-                acc += bp[bb] * C[base + boff[bb]]
-            acc += p_out * out_cost
-            if p_lost > 0.0:
-                acc += p_lost * (lost_cost + invisible_cost[b2] + C[n_grid + b2])
-            q += rp[rr] * acc
-        else:
-            q += rp[rr] * (invisible_cost[b2] + C[n_grid + b2])
-        if q > best and cut:
-            break
-    return q
-
-
-@numba.njit(cache=True)
 def _backup(C, s, s_block, blk, i, j, k, h, l, visible, terminal, shape, n_grid, rptr, roff,
             rblk, rdi, rdj, rp, bptr, bend, boff, bp, bout, blost, ball_ok, di_min, di_max,
             dj_min, dj_max, step_units, out_cost, lost_cost, invisible_cost, saturated, Q, hint,
@@ -330,11 +296,29 @@ def _backup(C, s, s_block, blk, i, j, k, h, l, visible, terminal, shape, n_grid,
                     q += rp[rr] * acc
                     if q > best and not fill_q:
                         break
-            else:
-                q = _penalised_cost(C, s_block, blk, i, j, visible, whole, shape, n_grid, rptr,
-                                    rkey, roff, rblk, rdi, rdj, rp, b0, b1, boff, bp, p_out,
-                                    p_lost, step_units, out_cost, lost_cost, invisible_cost,
-                                    best, not fill_q)
+            else:  # the goalkeeper's options: leaving S, losing the ball, invisible states
+                for rr in range(rptr[rkey], rptr[rkey + 1]):
+                    if not whole:
+                        i2, j2 = i + rdi[rr], j + rdj[rr]
+                        if i2 < 0 or i2 >= nx or j2 < 0 or j2 >= ny:
+                            q += rp[rr] * out_cost  # the pose leaves S: the trial ends
+                            if q > best and not fill_q:
+                                break
+                            continue
+                    b2 = blk + rblk[rr]
+                    if visible:
+                        base = s_block + roff[rr]
+                        acc = 0.0
+                        for bb in range(b0, b1):
+                            acc += bp[bb] * C[base + boff[bb]]
+                        acc += p_out * out_cost
+                        if p_lost > 0.0:
+                            acc += p_lost * (lost_cost + invisible_cost[b2] + C[n_grid + b2])
+                        q += rp[rr] * acc
+                    else:
+                        q += rp[rr] * (invisible_cost[b2] + C[n_grid + b2])
+                    if q > best and not fill_q:
+                        break
         if fill_q:
             Q[s, a] = q
             continue
