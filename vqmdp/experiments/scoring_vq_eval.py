@@ -64,7 +64,7 @@ class Evaluation:
 
 
 def _maps(manifest) -> tuple[dict, list[dict]]:
-    man = json.loads(open(manifest).read())
+    man = json.loads(Path(manifest).read_text())
     return man, man["maps"]
 
 
@@ -191,7 +191,7 @@ def export_chosen(vq_manifest, half_steps_csv, bin_path, json_path) -> dict:
     """The smallest-step VQ map as a robot stores it: omega at ceil(log2 N_c) bits a vector,
     then the codebook at ceil(log2 73) bits an element (Fig. 3.6, Eq. 6.22), zero-padded to
     whole bytes; the JSON says how to read it."""
-    man = json.loads(open(vq_manifest).read())
+    man = json.loads(Path(vq_manifest).read_text())
     chosen = chosen_maps(pd.read_csv(half_steps_csv))["smallest_step_vq"]
     path = _path_of(vq_manifest, chosen["half_step"])
     grid = ts.ScoringGrid.from_dict(man["grid"])
