@@ -181,18 +181,23 @@ sv.compress8(sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], n_codewords=16,
 
 
 def test_killed_by_sigkill_anywhere_it_resumes_bitwise(coarse, split_run, tmp_path):
-    """The job in a process of its own, killed (SIGKILL) at random moments while it saves a
-    checkpoint every 0.3 s inside its passes, then run again to the end: every stage and every half-step
-    map equals the uninterrupted run's."""
+    """The job in a process of its own, killed (SIGKILL) at random moments inside the passes
+    of three stages (it saves a checkpoint every 0.3 s), then run again to the end: every
+    stage and every half-step map equals the uninterrupted run's."""
     _, tables, vi8 = coarse
     env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "2"}
     args = [sys.executable, "-c", RUN, str(vi8), str(tables), str(tmp_path / "vq"),
             str(tmp_path / "split.json")]
+    work = tmp_path / "vq" / "vq8-state_value-split-16.work"
     rng = np.random.default_rng(3)
     kills = 0
-    for delay in rng.uniform(2.0, 12.0, 3):
+    for stage in (2, 8, 16):   # once the stage's first checkpoint is written, a random moment
         proc = subprocess.Popen(args, env=env, start_new_session=True)
-        time.sleep(delay)
+        deadline = time.monotonic() + 300
+        while proc.poll() is None and time.monotonic() < deadline \
+                and not (work / f".lloyd-{stage:04d}.checkpoint" / "latest").exists():
+            time.sleep(0.05)
+        time.sleep(rng.uniform(0.0, 0.6))
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             kills += 1
