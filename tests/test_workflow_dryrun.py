@@ -9,6 +9,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 CHAPTER4_TARGETS = ["results/puddle/fig4_1.png", "results/puddle/fig4_15.png",
@@ -21,7 +22,7 @@ BASELINE_TARGETS = [f"results/puddle/{name}" for name in
                      "fig3_18.png", "table3_2.csv", "fig4_16.png", "peers.png")]
 ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
                    ("table5_4.csv", "table5_5_times.csv", "table5_6.csv", "fig5_2.png", "fig5_4.png",
-                    "fig5_7.png", "fig5_15.png")]
+                    "fig5_7.png", "fig5_15.png", "table7_5.csv")]
 needs_snakemake = pytest.mark.skipif(shutil.which("snakemake") is None,
                                      reason="snakemake is not installed")
 
@@ -89,8 +90,10 @@ def test_dry_run_plans_the_acrobot_targets(planned):
     # config/test.yaml: maps normal and coarse_b, plus the 2-bit minimum map (no store)
     assert count("acrobot_transitions") == 2 and count("acrobot_value_iteration") == 2
     assert count("acrobot_evaluate") == 3
-    for rule in ("acrobot_table5_4", "acrobot_compress", "acrobot_vq_tables", "acrobot_figures"):
+    for rule in ("acrobot_table5_4", "acrobot_vq_tables", "acrobot_figures", "acrobot_measures"):
         assert count(rule) == 1, rule
+    # one VQ store per distortion measure (Table 7.5), whatever other tasks name {measure}
+    assert count("acrobot_compress") == 3
     assert "results/acrobot/map~minimum/evaluation.json" in out
     assert "results/logs/acrobot/map~normal/value_iteration.log" in out
 
@@ -244,13 +247,55 @@ def test_every_rule_has_its_script_log_and_benchmark():
     assert scripts == {f"{rule}.py" for _, rule, _ in rules}, "a script no rule runs"
 
 
-def test_report_captions_exist():
-    n_captions = 0
-    for smk in RULE_FILES:
-        for caption in re.findall(r'caption="([^"]+)"', smk.read_text()):
-            n_captions += 1
-            assert (smk.parent / caption).resolve().is_file(), f"{smk}: no caption {caption}"
-    assert n_captions >= 40
+@pytest.fixture(scope="module")
+def every_task_workflow(tmp_path_factory):
+    """The parsed workflow of config/test.yaml with every in_all set: all targets are listed."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import ConfigSettings, OutputSettings, ResourceSettings
+
+    config = yaml.safe_load((ROOT / "config" / "test.yaml").read_text())
+
+    def every(section):
+        for key, value in section.items():
+            if key == "in_all":
+                section[key] = True
+            elif isinstance(value, dict):
+                every(value)
+    every(config)
+    directory = tmp_path_factory.mktemp("every")
+    (directory / "every.yaml").write_text(yaml.safe_dump(config))
+    with SnakemakeApi(OutputSettings()) as api:
+        workflow = api.workflow(snakefile=ROOT / "Snakefile", workdir=directory,
+                                resource_settings=ResourceSettings(cores=1),
+                                config_settings=ConfigSettings(
+                                    configfiles=[directory / "every.yaml"]))._workflow
+        yield workflow
+
+
+@needs_snakemake
+def test_every_target_is_in_the_report_with_a_caption(every_task_workflow):
+    """Every target of the run (and the summary's) is marked for the report in its task's
+    category with a thesis section, and its caption file exists."""
+    from snakemake.io import get_flag_value, is_flagged
+
+    targets = every_task_workflow.globals["ALL_TARGETS"] + every_task_workflow.globals["SUMMARY_TARGETS"]
+    assert len(targets) >= 120
+    categories = every_task_workflow.globals["REPORT_CATEGORIES"]
+    unreported = []
+    for target in targets:
+        items = [item for rule in every_task_workflow.rules for item in rule.output
+                 if item.match(target)]
+        assert len(items) == 1, f"{target}: made by {len(items)} rules"
+        if not is_flagged(items[0], "report"):
+            unreported.append(target)
+            continue
+        flag = get_flag_value(items[0], "report")
+        task = target.split("/")[1]
+        assert flag.category == categories[task] and flag.subcategory, target
+        caption = Path(flag.caption.get_path_or_uri(secret_free=True))
+        assert caption.is_file(), f"{target}: no caption {caption}"
+        assert caption.read_text().strip(), f"{target}: empty caption {caption}"
+    assert not unreported, "not in the report: " + ", ".join(unreported)
 
 
 def test_scripts_use_only_declared_names():

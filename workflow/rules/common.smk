@@ -21,6 +21,25 @@ def logfile(name):
     return f"{LOGS}/{name.removeprefix('results/')}.log"
 
 
+# The HTML report (snakemake --report results/report.html): one category per task, the thesis
+# section as subcategory, and each file's caption in workflow/report/<task>/<name>.rst naming the
+# table or figure it reproduces and the thesis's value. Captions are Jinja templates: a rule
+# whose output has a wildcard renders one caption per value (snakemake.wildcards).
+REPORT_CATEGORIES = {"puddle": "Puddle world (ch. 2-4)", "acrobot": "Acrobot (ch. 5)",
+                     "ball": "Going to ball (Sec. 6.2)", "scoring": "Scoring by two robots (Sec. 6.3-6.6)",
+                     "goalkeeper": "Goalkeeper (App. C)", "summary": "Summary (ch. 7)"}
+report: "../report/workflow.rst"
+
+
+def reported(path, section, caption=None):
+    """``path`` (results/<task>/<name>.<ext>) marked for the report under ``section``; its
+    caption is workflow/report/<task>/<caption or name>.rst."""
+    task, name = path.removeprefix("results/").split("/", 1)
+    stem = caption or name.split("/")[-1].split(".")[0]
+    return report(path, caption=f"../../report/{task}/{stem}.rst",
+                  category=REPORT_CATEGORIES[task], subcategory=section)
+
+
 def benchfile(name):
     """A rule's benchmark: the same name as its log, under results/benchmarks/."""
     return f"{BENCH}/{name.removeprefix('results/')}.tsv"

@@ -41,7 +41,8 @@ if ACROBOT:
             maps=f"{ACROBOT_DIR}/table5_4.csv",
             vq_evaluation=acrobot_vq("evaluation.csv"),
         output:
-            f"{ACROBOT_DIR}/{{table}}.csv",
+            reported(f"{ACROBOT_DIR}/{{table}}.csv", "A.3 Robustness to parameter errors",
+                     caption="tableA"),
         wildcard_constraints:
             table="tableA_[123]",
         params:

@@ -6,7 +6,7 @@ if ACROBOT:
         input:
             [acrobot_map(m, "evaluation.json") for m in list(ACROBOT["maps"]) + ["minimum"]],
         output:
-            f"{ACROBOT_DIR}/table5_4.csv",
+            reported(f"{ACROBOT_DIR}/table5_4.csv", "5.3 State-action maps"),
         params:
             code=code_hash("vqmdp.experiments.acrobot"),
         log:
@@ -23,12 +23,11 @@ if ACROBOT:
             times=acrobot_vq("times.csv"),
             table5_4=f"{ACROBOT_DIR}/table5_4.csv",
         output:
-            table5_5_times=f"{ACROBOT_DIR}/table5_5_times.csv",
-            table5_6=f"{ACROBOT_DIR}/table5_6.csv",
-            fig5_15=report(f"{ACROBOT_DIR}/fig5_15.png", caption="../../report/acrobot.rst",
-                           category="Acrobot"),
-            **{name: report(f"{ACROBOT_DIR}/{name}.png", caption="../../report/acrobot.rst",
-                            category="Acrobot") for name in ACROBOT_VQ_FIGURES},
+            table5_5_times=reported(f"{ACROBOT_DIR}/table5_5_times.csv", "5.4 VQ maps"),
+            table5_6=reported(f"{ACROBOT_DIR}/table5_6.csv", "5.4 VQ maps"),
+            fig5_15=reported(f"{ACROBOT_DIR}/fig5_15.png", "5.4 VQ maps"),
+            **{name: reported(f"{ACROBOT_DIR}/{name}.png", "5.4 VQ maps")
+               for name in ACROBOT_VQ_FIGURES},
         params:
             figures=ACROBOT_VQ_FIGURES,
             code=code_hash("vqmdp.experiments.acrobot_figures"),
@@ -44,11 +43,9 @@ if ACROBOT:
             vq=[acrobot_vq("vqmaps.zarr", m) for m in ACROBOT_MEASURES],
             evaluation=[acrobot_vq("evaluation.csv", m) for m in ACROBOT_MEASURES],
         output:
-            table7_5=f"{ACROBOT_DIR}/table7_5.csv",
-            fig7_3=report(f"{ACROBOT_DIR}/fig7_3.png", caption="../../report/acrobot.rst",
-                          category="Acrobot"),
-            fig7_4=report(f"{ACROBOT_DIR}/fig7_4.png", caption="../../report/acrobot.rst",
-                          category="Acrobot"),
+            table7_5=reported(f"{ACROBOT_DIR}/table7_5.csv", "7.2.3 Distortion measures"),
+            fig7_3=reported(f"{ACROBOT_DIR}/fig7_3.png", "7.2.3 Distortion measures"),
+            fig7_4=reported(f"{ACROBOT_DIR}/fig7_4.png", "7.2.3 Distortion measures"),
         params:
             measures=ACROBOT_MEASURES,
             code=code_hash("vqmdp.experiments.acrobot_figures"),

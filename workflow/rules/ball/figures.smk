@@ -8,15 +8,15 @@ if BALL:
             tables=f"{BALL_DIR}/tables.zarr",
             vi=f"{BALL_DIR}/vi.zarr",
         output:
-            fig6_10_csv=f"{BALL_DIR}/fig6_10.csv",
-            fig6_10_times=f"{BALL_DIR}/fig6_10_times.csv",  # wall-clock, apart from the results
-            fig6_10=report(f"{BALL_DIR}/fig6_10.png", caption="../../report/ball.rst", category="Ball"),
-            table6_4_times=f"{BALL_DIR}/table6_4_times.csv",
-            fig6_11=report(f"{BALL_DIR}/fig6_11.png", caption="../../report/ball.rst", category="Ball"),
-            fig6_12=report(f"{BALL_DIR}/fig6_12.png", caption="../../report/ball.rst", category="Ball"),
-            fig6_13=report(f"{BALL_DIR}/fig6_13.png", caption="../../report/ball.rst", category="Ball"),
-            evaluation=f"{BALL_DIR}/evaluation.json",
-            table6_5=f"{BALL_DIR}/table6_5.csv",
+            fig6_10_csv=reported(f"{BALL_DIR}/fig6_10.csv", "6.2.2 The map and its evaluation"),
+            fig6_10_times=reported(f"{BALL_DIR}/fig6_10_times.csv", "6.2.2 The map and its evaluation"),  # wall-clock, apart from the results
+            fig6_10=reported(f"{BALL_DIR}/fig6_10.png", "6.2.2 The map and its evaluation"),
+            table6_4_times=reported(f"{BALL_DIR}/table6_4_times.csv", "6.2.2 The map and its evaluation"),
+            fig6_11=reported(f"{BALL_DIR}/fig6_11.png", "6.2.2 The map and its evaluation"),
+            fig6_12=reported(f"{BALL_DIR}/fig6_12.png", "6.2.2 The map and its evaluation"),
+            fig6_13=reported(f"{BALL_DIR}/fig6_13.png", "6.2.2 The map and its evaluation"),
+            evaluation=reported(f"{BALL_DIR}/evaluation.json", "6.2.2 The map and its evaluation"),
+            table6_5=reported(f"{BALL_DIR}/table6_5.csv", "6.2.3-6.2.4 Compression and entropy"),
         params:
             evaluation=BALL["evaluation"],
             code=code_hash("vqmdp.experiments.ball", "vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),
@@ -33,8 +33,8 @@ if BALL:
             vi=f"{BALL_DIR}/vi.zarr",
             labels=ball_blocking_store(BALL_XY_BLOCKING, "labels.npz"),
         output:
-            fig6_16=report(f"{BALL_DIR}/fig6_16.png", caption="../../report/ball.rst", category="Ball"),
-            fig6_17=report(f"{BALL_DIR}/fig6_17.png", caption="../../report/ball.rst", category="Ball"),
+            fig6_16=reported(f"{BALL_DIR}/fig6_16.png", "6.2.5 High-ratio compression"),
+            fig6_17=reported(f"{BALL_DIR}/fig6_17.png", "6.2.5 High-ratio compression"),
         params:
             n_parts=BALL["vq"]["n_parts"],
             code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),

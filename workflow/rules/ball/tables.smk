@@ -5,8 +5,8 @@ if BALL:
     rule ball_tables:
         output:
             store=directory(f"{BALL_DIR}/tables.zarr"),
-            robot=f"{BALL_DIR}/table6_3a.csv",
-            ball=f"{BALL_DIR}/table6_3b.csv",
+            robot=reported(f"{BALL_DIR}/table6_3a.csv", "6.2.1 State space and transitions"),
+            ball=reported(f"{BALL_DIR}/table6_3b.csv", "6.2.1 State space and transitions"),
         params:
             grid=BALL_GRID,
             tables=BALL["tables"],

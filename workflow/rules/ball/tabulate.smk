@@ -9,14 +9,14 @@ if BALL:
             vi=f"{BALL_DIR}/vi.zarr",
         output:
             grid=f"{BALL_DIR}/vq_grid.csv",
-            fig6_14_csv=f"{BALL_DIR}/fig6_14.csv",
-            fig6_14=report(f"{BALL_DIR}/fig6_14.png", caption="../../report/ball.rst", category="Ball"),
-            table6_6=f"{BALL_DIR}/table6_6.csv",
-            table6_7=f"{BALL_DIR}/table6_7.csv",
-            table6_8=f"{BALL_DIR}/table6_8.csv",
-            fig6_15_csv=f"{BALL_DIR}/fig6_15.csv",
-            fig6_15=report(f"{BALL_DIR}/fig6_15.png", caption="../../report/ball.rst", category="Ball"),
-            chosen=f"{BALL_DIR}/chosen.json",
+            fig6_14_csv=reported(f"{BALL_DIR}/fig6_14.csv", "6.2.3-6.2.4 Compression and entropy"),
+            fig6_14=reported(f"{BALL_DIR}/fig6_14.png", "6.2.3-6.2.4 Compression and entropy"),
+            table6_6=reported(f"{BALL_DIR}/table6_6.csv", "6.2.3-6.2.4 Compression and entropy"),
+            table6_7=reported(f"{BALL_DIR}/table6_7.csv", "6.2.3-6.2.4 Compression and entropy"),
+            table6_8=reported(f"{BALL_DIR}/table6_8.csv", "6.2.5 High-ratio compression"),
+            fig6_15_csv=reported(f"{BALL_DIR}/fig6_15.csv", "6.2.5 High-ratio compression"),
+            fig6_15=reported(f"{BALL_DIR}/fig6_15.png", "6.2.5 High-ratio compression"),
+            chosen=reported(f"{BALL_DIR}/chosen.json", "6.2.5 High-ratio compression"),
         params:
             n_parts=BALL["vq"]["n_parts"],
             ratios=BALL["vq"]["ratios"],
@@ -34,7 +34,7 @@ if BALL:
             vi=f"{BALL_DIR}/vi.zarr",
             chosen=f"{BALL_DIR}/chosen.json",
         output:
-            f"{BALL_DIR}/table6_9.csv",
+            reported(f"{BALL_DIR}/table6_9.csv", "6.2.6 Experiment with noisy sensing"),
         params:
             n_parts=BALL["vq"]["n_parts"],
             conditions=BALL["conditions"],

@@ -8,8 +8,8 @@ if GOALKEEPER:
             tables=f"{GOALKEEPER_DIR}/tables.zarr",
             vi=f"{GOALKEEPER_DIR}/vi.zarr",
         output:
-            compression=f"{GOALKEEPER_DIR}/compression.csv",
-            blockings=f"{GOALKEEPER_DIR}/compression_blockings.csv",
+            compression=reported(f"{GOALKEEPER_DIR}/compression.csv", "Beyond the thesis: VQ maps"),
+            blockings=reported(f"{GOALKEEPER_DIR}/compression_blockings.csv", "Beyond the thesis: VQ maps"),
         params:
             vq=GOALKEEPER["vq"],
             evaluation=GOALKEEPER["evaluation"],

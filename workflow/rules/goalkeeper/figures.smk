@@ -7,13 +7,13 @@ if GOALKEEPER:
             tables=f"{GOALKEEPER_DIR}/tables.zarr",
             vi=f"{GOALKEEPER_DIR}/vi.zarr",
         output:
-            tableC_2=f"{GOALKEEPER_DIR}/tableC_2.csv",
-            figC_4_csv=f"{GOALKEEPER_DIR}/figC_4.csv",
-            figC_4_times=f"{GOALKEEPER_DIR}/figC_4_times.csv",  # wall-clock, apart from the results
-            figC_4=report(f"{GOALKEEPER_DIR}/figC_4.png", caption="../../report/goalkeeper.rst", category="Goalkeeper"),
-            figC_5=report(f"{GOALKEEPER_DIR}/figC_5.png", caption="../../report/goalkeeper.rst", category="Goalkeeper"),
-            figC_6=report(f"{GOALKEEPER_DIR}/figC_6.png", caption="../../report/goalkeeper.rst", category="Goalkeeper"),
-            evaluation=f"{GOALKEEPER_DIR}/evaluation.csv",
+            tableC_2=reported(f"{GOALKEEPER_DIR}/tableC_2.csv", "C Tables and value iteration"),
+            figC_4_csv=reported(f"{GOALKEEPER_DIR}/figC_4.csv", "C Tables and value iteration"),
+            figC_4_times=reported(f"{GOALKEEPER_DIR}/figC_4_times.csv", "C Tables and value iteration"),  # wall-clock, apart from the results
+            figC_4=reported(f"{GOALKEEPER_DIR}/figC_4.png", "C Tables and value iteration"),
+            figC_5=reported(f"{GOALKEEPER_DIR}/figC_5.png", "C Behaviour"),
+            figC_6=reported(f"{GOALKEEPER_DIR}/figC_6.png", "C Behaviour"),
+            evaluation=reported(f"{GOALKEEPER_DIR}/evaluation.csv", "C Behaviour"),
         params:
             evaluation=GOALKEEPER["evaluation"],
             code=code_hash("vqmdp.experiments.goalkeeper", "vqmdp.plots.goalkeeper"),

@@ -6,8 +6,8 @@ if GOALKEEPER:
     rule goalkeeper_tables:
         output:
             store=directory(f"{GOALKEEPER_DIR}/tables.zarr"),
-            robot=f"{GOALKEEPER_DIR}/tableC_1_robot.csv",
-            ball=f"{GOALKEEPER_DIR}/tableC_1_ball.csv",
+            robot=reported(f"{GOALKEEPER_DIR}/tableC_1_robot.csv", "C Tables and value iteration"),
+            ball=reported(f"{GOALKEEPER_DIR}/tableC_1_ball.csv", "C Tables and value iteration"),
         params:
             grid=GOALKEEPER_GRID,
             tables=GOALKEEPER["tables"],

@@ -78,10 +78,8 @@ if BASELINES:
             tiles=[baseline_store("tile", n, "zarr") for n in VALUE_FUNCTIONS["fig2_15"]],
             vi=[map_store(n, "vi.zarr") for n in VALUE_FUNCTIONS["fig2_17"]],
         output:
-            fig2_15=report(f"{PUDDLE_DIR}/fig2_15.png", caption="../../report/fig2_15.rst",
-                           category="Puddle world baselines"),
-            fig2_17=report(f"{PUDDLE_DIR}/fig2_17.png", caption="../../report/fig2_17.rst",
-                           category="Puddle world baselines"),
+            fig2_15=reported(f"{PUDDLE_DIR}/fig2_15.png", "2.4 Comparison with value functions"),
+            fig2_17=reported(f"{PUDDLE_DIR}/fig2_17.png", "2.4 Comparison with value functions"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
@@ -96,9 +94,8 @@ if BASELINES:
             agents=value_function_csvs(),
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
-            csv=f"{PUDDLE_DIR}/fig2_18.csv",
-            png=report(f"{PUDDLE_DIR}/fig2_18.png", caption="../../report/fig2_18.rst",
-                       category="Puddle world baselines"),
+            csv=reported(f"{PUDDLE_DIR}/fig2_18.csv", "2.4 Comparison with value functions"),
+            png=reported(f"{PUDDLE_DIR}/fig2_18.png", "2.4 Comparison with value functions"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
@@ -131,8 +128,7 @@ if BASELINES:
         input:
             trees=baseline_store("trees", TREES["fig3_16"]["n"], "zarr"),
         output:
-            report(f"{PUDDLE_DIR}/fig3_16.png", caption="../../report/fig3_16.rst",
-                   category="Puddle world baselines"),
+            reported(f"{PUDDLE_DIR}/fig3_16.png", "3.6.2 Comparison with trees"),
         params:
             n_nodes=TREES["fig3_16"]["n_nodes"],
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
@@ -150,13 +146,10 @@ if BASELINES:
             vq=f"{PUDDLE_DIR}/fig3_11.csv",
             dlvq=f"{PUDDLE_DIR}/fig4_15.csv",
         output:
-            fig3_17=f"{PUDDLE_DIR}/fig3_17.csv",
-            fig3_17_png=report(f"{PUDDLE_DIR}/fig3_17.png", caption="../../report/fig3_17.rst",
-                               category="Puddle world baselines"),
-            fig3_18=report(f"{PUDDLE_DIR}/fig3_18.png", caption="../../report/fig3_18.rst",
-                           category="Puddle world baselines"),
-            fig4_16=report(f"{PUDDLE_DIR}/fig4_16.png", caption="../../report/fig4_16.rst",
-                           category="Puddle world baselines"),
+            fig3_17=reported(f"{PUDDLE_DIR}/fig3_17.csv", "3.6.2 Comparison with trees"),
+            fig3_17_png=reported(f"{PUDDLE_DIR}/fig3_17.png", "3.6.2 Comparison with trees"),
+            fig3_18=reported(f"{PUDDLE_DIR}/fig3_18.png", "3.6.2 Comparison with trees"),
+            fig4_16=reported(f"{PUDDLE_DIR}/fig4_16.png", "4.3 Multi-layered VQ"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
         log:
@@ -171,7 +164,7 @@ if BASELINES:
             trees=baseline_store("trees", TREES["fig3_16"]["n"], "zarr"),
             vq=[horizontal_state_value(n, "vqmaps.zarr") for n in sorted({10, 400} & set(VQ["maps"]))],
         output:
-            f"{PUDDLE_DIR}/table3_2.csv",
+            reported(f"{PUDDLE_DIR}/table3_2.csv", "3.6.2 Comparison with trees"),
         params:
             n_nodes=TREES["fig3_16"]["n_nodes"],
             maps=PUDDLE_N,
@@ -214,10 +207,9 @@ if BASELINES:
             vq=f"{PUDDLE_DIR}/fig3_11.csv",
             dlvq=f"{PUDDLE_DIR}/fig4_15.csv",
         output:
-            csv=f"{PUDDLE_DIR}/peers.csv",
-            smallest=f"{PUDDLE_DIR}/peers_smallest.csv",
-            png=report(f"{PUDDLE_DIR}/peers.png", caption="../../report/peers.rst",
-                       category="Puddle world baselines"),
+            csv=reported(f"{PUDDLE_DIR}/peers.csv", "Beyond the thesis: peers"),
+            smallest=reported(f"{PUDDLE_DIR}/peers_smallest.csv", "Beyond the thesis: peers"),
+            png=reported(f"{PUDDLE_DIR}/peers.png", "Beyond the thesis: peers"),
         params:
             targets=BASELINES["targets_minus_J_steps"],
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),

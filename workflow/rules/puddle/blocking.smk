@@ -10,9 +10,8 @@ if BLOCKING:
                 for n in BLOCKING["fig4_10"]["maps"] for wx, wy in ((n, 1), (1, n))],
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
-            csv=f"{PUDDLE_DIR}/fig4_10.csv",
-            png=report(f"{PUDDLE_DIR}/fig4_10.png", caption="../../report/fig4_10.rst",
-                       category="Puddle world VQ"),
+            csv=reported(f"{PUDDLE_DIR}/fig4_10.csv", "4.2 Choice of blocking"),
+            png=reported(f"{PUDDLE_DIR}/fig4_10.png", "4.2 Choice of blocking"),
         params:
             code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
         log:
@@ -29,9 +28,8 @@ if BLOCKING:
             vi=map_store(BLOCKING_N, "vi.zarr"),
             plain=map_store(BLOCKING_N, "evaluation.json"),
         output:
-            csv=f"{PUDDLE_DIR}/fig4_11.csv",
-            png=report(f"{PUDDLE_DIR}/fig4_11.png", caption="../../report/fig4_11.rst",
-                       category="Puddle world VQ"),
+            csv=reported(f"{PUDDLE_DIR}/fig4_11.csv", "4.2 Choice of blocking"),
+            png=reported(f"{PUDDLE_DIR}/fig4_11.png", "4.2 Choice of blocking"),
         params:
             minus_J_steps=BLOCKING["fig4_11"]["minus_J_steps"],
             above_uncompressed=BLOCKING["fig4_11"]["above_uncompressed"],

@@ -6,8 +6,8 @@ rule puddle_fig2_9_10:
     input:
         vi=puddle_store("vi.zarr"),
     output:
-        fig2_9=report(f"{PUDDLE_DIR}/fig2_9.png", caption="../../report/fig2_9.rst", category="Puddle world"),
-        fig2_10=report(f"{PUDDLE_DIR}/fig2_10.png", caption="../../report/fig2_10.rst", category="Puddle world"),
+        fig2_9=reported(f"{PUDDLE_DIR}/fig2_9.png", "2.3.3 Computing result"),
+        fig2_10=reported(f"{PUDDLE_DIR}/fig2_10.png", "2.3.3 Computing result"),
     params:
         code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
     log:
@@ -22,7 +22,7 @@ rule puddle_fig2_11:
     input:
         vi=map_store(PUDDLE["figures"]["trajectory_n"], "vi.zarr"),
     output:
-        report(f"{PUDDLE_DIR}/fig2_11.png", caption="../../report/fig2_11.rst", category="Puddle world"),
+        reported(f"{PUDDLE_DIR}/fig2_11.png", "2.3.3 Computing result"),
     params:
         starts=PUDDLE["figures"]["trajectory_starts"],
         seed=PUDDLE["evaluation"]["seed"],
@@ -39,7 +39,7 @@ rule puddle_fig2_12:
     input:
         map_store(PUDDLE["figures"]["bitstring_n"], "vi.zarr"),
     output:
-        f"{PUDDLE_DIR}/fig2_12.txt",
+        reported(f"{PUDDLE_DIR}/fig2_12.txt", "2.3.3 Computing result"),
     params:
         code=code_hash("vqmdp.experiments.puddle"),
     log:
@@ -54,7 +54,7 @@ rule puddle_fig2_13_plot:
     input:
         f"{PUDDLE_DIR}/fig2_13.csv",
     output:
-        report(f"{PUDDLE_DIR}/fig2_13.png", caption="../../report/fig2_13.rst", category="Puddle world"),
+        reported(f"{PUDDLE_DIR}/fig2_13.png", "2.3.4 Size and efficiency"),
     params:
         code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
     log:
@@ -68,7 +68,7 @@ rule puddle_fig2_13_plot:
 rule puddle_fig4_8:
     output:
         csv=f"{PUDDLE_DIR}/fig4_8.csv",
-        png=report(f"{PUDDLE_DIR}/fig4_8.png", caption="../../report/fig4_8.rst", category="Puddle world VQ"),
+        png=reported(f"{PUDDLE_DIR}/fig4_8.png", "4.2 Choice of blocking"),
     params:
         n=PUDDLE["figures"]["fig4_8"]["n"],  # Eq. 4.1 needs only N, N_eps, N_c and M: no map
         code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
@@ -87,8 +87,8 @@ if VQ:
             fig3_11=f"{PUDDLE_DIR}/fig3_11.csv",
             fig7_1=f"{PUDDLE_DIR}/fig7_1.csv",
         output:
-            fig3_11=report(f"{PUDDLE_DIR}/fig3_11.png", caption="../../report/fig3_11.rst", category="Puddle world VQ"),
-            fig7_1=report(f"{PUDDLE_DIR}/fig7_1.png", caption="../../report/fig7_1.rst", category="Puddle world VQ"),
+            fig3_11=reported(f"{PUDDLE_DIR}/fig3_11.png", "3.5-3.6.1 VQ maps"),
+            fig7_1=reported(f"{PUDDLE_DIR}/fig7_1.png", "7.2.2 Distortion measures"),
         params:
             code=code_hash("vqmdp.plots.puddle"),
         log:
@@ -105,7 +105,7 @@ if VQ:
                             b[1] or VQ["figures"]["fig3_10"]["n"], "state_value", "vqmaps.zarr")
                 for b in VQ["figures"]["fig3_10"]["blockings"]],
         output:
-            report(f"{PUDDLE_DIR}/fig3_10.png", caption="../../report/fig3_10.rst", category="Puddle world VQ"),
+            reported(f"{PUDDLE_DIR}/fig3_10.png", "3.5-3.6.1 VQ maps"),
         params:
             n_codewords=VQ["figures"]["fig3_10"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
@@ -122,8 +122,8 @@ if VQ:
             vi=puddle_store("vi.zarr"),
             vq=[horizontal_state_value(n, "vqmaps.zarr") for n in VQ["maps"]],
         output:
-            fig3_12=report(f"{PUDDLE_DIR}/fig3_12.png", caption="../../report/fig3_12.rst", category="Puddle world VQ"),
-            fig3_13=report(f"{PUDDLE_DIR}/fig3_13.png", caption="../../report/fig3_13.rst", category="Puddle world VQ"),
+            fig3_12=reported(f"{PUDDLE_DIR}/fig3_12.png", "3.5-3.6.1 VQ maps"),
+            fig3_13=reported(f"{PUDDLE_DIR}/fig3_13.png", "3.5-3.6.1 VQ maps"),
         params:
             vq={n: horizontal_state_value(n, "vqmaps.zarr") for n in VQ["maps"]},
             vi={n: map_store(n, "vi.zarr") for n in PUDDLE_N},
@@ -144,7 +144,7 @@ if VQ:
             vq=[vq_store_of(VQ["figures"]["fig7_2"]["n"], VQ["figures"]["fig7_2"]["n"], 1, m,
                             "vqmaps.zarr") for m in VQ["distortions"]],
         output:
-            report(f"{PUDDLE_DIR}/fig7_2.png", caption="../../report/fig7_2.rst", category="Puddle world VQ"),
+            reported(f"{PUDDLE_DIR}/fig7_2.png", "7.2.2 Distortion measures"),
         params:
             n_codewords=VQ["figures"]["fig7_2"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
@@ -163,7 +163,7 @@ if VQVI:
             table=f"{PUDDLE_DIR}/fig4_6.csv",
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
-            report(f"{PUDDLE_DIR}/fig4_6.png", caption="../../report/fig4_6.rst", category="Puddle world VQ"),
+            reported(f"{PUDDLE_DIR}/fig4_6.png", "4.1 Value iteration for VQ maps"),
         params:
             code=code_hash("vqmdp.plots.puddle"),
         log:
@@ -181,7 +181,7 @@ if VQVI:
             evaluation=horizontal_state_value(VQVI["fig4_7"]["n"], "vqvi_evaluation.csv"),
             before=horizontal_state_value(VQVI["fig4_7"]["n"], "evaluation.csv"),
         output:
-            report(f"{PUDDLE_DIR}/fig4_7.png", caption="../../report/fig4_7.rst", category="Puddle world VQ"),
+            reported(f"{PUDDLE_DIR}/fig4_7.png", "4.1 Value iteration for VQ maps"),
         params:
             n_codewords=VQVI["fig4_7"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),

@@ -30,10 +30,9 @@ if LAYERED:
             dlvq=[horizontal_state_value(n, "dlvq.csv") for n in VQVI["maps"]],
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
-            fig4_15=f"{PUDDLE_DIR}/fig4_15.csv",
-            table4_2=f"{PUDDLE_DIR}/table4_2.csv",
-            png=report(f"{PUDDLE_DIR}/fig4_15.png", caption="../../report/fig4_15.rst",
-                       category="Puddle world VQ"),
+            fig4_15=reported(f"{PUDDLE_DIR}/fig4_15.csv", "4.3 Multi-layered VQ"),
+            table4_2=reported(f"{PUDDLE_DIR}/table4_2.csv", "4.3 Multi-layered VQ"),
+            png=reported(f"{PUDDLE_DIR}/fig4_15.png", "4.3 Multi-layered VQ"),
         params:
             code=code_hash("vqmdp.experiments.puddle_layered", "vqmdp.plots.puddle"),
         log:
@@ -74,7 +73,7 @@ if LAYERED:
             tuned=[tuned_store(n, "csv") for n in LAYERED["table4_3"]["maps"]],
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
-            f"{PUDDLE_DIR}/table4_3.csv",
+            reported(f"{PUDDLE_DIR}/table4_3.csv", "4.3 Multi-layered VQ"),
         params:
             code=code_hash("vqmdp.experiments.puddle_layered"),
         log:

@@ -4,7 +4,7 @@ rule puddle_fig2_13_table:
     input:
         puddle_store("evaluation.json"),
     output:
-        f"{PUDDLE_DIR}/fig2_13.csv",
+        reported(f"{PUDDLE_DIR}/fig2_13.csv", "2.3.4 Size and efficiency"),
     params:
         code=code_hash("vqmdp.experiments.puddle"),
     log:
@@ -19,7 +19,7 @@ rule puddle_table4_1:
     input:
         puddle_store("vi.zarr"),
     output:
-        f"{PUDDLE_DIR}/table4_1.csv",
+        reported(f"{PUDDLE_DIR}/table4_1.csv", "4.2 Choice of blocking"),
     params:
         code=code_hash("vqmdp.experiments.puddle_vq"),
     log:
@@ -36,7 +36,7 @@ if VQ:
         input:
             vq_store("evaluation.csv"),
         output:
-            f"{PUDDLE_DIR}/vq_maps.csv",
+            reported(f"{PUDDLE_DIR}/vq_maps.csv", "3.5-3.6.1 VQ maps"),
         params:
             code=code_hash("vqmdp.experiments.puddle_vq"),
         log:
@@ -51,9 +51,9 @@ if VQ:
             vq=f"{PUDDLE_DIR}/vq_maps.csv",
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
         output:
-            fig3_11=f"{PUDDLE_DIR}/fig3_11.csv",
-            table3_1=f"{PUDDLE_DIR}/table3_1.csv",
-            fig7_1=f"{PUDDLE_DIR}/fig7_1.csv",
+            fig3_11=reported(f"{PUDDLE_DIR}/fig3_11.csv", "3.5-3.6.1 VQ maps"),
+            table3_1=reported(f"{PUDDLE_DIR}/table3_1.csv", "3.5-3.6.1 VQ maps"),
+            fig7_1=reported(f"{PUDDLE_DIR}/fig7_1.csv", "7.2.2 Distortion measures"),
         params:
             code=code_hash("vqmdp.experiments.puddle_vq"),
         log:
@@ -71,7 +71,7 @@ if VQVI:
             vq=f"{PUDDLE_DIR}/vq_maps.csv",
             after=[horizontal_state_value(n, "vqvi_evaluation.csv") for n in VQVI["maps"]],
         output:
-            f"{PUDDLE_DIR}/fig4_6.csv",
+            reported(f"{PUDDLE_DIR}/fig4_6.csv", "4.1 Value iteration for VQ maps"),
         params:
             code=code_hash("vqmdp.experiments.puddle_vqvi"),
         log:

@@ -11,13 +11,10 @@ if VALUE_LOSS:
             mdp3=map_store(VALUE_LOSS["fig4_3"]["n"], "mdp.zarr"),
             vi3=map_store(VALUE_LOSS["fig4_3"]["n"], "vi.zarr"),
         output:
-            csv=f"{PUDDLE_DIR}/fig4_1_3.csv",
-            fig4_1=report(f"{PUDDLE_DIR}/fig4_1.png", caption="../../report/fig4_1.rst",
-                          category="Puddle world VQ"),
-            fig4_2=report(f"{PUDDLE_DIR}/fig4_2.png", caption="../../report/fig4_2.rst",
-                          category="Puddle world VQ"),
-            fig4_3=report(f"{PUDDLE_DIR}/fig4_3.png", caption="../../report/fig4_3.rst",
-                          category="Puddle world VQ"),
+            csv=reported(f"{PUDDLE_DIR}/fig4_1_3.csv", "4.1 Value iteration for VQ maps"),
+            fig4_1=reported(f"{PUDDLE_DIR}/fig4_1.png", "4.1 Value iteration for VQ maps"),
+            fig4_2=reported(f"{PUDDLE_DIR}/fig4_2.png", "4.1 Value iteration for VQ maps"),
+            fig4_3=reported(f"{PUDDLE_DIR}/fig4_3.png", "4.1 Value iteration for VQ maps"),
         params:
             change=VALUE_LOSS["fig4_1"]["change"],
             code=code_hash("vqmdp.experiments.puddle_loss", "vqmdp.plots.puddle"),

@@ -8,13 +8,12 @@
 if SCORING:
     VQ8 = SCORING["vq8"]
 
-    wildcard_constraints:
-        measure="state_value|difference_count",
-        start="split|partition|sample",
+    # rule-local: a global constraint on {measure} would also bind the Acrobot's measures
+    VQ8_WILDCARDS = {"measure": "state_value|difference_count", "start": "split|partition|sample"}
 
     rule scoring_vq8_sizes:
         output:
-            f"{SCORING_DIR}/vq8_sizes.csv",
+            reported(f"{SCORING_DIR}/vq8_sizes.csv", "6.5-6.6 Compression of the 8-D map"),
         params:
             grid=SCORING["grid"],
             code=code_hash("vqmdp.experiments.scoring_vq"),
@@ -31,6 +30,8 @@ if SCORING:
             vi8=f"{SCORING_DIR}/vi8.json",
         output:
             f"{SCORING_DIR}/vq8_{{measure}}_{{start}}.json",
+        wildcard_constraints:
+            **VQ8_WILDCARDS,
         params:
             vq8=VQ8,
             code=code_hash("vqmdp.experiments.scoring_vq"),
@@ -51,6 +52,8 @@ if SCORING:
             vq8=f"{SCORING_DIR}/vq8_{{measure}}_{{start}}.json",
         output:
             f"{SCORING_DIR}/vq8_{{measure}}_{{start}}_half_steps.csv",
+        wildcard_constraints:
+            **VQ8_WILDCARDS,
         params:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
@@ -69,8 +72,10 @@ if SCORING:
                        ([VQ8["start"]] + [s for s in VQ8["compare_starts"] if s != VQ8["start"]]
                         if w.figure == "6_30" else [VQ8["start"]])],
         output:
-            csv=f"{SCORING_DIR}/fig{{figure}}.csv",
-            png=report(f"{SCORING_DIR}/fig{{figure}}.png", caption="../../report/scoring.rst", category="Scoring"),
+            csv=reported(f"{SCORING_DIR}/fig{{figure}}.csv", "6.5-6.6 Compression of the 8-D map",
+                         caption="fig6_30_7_5"),
+            png=reported(f"{SCORING_DIR}/fig{{figure}}.png", "6.5-6.6 Compression of the 8-D map",
+                         caption="fig6_30_7_5"),
         wildcard_constraints:
             figure="6_30|7_5",
         params:
@@ -91,7 +96,7 @@ if SCORING:
             vq8=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}.json",
             half_steps=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}_half_steps.csv",
         output:
-            f"{SCORING_DIR}/table6_17.csv",
+            reported(f"{SCORING_DIR}/table6_17.csv", "6.5-6.6 Compression of the 8-D map"),
         params:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
@@ -112,7 +117,7 @@ if SCORING:
             **{f"half_steps_{m}": f"{SCORING_DIR}/vq8_{m}_{VQ8['start']}_half_steps.csv"
                for m in ("state_value", "difference_count")},
         output:
-            f"{SCORING_DIR}/table7_6.csv",
+            reported(f"{SCORING_DIR}/table7_6.csv", "7.2.4 Distortion measures"),
         params:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
@@ -131,9 +136,9 @@ if SCORING:
             vq8=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}.json",
             half_steps=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}_half_steps.csv",
         output:
-            fig6_31=report(f"{SCORING_DIR}/fig6_31.png", caption="../../report/scoring.rst", category="Scoring"),
-            fig6_32=report(f"{SCORING_DIR}/fig6_32.png", caption="../../report/scoring.rst", category="Scoring"),
-            fig6_33=report(f"{SCORING_DIR}/fig6_33.png", caption="../../report/scoring.rst", category="Scoring"),
+            fig6_31=reported(f"{SCORING_DIR}/fig6_31.png", "6.5-6.6 Compression of the 8-D map"),
+            fig6_32=reported(f"{SCORING_DIR}/fig6_32.png", "6.5-6.6 Compression of the 8-D map"),
+            fig6_33=reported(f"{SCORING_DIR}/fig6_33.png", "6.5-6.6 Compression of the 8-D map"),
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
@@ -151,8 +156,8 @@ if SCORING:
             vq8=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}.json",
             half_steps=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}_half_steps.csv",
         output:
-            bin=f"{SCORING_DIR}/vq8_map.bin",
-            json=f"{SCORING_DIR}/vq8_map.json",
+            bin=reported(f"{SCORING_DIR}/vq8_map.bin", "6.5-6.6 Compression of the 8-D map"),
+            json=reported(f"{SCORING_DIR}/vq8_map.json", "6.5-6.6 Compression of the 8-D map"),
         params:
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
         log:

@@ -8,7 +8,7 @@ if SCORING:
             tables=f"{SCORING_DIR}/tables.zarr",
             vi5=f"{SCORING_DIR}/vi5.zarr",
         output:
-            f"{SCORING_DIR}/table6_14.csv",
+            reported(f"{SCORING_DIR}/table6_14.csv", "6.4.6-6.4.8 The 8-D map"),
         params:
             evaluation=SCORING["evaluation"],
             vi8=SCORING_VI8_INPUT.get("vi8"),   # the 8-D row's map, or None
@@ -28,8 +28,8 @@ if SCORING:
             # after the evaluation, whose simulator kernels it shares: numba compiles once
             after=f"{SCORING_DIR}/table6_14.csv",
         output:
-            fig6_26=report(f"{SCORING_DIR}/fig6_26.png", caption="../../report/scoring.rst", category="Scoring"),
-            map5=report(f"{SCORING_DIR}/fig5d_map.png", caption="../../report/scoring.rst", category="Scoring"),
+            fig6_26=reported(f"{SCORING_DIR}/fig6_26.png", "6.4.9 The 5-D map"),
+            map5=reported(f"{SCORING_DIR}/fig5d_map.png", "6.4.9 The 5-D map"),
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_figures"),
@@ -48,8 +48,8 @@ if SCORING:
             vi8=f"{SCORING_DIR}/vi8.json",
             after=f"{SCORING_DIR}/table6_14.csv",
         output:
-            table6_15=f"{SCORING_DIR}/table6_15.csv",
-            table6_16=f"{SCORING_DIR}/table6_16.csv",
+            table6_15=reported(f"{SCORING_DIR}/table6_15.csv", "6.4.10 Additional algorithms"),
+            table6_16=reported(f"{SCORING_DIR}/table6_16.csv", "6.4.10 Additional algorithms"),
         params:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring"),

@@ -5,8 +5,8 @@ if SCORING:
     rule scoring_tables:
         output:
             store=directory(f"{SCORING_DIR}/tables.zarr"),
-            table6_13=f"{SCORING_DIR}/table6_13.csv",
-            states=f"{SCORING_DIR}/states.csv",
+            table6_13=reported(f"{SCORING_DIR}/table6_13.csv", "6.4.4 Transitions and states"),
+            states=reported(f"{SCORING_DIR}/states.csv", "6.4.4 Transitions and states"),
         params:
             grid=SCORING["grid"],
             tables=SCORING["tables"],

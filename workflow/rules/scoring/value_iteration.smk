@@ -7,7 +7,7 @@ if SCORING:
             f"{SCORING_DIR}/tables.zarr",
         output:
             store=directory(f"{SCORING_DIR}/vi5.zarr"),
-            convergence=f"{SCORING_DIR}/fig5d_convergence.csv",
+            convergence=reported(f"{SCORING_DIR}/fig5d_convergence.csv", "6.4.9 The 5-D map"),
         params:
             initial=SCORING["initial_values"],
             max_sweeps=SCORING["max_sweeps"],
@@ -28,7 +28,7 @@ if SCORING:
         input:
             f"{SCORING_DIR}/tables.zarr",
         output:
-            f"{SCORING_DIR}/vi8.json",
+            reported(f"{SCORING_DIR}/vi8.json", "6.4.6-6.4.8 The 8-D map"),
         params:
             vi8=SCORING["vi8"],
             # what decides the sweeps' values (the stop only decides how many are run)
@@ -48,9 +48,9 @@ if SCORING:
         input:
             f"{SCORING_DIR}/vi8.json",
         output:
-            csv=f"{SCORING_DIR}/fig6_24.csv",
-            times=f"{SCORING_DIR}/fig6_24_times.csv",
-            png=report(f"{SCORING_DIR}/fig6_24.png", caption="../../report/scoring.rst", category="Scoring"),
+            csv=reported(f"{SCORING_DIR}/fig6_24.csv", "6.4.6-6.4.8 The 8-D map"),
+            times=reported(f"{SCORING_DIR}/fig6_24_times.csv", "6.4.6-6.4.8 The 8-D map"),
+            png=reported(f"{SCORING_DIR}/fig6_24.png", "6.4.6-6.4.8 The 8-D map"),
         params:
             code=code_hash("vqmdp.experiments.scoring_figures"),
         log:
@@ -67,8 +67,8 @@ if SCORING:
             # after the tables of the 8-D map, whose simulator kernels it shares
             after=f"{SCORING_DIR}/table6_15.csv",
         output:
-            fig6_25=report(f"{SCORING_DIR}/fig6_25.png", caption="../../report/scoring.rst", category="Scoring"),
-            fig6_28_29=report(f"{SCORING_DIR}/fig6_28_29.png", caption="../../report/scoring.rst", category="Scoring"),
+            fig6_25=reported(f"{SCORING_DIR}/fig6_25.png", "6.4.6-6.4.8 The 8-D map"),
+            fig6_28_29=reported(f"{SCORING_DIR}/fig6_28_29.png", "6.4.6-6.4.8 The 8-D map"),
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_figures"),

@@ -8,6 +8,9 @@ import os
 SUMMARY_DIR = "results/summary"
 from vqmdp.experiments.summary import SUMMARY_TABLES
 SUMMARY_TARGETS = [f"{SUMMARY_DIR}/{t}.csv" for t in SUMMARY_TABLES]
+SUMMARY_SECTIONS = {"table7_1": "7.1.1 Performance of VQ maps", "table7_2": "7.1.1 Performance of VQ maps",
+                    "table7_3": "7.1.2 Computing complexity", "table7_4": "7.1.2 Computing complexity",
+                    "table7_7": "7.2 State-value distortion"}
 
 
 def _summary_sources():

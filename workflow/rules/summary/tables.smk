@@ -2,7 +2,7 @@ rule summary_tables:
     input:
         SUMMARY_REQUIRED,
     output:
-        **{t: f"{SUMMARY_DIR}/{t}.csv" for t in SUMMARY_TABLES},
+        **{t: reported(f"{SUMMARY_DIR}/{t}.csv", SUMMARY_SECTIONS[t]) for t in SUMMARY_TABLES},
     params:
         sources=SUMMARY_SOURCES,
         present=SUMMARY_PRESENT,
