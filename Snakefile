@@ -51,6 +51,7 @@ include: "workflow/rules/scoring/compress.smk"
 
 include: "workflow/rules/summary/common.smk"
 include: "workflow/rules/summary/tables.smk"
+include: "workflow/rules/summary/figures.smk"
 
 
 rule all:

@@ -24,6 +24,7 @@ puddle:
       B: [0.35, 0.15]
       C: [0.3, 0.95]
     fig4_8: {n: 40}              # Eq. 4.1's limit at N = 40^2, as the thesis draws it
+    figA_1: {n: 10, cell: [2, 8], successor: [5, 10]}   # App. A.2's share (Fig. A.1)
   vq:                              # VQ maps, thesis ch. 3 and Sec. 7.2
     maps: [10, 20, 40, 100, 200, 400]
     blockings: [[0, 1]]            # (w_x, w_y); 0 = the whole axis: (sqrt N, 1), Eq. 3.31
@@ -55,6 +56,7 @@ puddle:
     figures:
       fig3_10: {n: 100, n_codewords: 10, blockings: [[10, 10], [0, 1]]}
       fig7_2: {n: 100, n_codewords: 4}
+      fig3_19: {n: 20}              # VQ maps better than the 20^2 map
       fig3_13: {uncompressed: [20, 40], cells_per_axis: 100}
   baselines:                       # Sec. 2.4, 3.6.2 and the peers: made on demand
     in_all: false                  # snakemake --cores 2 results/puddle/peers.png (about 25 min)

@@ -10,6 +10,7 @@ puddle:
     trajectory_n: 20
     trajectory_starts: {A: [0.05, 0.55], B: [0.35, 0.15], C: [0.3, 0.95]}
     fig4_8: {n: 40}              # Eq. 4.1's limit at N = 40^2, as the thesis draws it
+    figA_1: {n: 10, cell: [2, 8], successor: [5, 10]}   # App. A.2's share (Fig. A.1)
   vq:
     maps: [10, 20]
     blockings: [[0, 1]]
@@ -41,6 +42,7 @@ puddle:
     figures:
       fig3_10: {n: 20, n_codewords: 4, blockings: [[10, 10], [0, 1]]}
       fig7_2: {n: 20, n_codewords: 4}
+      fig3_19: {n: 20}              # VQ maps better than the 20^2 map
       fig3_13: {uncompressed: [10, 20], cells_per_axis: 20}
   baselines:                       # Sec. 2.4, 3.6.2 and the peers
     in_all: false

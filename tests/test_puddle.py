@@ -213,7 +213,7 @@ def test_interior_rows_match_monte_carlo():
     ((20, 19, 10, 21, 13), [(19 * 20 + 10, 0.25), (19 * 20 + 11, 0.75)]),
 ])
 def test_wall_share_hand_cases(args, expected):
-    c1, p1, c2, p2 = puddle._wall_share(*args)
+    c1, p1, c2, p2 = puddle.wall_share(*args)
     got = {}
     for c, p in ((c1, p1), (c2, p2)):
         if p > 1e-12:
@@ -255,7 +255,7 @@ def test_reference_wall_share_segment_on_cell_edges(args, cell):
 
 @pytest.mark.parametrize("args, cell", EDGE_CASES)
 def test_wall_share_segment_on_cell_edges(args, cell):
-    c1, p1, c2, p2 = puddle._wall_share(*args)
+    c1, p1, c2, p2 = puddle.wall_share(*args)
     assert _shares([(c1, p1), (c2, p2)]) == {cell: pytest.approx(1.0, abs=1e-12)}
 
 

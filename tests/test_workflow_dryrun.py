@@ -46,7 +46,8 @@ def _dry_run(directory, targets):
 def planned(tmp_path_factory):
     """One dry run of every task's targets (each job is planned once, whichever target asks)."""
     return _dry_run(tmp_path_factory.mktemp("dry"),
-                    ["all", "ball", "scoring", "goalkeeper", "summary", *CHAPTER4_TARGETS,
+                    ["all", "ball", "scoring", "goalkeeper", "summary", "thesis_figures",
+                     *CHAPTER4_TARGETS,
                      *BASELINE_TARGETS,
                      *ACROBOT_TARGETS])
 
@@ -128,6 +129,19 @@ def test_dry_run_plans_the_summary_tables(planned):
     assert "results/puddle/table4_3.csv" in job              # Table 7.1 takes its rows
     assert "results/puddle/n~10/vi.zarr" in job and "results/acrobot" not in job
     assert "results/summary/table7_7.csv" in job and "results/logs/summary/tables.log" in job
+
+
+@needs_snakemake
+def test_dry_run_plans_the_thesis_figures(planned):
+    """Fig. 1.14 takes every task's map; Fig. 3.19, 5.13 and A.1 come from their tasks' rules."""
+    out, count = planned
+    for rule in ("summary_fig1_14", "puddle_fig3_19", "puddle_figA_1", "acrobot_figures"):
+        assert count(rule) == 1, rule
+    job = out[out.index("rule summary_fig1_14:"):]
+    job = job[:job.index("jobid:")]
+    for store in ("results/puddle/n~20/vi.zarr", "results/acrobot/map~normal/vi.zarr",
+                  "results/ball/vi.zarr"):
+        assert store in job, store
 
 
 @needs_snakemake
@@ -278,9 +292,10 @@ def test_every_target_is_in_the_report_with_a_caption(every_task_workflow):
     category with a thesis section, and its caption file exists."""
     from snakemake.io import get_flag_value, is_flagged
 
-    targets = every_task_workflow.globals["ALL_TARGETS"] + every_task_workflow.globals["SUMMARY_TARGETS"]
+    names = every_task_workflow.globals
+    targets = names["ALL_TARGETS"] + names["SUMMARY_TARGETS"] + names["THESIS_FIGURES"]
     assert len(targets) >= 120
-    categories = every_task_workflow.globals["REPORT_CATEGORIES"]
+    categories = names["REPORT_CATEGORIES"]
     unreported = []
     for target in targets:
         items = [item for rule in every_task_workflow.rules for item in rule.output

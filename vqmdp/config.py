@@ -77,6 +77,14 @@ def _check_puddle(cfg: dict) -> None:
         if cfg["figures"][key] not in cfg["n"]:
             raise ConfigError(f"config key 'puddle.figures.{key}': {cfg['figures'][key]} "
                               f"is not one of puddle.n = {cfg['n']}")
+    share = cfg["figures"].get("figA_1")
+    if share:
+        n, (iy, ix), (ty, tx) = share["n"], share["cell"], share["successor"]
+        inside = 0 <= iy < n and 0 <= ix < n
+        beyond = not (0 <= ty < n and 0 <= tx < n)
+        if not (inside and beyond):
+            raise ConfigError("config key 'puddle.figures.figA_1': the cell must lie in the "
+                              f"{n} x {n} world and the successor outside it")
 
 
 def load_config(path) -> dict:
@@ -107,6 +115,13 @@ def _check_vq(cfg: dict, puddle_n) -> None:
         if figs[name]["n_codewords"] not in cfg["n_codewords"]:
             raise ConfigError(f"config key 'puddle.vq.figures.{name}.n_codewords': "
                               f"{figs[name]['n_codewords']} is not one of puddle.vq.n_codewords")
+    if "fig3_19" in figs:
+        n = figs["fig3_19"]["n"]
+        if n not in cfg["maps"] or "state_value" not in cfg["distortions"] or \
+                not any(list(b) == [0, 1] for b in cfg["blockings"]):
+            raise ConfigError(f"config key 'puddle.vq.figures.fig3_19.n': {n} needs a horizontal "
+                              "state-value VQ store: n in puddle.vq.maps, [0, 1] in "
+                              "puddle.vq.blockings and state_value in puddle.vq.distortions")
     if "vqvi" in cfg:
         vqvi = cfg["vqvi"]
         for n in vqvi["maps"]:

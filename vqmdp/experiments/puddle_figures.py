@@ -9,6 +9,7 @@ import pandas as pd
 from .. import store
 from ..plots import puddle as puddle_plots
 from ..sim import puddle as sim
+from ..tasks.puddle import wall_share
 from ..vq.vqmap import VQMap
 from .puddle import load_solution
 from .puddle_vq import load_vqmaps
@@ -132,3 +133,45 @@ def fig7_2(vi_path, vq_paths, n_codewords: int, png):
     return puddle_plots.measure_maps(policy, terminal, n, maps, png,
                                      f"The N = {n}$^2$ map compressed with each distortion "
                                      "measure; strips: the cluster of each vector (Fig. 7.2)")
+
+
+def better_vq_maps(vq_maps: pd.DataFrame, plain: pd.DataFrame, n: int) -> pd.DataFrame:
+    """Fig. 3.19's choice: the N = n^2 map's state-value VQ maps (horizontal blocking) whose -J
+    is below the uncompressed map's, smallest first; ``plain`` is fig2_13.csv."""
+    minus_J = float(plain.loc[plain["N"] == n * n, "minus_J_steps"].iloc[0])
+    rows = vq_maps[(vq_maps["N"] == n * n) & (vq_maps["w_x"] == n) & (vq_maps["w_y"] == 1)
+                   & (vq_maps["distortion"] == "state_value")]
+    better = rows[rows["minus_J_steps"] < minus_J].sort_values("size_bits")
+    return better.assign(uncompressed_minus_J_steps=minus_J)
+
+
+def fig3_19(vq_maps_csv, plain_csv, vi_path, vq_path, n: int, png, csv):
+    """Fig. 3.19: (a) the N = n^2 map, (b) the largest and (c) the smallest of its VQ maps that
+    are more efficient than it. The thesis calls such maps an accident of coarse grids
+    (Sec. 3.7); a run with none draws the map alone and says so."""
+    better = better_vq_maps(pd.read_csv(vq_maps_csv), pd.read_csv(plain_csv), n)
+    better.to_csv(csv, index=False)
+    _, _, policy, terminal = load_solution(vi_path)
+    plain = pd.read_csv(plain_csv)
+    row = plain[plain["N"] == n * n].iloc[0]
+    maps = [(policy, n, terminal, f"(a) N = {n}$^2$: {int(row['size_bits'])} bit, "
+                                  f"-J = {row['minus_J_steps']:.2f}")]
+    vqmaps = load_vqmaps(vq_path)
+    picks = better.iloc[[-1, 0]] if len(better) > 1 else better   # (b) largest, (c) smallest
+    for label, pick in zip(("(b)", "(c)"), picks.itertuples()):
+        vqmap = vqmaps[int(pick.n_codewords)]
+        maps.append((vqmap.to_policy(), n, terminal,
+                     f"{label} N_c = {vqmap.n_codewords}: {vqmap.size_bits} bit, "
+                     f"-J = {pick.minus_J_steps:.2f}"))
+    title = ("VQ maps more efficient than the uncompressed map (Fig. 3.19)" if len(better)
+             else f"No VQ map of N = {n}$^2$ beats it in this run (Fig. 3.19)")
+    return puddle_plots.map_row(maps, png, title)
+
+
+def figA_1(n: int, cell, successor, png):
+    """Fig. A.1: App. A.2's share of P between the two wall cells nearest the crossing, as
+    ``tasks.puddle.wall_share`` computes it for ``cell`` -> ``successor`` (both (iy, ix))."""
+    c1, p1, c2, p2 = wall_share(n, cell[0], cell[1], successor[0], successor[1])
+    cells = [divmod(int(c1), n)] + ([divmod(int(c2), n)] if p2 > 0 else [])
+    shares = [float(p1)] + ([float(p2)] if p2 > 0 else [])
+    return puddle_plots.wall_share(n, tuple(cell), tuple(successor), cells, shares, png)

@@ -11,16 +11,16 @@ from .base import plt, save_figure
 TORQUE_GREYS = {0: 1.0, 1: 0.5, 2: 0.0}
 
 
-def _torque_image(actions):
+def torque_image(actions):
     return np.vectorize(TORQUE_GREYS.get)(np.asarray(actions)).astype(float)
 
 
-def _slice(grid, array, i1, i2):
+def velocity_slice(grid, array, i1, i2):
     k = (i1 * grid.n_theta2 + i2) * grid.slice_size
     return np.asarray(array[k:k + grid.slice_size]).reshape(grid.n_dtheta1, grid.n_dtheta2)
 
 
-def _velocity_extent(grid):
+def velocity_extent(grid):
     v1, v2 = np.rad2deg(grid.velocity_limits)
     return (-v2, v2, -v1, v1)
 
@@ -34,10 +34,10 @@ def slices(grid, policy, V, title, path, theta1_deg, theta2_deg):
     fig, axes = plt.subplots(len(cells), 2, figsize=(6.0, 1.9 * len(cells)), squeeze=False,
                              layout="constrained")
     for row, i2 in zip(axes, cells):
-        ext = _velocity_extent(grid)
-        row[0].imshow(_torque_image(_slice(grid, policy, i1, i2)), cmap="gray", vmin=0, vmax=1,
+        ext = velocity_extent(grid)
+        row[0].imshow(torque_image(velocity_slice(grid, policy, i1, i2)), cmap="gray", vmin=0, vmax=1,
                       origin="lower", extent=ext, aspect="auto", interpolation="nearest")
-        row[1].imshow(np.clip(_slice(grid, V, i1, i2), -60, 0), cmap="gray", vmin=-60, vmax=0,
+        row[1].imshow(np.clip(velocity_slice(grid, V, i1, i2), -60, 0), cmap="gray", vmin=-60, vmax=0,
                       origin="lower", extent=ext, aspect="auto", interpolation="nearest")
         lo = i2 * 360 / grid.n_theta2
         row[0].set_ylabel(f"θ2 ∈ [{lo:.0f}, {lo + 360 / grid.n_theta2:.0f})\nθ̇1 [deg/s]",
@@ -87,7 +87,9 @@ def motion(grid, policy, start_deg, title, path, params=None):
     ax.set_xlabel("t [s]")
     ax.set_ylabel("y2 [m]")
     ax.legend(fontsize=7)
-    fig.suptitle(f"{title}: reaches h at {t[-1]:.2f} s", fontsize=10)
+    reached = tr["y2"][-1] >= sim.HEIGHT
+    fig.suptitle(f"{title}: " + (f"reaches h at {t[-1]:.2f} s" if reached
+                                 else f"does not reach h in {t[-1]:.0f} s"), fontsize=10)
     return save_figure(fig, path, dpi=120)
 
 
@@ -130,8 +132,8 @@ def vq_map(grid, vqmap, path, title):
         fig.colorbar(im, ax=ax, shrink=0.7, label="codeword")
     for c in range(Nc):
         a = fig.add_subplot(spec[c // cols, 2 + c % cols])
-        a.imshow(_torque_image(vqmap.codebook[c].reshape(grid.n_dtheta1, grid.n_dtheta2)),
-                 cmap="gray", vmin=0, vmax=1, origin="lower", extent=_velocity_extent(grid),
+        a.imshow(torque_image(vqmap.codebook[c].reshape(grid.n_dtheta1, grid.n_dtheta2)),
+                 cmap="gray", vmin=0, vmax=1, origin="lower", extent=velocity_extent(grid),
                  aspect="auto", interpolation="nearest")
         a.set_xticks([])
         a.set_yticks([])
@@ -170,8 +172,8 @@ def measure_codewords(grid, codewords: dict, path):
     fig, axes = plt.subplots(1, len(codewords), figsize=(3.6 * len(codewords), 3.4),
                              squeeze=False, layout="constrained")
     for ax, (label, vector) in zip(axes[0], codewords.items()):
-        ax.imshow(_torque_image(np.asarray(vector).reshape(grid.n_dtheta1, grid.n_dtheta2)),
-                  cmap="gray", vmin=0, vmax=1, origin="lower", extent=_velocity_extent(grid),
+        ax.imshow(torque_image(np.asarray(vector).reshape(grid.n_dtheta1, grid.n_dtheta2)),
+                  cmap="gray", vmin=0, vmax=1, origin="lower", extent=velocity_extent(grid),
                   aspect="auto", interpolation="nearest")
         ax.set_title(label, fontsize=9)
         ax.set_xlabel("θ̇2 [deg/s]", fontsize=8)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.colors import ListedColormap, LogNorm
+from matplotlib.patches import Rectangle
 
 from .base import (PUDDLE_ACTION_COLOURS, action_legend, panel_grid, per_n_panels,
                    puddle_outline, save_figure, size_axes, uncompressed_curve, plt)
@@ -24,7 +25,7 @@ def puddle_value_functions(values: dict, path):
     return save_figure(fig, path)
 
 
-def _map_image(ax, policy, n, terminal=None, title=None, alpha=1.0, outline=True):
+def map_image(ax, policy, n, terminal=None, title=None, alpha=1.0, outline=True):
     """One puddle-world map: a colour per action, goal cells blank."""
     img = np.asarray(policy).reshape(n, n).astype(float)
     if terminal is not None:
@@ -43,7 +44,7 @@ def puddle_maps(policies: dict, path, terminal: dict | None = None):
     """Fig. 2.10: the action of every cell for each N (n -> policy)."""
     fig, axes = panel_grid(len(policies))
     for ax, (n, pol) in zip(axes, sorted(policies.items())):
-        _map_image(ax, pol, n, None if terminal is None else terminal[n], f"N = {n}$^2$")
+        map_image(ax, pol, n, None if terminal is None else terminal[n], f"N = {n}$^2$")
     action_legend(fig)
     fig.suptitle("State-action maps (Fig. 2.10); goal cells blank")
     return save_figure(fig, path)
@@ -52,7 +53,7 @@ def puddle_maps(policies: dict, path, terminal: dict | None = None):
 def puddle_trajectories(policy, n, paths: dict, path, terminal=None):
     """Fig. 2.11: paths of the agent over the map (name -> (T, 2) points)."""
     fig, ax = plt.subplots(figsize=(6, 6))
-    _map_image(ax, policy, n, terminal, alpha=0.45)
+    map_image(ax, policy, n, terminal, alpha=0.45)
     for name, pts in paths.items():
         ax.plot(pts[:, 0], pts[:, 1], "-o", ms=2.5, lw=1.2, color="k")
         ax.annotate(name, pts[0], textcoords="offset points", xytext=(4, 4), fontsize=12,
@@ -178,7 +179,7 @@ def vq_structure(original, terminal, n, vqmaps: dict, path, title):
     grid = fig.add_gridspec(rows, 4, width_ratios=[1, 0.35, 1.3, 1])
     for r, (label, vqmap) in enumerate(vqmaps.items()):
         ax = fig.add_subplot(grid[r, 0])
-        _map_image(ax, original, n, terminal, f"(a) uncompressed, N = {n}$^2$, {2 * n * n} bit")
+        map_image(ax, original, n, terminal, f"(a) uncompressed, N = {n}$^2$, {2 * n * n} bit")
         ax = fig.add_subplot(grid[r, 1])
         _cluster_strip(ax, vqmap, n)
         ax.set_title(f"(b) quantisation table\n{label}", fontsize=8)
@@ -186,7 +187,7 @@ def vq_structure(original, terminal, n, vqmaps: dict, path, title):
         _codebook_image(ax, vqmap)
         ax.set_title(f"(b) codebook, N_c = {vqmap.n_codewords}", fontsize=8)
         ax = fig.add_subplot(grid[r, 3])
-        _map_image(ax, vqmap.to_policy(), n, terminal, f"(c) VQ map, {vqmap.size_bits} bit")
+        map_image(ax, vqmap.to_policy(), n, terminal, f"(c) VQ map, {vqmap.size_bits} bit")
     action_legend(fig)
     fig.suptitle(title)
     return save_figure(fig, path)
@@ -198,7 +199,7 @@ def map_pairs(pairs, path, title):
                              layout="constrained")
     for k, (top, bottom) in enumerate(pairs):
         for r, (pol, n, term, label) in enumerate((top, bottom)):
-            _map_image(axes[r, k], pol, n, term, label)
+            map_image(axes[r, k], pol, n, term, label)
     action_legend(fig)
     fig.suptitle(title)
     return save_figure(fig, path)
@@ -223,11 +224,11 @@ def measure_maps(original, terminal, n, vqmaps: dict, path, title):
     cols = 1 + len(vqmaps)
     fig = plt.figure(figsize=(4.2 * cols, 4.3), layout="constrained")
     grid = fig.add_gridspec(1, 2 * cols - 1, width_ratios=[1] + [0.12, 1] * len(vqmaps))
-    _map_image(fig.add_subplot(grid[0, 0]), original, n, terminal, f"(a) N = {n}$^2$ map")
+    map_image(fig.add_subplot(grid[0, 0]), original, n, terminal, f"(a) N = {n}$^2$ map")
     for k, (label, vqmap) in enumerate(vqmaps.items()):
         _cluster_strip(fig.add_subplot(grid[0, 1 + 2 * k]), vqmap, n)
         ax = fig.add_subplot(grid[0, 2 + 2 * k])
-        _map_image(ax, vqmap.to_policy(), n, terminal, label)
+        map_image(ax, vqmap.to_policy(), n, terminal, label)
         ax.set_yticks([])
     action_legend(fig)
     fig.suptitle(title)
@@ -271,7 +272,7 @@ def map_row(maps, path, title):
     fig, axes = plt.subplots(1, len(maps), figsize=(4.2 * len(maps), 4.6), squeeze=False,
                              layout="constrained")
     for ax, (pol, n, term, label) in zip(axes[0], maps):
-        _map_image(ax, pol, n, term, label)
+        map_image(ax, pol, n, term, label)
     action_legend(fig)
     fig.suptitle(title)
     return save_figure(fig, path)
@@ -299,12 +300,12 @@ def value_loss_maps(result, path, title, with_original=True):
     vmax = max(float(finite.max()) if finite.size else 1.0, 1e-9)
     col = 0
     if with_original:
-        _map_image(axes[0, 0], result["policy"], n, result["terminal"], "original map")
+        map_image(axes[0, 0], result["policy"], n, result["terminal"], "original map")
         axes[1, 0].set_visible(False)
         col = 1
     for k, (m, loss, changes) in enumerate(zip(maps, losses, result["changes"])):
         label = "; ".join(f"{c['from']}→{c['to']}" for c in changes)
-        _map_image(axes[0, col + k], m, n, result["terminal"], f"({'abc'[k]}) {label}")
+        map_image(axes[0, col + k], m, n, result["terminal"], f"({'abc'[k]}) {label}")
         for c in changes:
             for ax in axes[:, col + k]:
                 ax.plot(c["x"], c["y"], "o", ms=9, mfc="none", mec="k", mew=1.5)
@@ -364,4 +365,58 @@ def entropy_vs_ratio(table, path):
     N = int(table["N"].iloc[0])
     fig.suptitle(f"Entropy of a blocking and the compression it reached, N = "
                  f"{int(round(np.sqrt(N)))}$^2$ (Fig. 4.11)")
+    return save_figure(fig, path)
+
+
+def wall_share(n, cell, successor, cells, shares, path):
+    """Fig. A.1: App. A.2's rule for one successor beyond the wall. ``cell`` and ``successor``
+    are (iy, ix); ``cells`` and ``shares`` the wall cells s'_1, s'_2 and their shares of P."""
+    w = 1.0 / n
+    (iy, ix), (ty, tx) = cell, successor
+    c = np.array([(ix + 0.5) * w, (iy + 0.5) * w])
+    t = np.array([(tx + 0.5) * w, (ty + 0.5) * w])
+    fig, ax = plt.subplots(figsize=(6.4, 6.4), layout="constrained")
+    lo = np.floor(np.minimum(c, t) / w).astype(int) - 1
+    hi = np.ceil(np.maximum(c, t) / w).astype(int) + 1
+    for k in range(lo[0], hi[0] + 1):
+        ax.axvline(k * w, color="0.85", lw=0.6)
+    for k in range(lo[1], hi[1] + 1):
+        ax.axhline(k * w, color="0.85", lw=0.6)
+    outside = [(t[0] > 1, ax.axvspan, (1.0, hi[0] * w)), (t[1] > 1, ax.axhspan, (1.0, hi[1] * w)),
+               (t[0] < 0, ax.axvspan, (lo[0] * w, 0.0)), (t[1] < 0, ax.axhspan, (lo[1] * w, 0.0))]
+    for beyond, span, limits in outside:      # outside the world: grey
+        if beyond:
+            span(*limits, color="0.9")
+    for (cy, cx), share, colour in zip(cells, shares, ("C0", "C1")):
+        ax.add_patch(Rectangle((cx * w, cy * w), w, w, color=colour, alpha=0.35))
+        ax.annotate(f"share {share:.2f}", ((cx + 0.5) * w, (cy + 0.5) * w), ha="center",
+                    va="center", fontsize=9)
+    ax.plot(*zip(c, t), "k--", lw=1)
+    ax.plot(*c, "ko")
+    ax.annotate("s", c, xytext=(6, -12), textcoords="offset points")
+    ax.plot(*t, "kx")
+    ax.annotate("s' (outside)", t, xytext=(6, 4), textcoords="offset points")
+    vertical = t[0] > 1 or t[0] < 0       # which wall the line crosses first
+    wall = 1.0 if (t[0] > 1 if vertical else t[1] > 1) else 0.0
+    k = 0 if vertical else 1
+    s_cross = (wall - c[k]) / (t[k] - c[k])
+    p0 = c + s_cross * (t - c)
+    along = np.array([0.0, 1.0]) if vertical else np.array([1.0, 0.0])
+    p1, p2 = p0 - along * w / 2, p0 + along * w / 2
+    ax.plot(*zip(p1, p2), "r-", lw=3)
+    for name, p in (("p0", p0), ("p1", p1), ("p2", p2)):
+        ax.plot(*p, "r.", ms=8)
+        ax.annotate(name, p, xytext=(5, 3), textcoords="offset points", color="r")
+    if len(cells) == 2:       # q12: where the wall cells s'_1 and s'_2 meet
+        edge = max(cells[0][0], cells[1][0]) if vertical else max(cells[0][1], cells[1][1])
+        q = np.array([wall, edge * w]) if vertical else np.array([edge * w, wall])
+        ax.plot(*q, "bs", ms=5)
+        ax.annotate("q12", q, xytext=(-28, 4), textcoords="offset points", color="b")
+    ax.set_xlim(lo[0] * w, hi[0] * w)
+    ax.set_ylim(lo[1] * w, hi[1] * w)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_title(f"Probability share at the wall, N = {n}$^2$ (Fig. A.1, Eq. A.5-A.6)",
+                 fontsize=10)
     return save_figure(fig, path)

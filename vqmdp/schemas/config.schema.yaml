@@ -102,6 +102,15 @@ properties:
               items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
               minItems: 2
               maxItems: 2
+          figA_1:
+            description: App. A.2's probability share drawn (Fig. A.1) for one cell (iy, ix) and a successor (iy, ix) beyond a wall; made by `snakemake thesis_figures`.
+            type: object
+            additionalProperties: false
+            required: [n, cell, successor]
+            properties:
+              n: {type: integer, minimum: 2, maximum: 2000}
+              cell: {type: array, minItems: 2, maxItems: 2, items: {type: integer}}
+              successor: {type: array, minItems: 2, maxItems: 2, items: {type: integer}}
           fig4_8:
             description: The compression-ratio limit of Eq. 4.1 (Fig. 4.8), which needs no map.
             type: object
@@ -419,6 +428,13 @@ $defs:
               n: {type: integer}
               n_codewords: {type: integer, minimum: 1}
               blockings: {type: array, minItems: 1, items: {$ref: "#/$defs/blocking"}}
+          fig3_19:
+            description: The map of this n and its VQ maps more efficient than it (Fig. 3.19); made by `snakemake thesis_figures`.
+            type: object
+            additionalProperties: false
+            required: [n]
+            properties:
+              n: {type: integer}
           fig7_2:
             description: One map compressed with each distortion measure (Fig. 7.2).
             type: object

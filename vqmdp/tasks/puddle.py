@@ -155,7 +155,7 @@ def wall_crossing(cx, cy, dx, dy, side_x, side_y):
 
 
 @numba.njit(cache=True)
-def _wall_share(n, iy, ix, ty, tx):
+def wall_share(n, iy, ix, ty, tx):
     """App. A.2 for the out-of-world cell (ty, tx) reached from (iy, ix).
 
     Returns (cell1, share1, cell2, share2): the wall cells nearest the ends of a segment of
@@ -219,7 +219,7 @@ def _boundary_pass(n, kxo, kxw, kyo, kyw, terminal, fill, counts, indptr, succ, 
                     p = kyw[a, jy] * kxw[a, jx]
                     if p == 0.0:
                         continue
-                    t1, p1, t2, p2 = _wall_share(n, iy, ix, ty, tx)
+                    t1, p1, t2, p2 = wall_share(n, iy, ix, ty, tx)
                     for k in range(2):
                         t, share = (t1, p1) if k == 0 else (t2, p2)
                         if share <= 0.0:

@@ -17,5 +17,8 @@ acrobot_plots.motion(grid, policy, (0.1, 0.0, 0.0, 0.0), "Motion from (0.1 deg, 
                      out.fig5_5)
 _, maps = acrobot_vq.load_vqmaps(snakemake.input.vq)
 c = snakemake.params.motion_n_codewords
+# Fig. 5.13 stands in Sec. 5.4 among the N_c = 1 map's figures: read as that VQ map's motion
+acrobot_plots.motion(grid, maps[c].to_policy(), (0.0, 0.0, 0.0, 0.0),
+                     f"Motion from (0, 0, 0, 0) with the N_c = {c} VQ map (Fig. 5.13)", out.fig5_13)
 acrobot_plots.records(grid, {"uncompressed": policy, f"N_c = {c}": maps[c].to_policy()},
                       [(0.0, 0.0, 0.0, 0.0), (1.0, -1.0, 0.0, 0.0)], out.fig5_14)

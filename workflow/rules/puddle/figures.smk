@@ -138,6 +138,27 @@ if VQ:
         script:
             "../../scripts/puddle_fig3_12_13.py"
 
+    if "fig3_19" in VQ["figures"]:
+
+        rule puddle_fig3_19:
+            input:
+                vq_maps=f"{PUDDLE_DIR}/vq_maps.csv",
+                plain=f"{PUDDLE_DIR}/fig2_13.csv",
+                vi=map_store(VQ["figures"]["fig3_19"]["n"], "vi.zarr"),
+                vq=horizontal_state_value(VQ["figures"]["fig3_19"]["n"], "vqmaps.zarr"),
+            output:
+                png=reported(f"{PUDDLE_DIR}/fig3_19.png", "3.7 Discussion"),
+                csv=reported(f"{PUDDLE_DIR}/fig3_19.csv", "3.7 Discussion"),
+            params:
+                n=VQ["figures"]["fig3_19"]["n"],
+                code=code_hash("vqmdp.experiments.puddle_figures", "vqmdp.plots.puddle"),
+            log:
+                logfile("puddle/fig3_19"),
+            benchmark:
+                benchfile("puddle/fig3_19")
+            script:
+                "../../scripts/puddle_fig3_19.py"
+
     rule puddle_fig7_2:
         input:
             vi=map_store(VQ["figures"]["fig7_2"]["n"], "vi.zarr"),
@@ -191,3 +212,20 @@ if VQVI:
             benchfile("puddle/fig4_7")
         script:
             "../../scripts/puddle_fig4_7.py"
+
+
+if "figA_1" in PUDDLE["figures"]:
+
+    rule puddle_figA_1:
+        output:
+            reported(f"{PUDDLE_DIR}/figA_1.png", "A.2 Collision with walls"),
+        params:
+            share=PUDDLE["figures"]["figA_1"],
+            code=code_hash("vqmdp.experiments.puddle_figures", "vqmdp.plots.puddle",
+                           "vqmdp.tasks.puddle"),
+        log:
+            logfile("puddle/figA_1"),
+        benchmark:
+            benchfile("puddle/figA_1")
+        script:
+            "../../scripts/puddle_figA_1.py"
