@@ -39,3 +39,28 @@ def test_figA_1_draws_the_shares_the_transition_builder_uses(tmp_path):
     assert texts == ["share 0.25", "share 0.75"]
     assert (tmp_path / "figA_1.png").stat().st_size > 10_000
     assert np.isclose(p1 + p2, 1.0)
+
+
+def _trial(theta1, theta2, dtheta1, reached=False):
+    t = np.arange(len(theta1)) * 0.02
+    state = np.stack([theta1, theta2, dtheta1, np.zeros_like(t)], axis=1)
+    y2 = np.where(np.arange(len(t)) == len(t) - 1, 2.0 if reached else 0.0, -1.0)
+    return {"t_s": t, "state": state, "y2": y2}
+
+
+def test_fig5_6_names_half_cycles_by_what_the_angles_do():
+    from vqmdp.sim.acrobot import MOTION_KINDS, motion_segments
+
+    k = np.arange(400)                      # 8 s: four half cycles of 2 s (dtheta1's sign)
+    dtheta1 = np.where((k // 100) % 2 == 0, 1.0, -1.0)
+    theta1 = np.where(k < 300, 0.3 * np.sin(k / 50.0), (k - 300) / 100 * 1.2 * np.pi)
+    theta2 = np.zeros(400)                  # continuous, as the integrator's angles are
+    theta2[100:200] = np.linspace(0, 1.2 * np.pi, 100)             # through pi: folds once
+    theta2[200:300] = np.linspace(1.2 * np.pi, 5.3 * np.pi, 100)   # through 3 pi and 5 pi
+    theta2[300:] = 5.3 * np.pi
+    kinds = [s[0] for s in motion_segments(_trial(theta1, theta2, dtheta1))]
+    assert kinds == [MOTION_KINDS[0], MOTION_KINDS[1], MOTION_KINDS[2], MOTION_KINDS[3]]
+    # a trial that reaches h ends with the stretch, its last 1.2 s
+    segments = motion_segments(_trial(theta1, theta2, dtheta1, reached=True))
+    kind, first, last = segments[-1]
+    assert kind == MOTION_KINDS[4] and last == 399 and abs((last - first) * 0.02 - 1.2) < 0.03

@@ -3,7 +3,11 @@ to ``vqmdp.plots.acrobot``. (Apart from ``acrobot_vq`` so that its compress and 
 do not load matplotlib.)"""
 from __future__ import annotations
 
+import numpy as np
+
 from ..plots import acrobot as acrobot_plots
+from ..sim import acrobot as sim
+from .acrobot import load_policy
 from .acrobot_vq import load_vqmaps
 
 
@@ -26,3 +30,17 @@ def fig7_3(vq_paths: dict, png):
         grid, maps = load_vqmaps(path)
         codewords[measure.replace("_", " ")] = maps[min(maps)].codebook[0]
     return acrobot_plots.measure_codewords(grid, codewords, png)
+
+
+def fig5_6(vi_path, starts_deg, png, max_time: float = 120.0):
+    """Fig. 5.6: from each start in turn, the first half cycle of each kind of motion of
+    ``sim.acrobot.motion_segments`` not yet drawn; kinds never seen are left out."""
+    grid, policy = load_policy(vi_path)
+    examples = {}
+    for start in starts_deg:
+        trial = sim.trajectory(grid, policy, np.deg2rad(np.asarray(start, dtype=float)),
+                               max_time=max_time)
+        for kind, first, last in sim.motion_segments(trial):
+            examples.setdefault(kind, (trial, first, last, tuple(start)))
+    ordered = {k: examples[k] for k in sim.MOTION_KINDS if k in examples}
+    return acrobot_plots.typical_motions(ordered, png)

@@ -200,3 +200,26 @@ def measure_times(table, path):
     ax.legend(fontsize=7)
     ax.set_title("VQ maps by three distortion measures (Fig. 7.4)", fontsize=10)
     return save_figure(fig, path)
+
+
+def typical_motions(examples: dict, path, params=None):
+    """Fig. 5.6: one panel per kind of motion (kind -> (trial, first, last, start_deg)), the
+    poses of that half cycle every decision, darker later."""
+    params = params or AcrobotParams()
+    fig, axes = plt.subplots(1, len(examples), figsize=(3.0 * len(examples), 3.4), squeeze=False,
+                             layout="constrained")
+    for ax, (kind, (trial, first, last, start)) in zip(axes[0], examples.items()):
+        picks = np.arange(first, last + 1, 10)                 # one pose per decision (0.2 s)
+        for k, i in enumerate(picks):
+            _poses(ax, trial["state"][i], params, "k", min(1.0, 0.2 + 0.8 * k / max(1, len(picks) - 1)))
+        ax.axhline(sim.HEIGHT, color="C3", lw=0.6, ls="--")
+        ax.set_xlim(-2.1, 2.1)
+        ax.set_ylim(-2.1, 2.1)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        t = trial["t_s"]
+        ax.set_title(f"{kind}\nfrom ({', '.join(f'{v:g}' for v in start[:2])}, 0, 0) deg, "
+                     f"{t[first]:.1f}-{t[last]:.1f} s", fontsize=7)
+    fig.suptitle("Typical motions with the state-action map (Fig. 5.6)", fontsize=10)
+    return save_figure(fig, path, dpi=120)

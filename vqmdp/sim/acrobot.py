@@ -151,3 +151,44 @@ def trajectory(grid: AcrobotGrid, policy, start, max_time: float = 60.0,
     xs = np.array(xs)
     return {"t_s": np.array(ts), "state": xs, "torque": np.array([taus[0] if taus else 0.0] + taus),
             "y2": height(xs[:, 0], xs[:, 1], params)}
+
+
+MOTION_KINDS = ("pendular movement", "link 2 passes over link 1", "baton twirling",
+                "link 1 swings over the top", "stretching to the goal")
+
+
+def _odd_pi_crossings(angle) -> int:
+    """How often an unwrapped angle passes an odd multiple of pi (upright link 1 / folded
+    link 2)."""
+    return int(np.count_nonzero(np.diff(np.floor((angle + np.pi) / (2 * np.pi)))))
+
+
+def motion_segments(trial: dict, min_time: float = 0.6, finish_time: float = 1.2) -> list:
+    """Split a ``trajectory`` into half cycles of link 1 (between sign changes of dtheta1, at
+    least ``min_time`` long) and name each by the kinds of Fig. 5.6, our reading of Sec.
+    5.3.3's narrative: the last ``finish_time`` before the tip reaches h is "stretching to the
+    goal" (21.6-22.8 s in Fig. 5.4); a half cycle in which theta1 crosses an odd multiple of pi
+    is link 1 "over the top"; else link 2 folding over link 1 twice or more is "baton
+    twirling", once "link 2 passes over link 1"; else "pendular movement". Returns (kind,
+    first index, last index) in time order."""
+    x, t = trial["state"], trial["t_s"]
+    reached = trial["y2"][-1] >= HEIGHT
+    end = int(np.searchsorted(t, t[-1] - finish_time)) if reached else len(t) - 1
+    turns = np.flatnonzero(np.diff(np.sign(x[:end + 1, 2])) != 0) + 1
+    bounds = np.concatenate(([0], turns, [end]))
+    segments = []
+    for i, j in zip(bounds[:-1], bounds[1:]):
+        if t[j] - t[i] < min_time:
+            continue
+        if _odd_pi_crossings(x[i:j + 1, 0]):
+            kind = MOTION_KINDS[3]
+        elif _odd_pi_crossings(x[i:j + 1, 1]) >= 2:
+            kind = MOTION_KINDS[2]
+        elif _odd_pi_crossings(x[i:j + 1, 1]) == 1:
+            kind = MOTION_KINDS[1]
+        else:
+            kind = MOTION_KINDS[0]
+        segments.append((kind, int(i), int(j)))
+    if reached:
+        segments.append((MOTION_KINDS[4], end, len(t) - 1))
+    return segments

@@ -1,5 +1,5 @@
 from vqmdp import store
-from vqmdp.experiments import acrobot, acrobot_vq
+from vqmdp.experiments import acrobot, acrobot_figures, acrobot_vq
 from vqmdp.jobs import setup
 from vqmdp.plots import acrobot as acrobot_plots
 
@@ -15,6 +15,7 @@ acrobot_plots.motion(grid, policy, (0.0, 0.0, 0.0, 0.0), "Motion from (0, 0, 0, 
                      out.fig5_4)
 acrobot_plots.motion(grid, policy, (0.1, 0.0, 0.0, 0.0), "Motion from (0.1 deg, 0, 0, 0) (Fig. 5.5)",
                      out.fig5_5)
+acrobot_figures.fig5_6(snakemake.input.vi, snakemake.params.motion_starts, out.fig5_6)
 _, maps = acrobot_vq.load_vqmaps(snakemake.input.vq)
 c = snakemake.params.motion_n_codewords
 # Fig. 5.13 stands in Sec. 5.4 among the N_c = 1 map's figures: read as that VQ map's motion

@@ -28,7 +28,7 @@ if ACROBOT:
                           if c in ACROBOT["vq"]["n_codewords"]}
     ACROBOT_TARGETS = [f"{ACROBOT_DIR}/{name}" for name in
                        ["table5_4.csv", "table5_5_times.csv", "table5_6.csv", "fig5_2.png", "fig5_3.png",
-                        "fig5_4.png", "fig5_5.png", "fig5_13.png", "fig5_14.png", "fig5_15.png", "table7_5.csv",
+                        "fig5_4.png", "fig5_5.png", "fig5_6.png", "fig5_13.png", "fig5_14.png", "fig5_15.png", "table7_5.csv",
                         "fig7_3.png", "fig7_4.png", "tableA_1.csv", "tableA_2.csv",
                         "tableA_3.csv"]
                        + [f"{k}.png" for k in ACROBOT_VQ_FIGURES]]

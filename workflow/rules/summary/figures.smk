@@ -1,4 +1,4 @@
-# Figures the thesis has beyond the tasks' own lists (Fig. 1.14, 3.19, 5.13, A.1): on demand,
+# Figures the thesis has beyond the tasks' own lists (Fig. 1.14, 3.19, 5.6, 5.13, A.1): on demand,
 # `snakemake thesis_figures` (the Acrobot's and the ball task's maps are an hour's work each at
 # the default config).
 # Fig. 1.14's puddle panel: the 20^2 map (the grid Fig. 3.19 also draws), else the finest.
@@ -28,7 +28,7 @@ if "figA_1" in PUDDLE["figures"]:
 if VQ and "fig3_19" in VQ["figures"]:
     THESIS_FIGURES += [f"{PUDDLE_DIR}/fig3_19.png", f"{PUDDLE_DIR}/fig3_19.csv"]
 if ACROBOT:
-    THESIS_FIGURES.append(f"{ACROBOT_DIR}/fig5_13.png")
+    THESIS_FIGURES += [f"{ACROBOT_DIR}/fig5_6.png", f"{ACROBOT_DIR}/fig5_13.png"]
 
 
 rule thesis_figures:
