@@ -49,6 +49,9 @@ include: "workflow/rules/scoring/value_iteration.smk"
 include: "workflow/rules/scoring/evaluate.smk"
 include: "workflow/rules/scoring/compress.smk"
 
+include: "workflow/rules/task/common.smk"
+include: "workflow/rules/task/pipeline.smk"
+
 include: "workflow/rules/summary/common.smk"
 include: "workflow/rules/summary/tables.smk"
 

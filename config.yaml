@@ -142,3 +142,51 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: mad
     checkpoint_seconds: 300        # save the accumulators this often inside a pass
     store_dir: results/scoring/store   # where the Lloyd work folders live
     restart: false                 # true discards a Lloyd folder made by other code, map or settings
+gym:                               # Gymnasium classic control as tasks (vqmdp.tasks.gym): on demand
+  in_all: false                    # snakemake --cores 2 gym  (results/gym/{env}/summary.csv)
+  envs:
+    MountainCar-v0:                # solved: -110 mean return (Gymnasium's reward_threshold)
+      params: {counts: [60, 60], samples_per_axis: 4}      # (position, velocity)
+      value_iteration: {theta: 1.0e-6, max_sweeps: 100000}
+      vq:
+        blockings: [[1, 0], [0, 1], [4, 4]]                 # widths per axis; 0 = whole axis
+        n_codewords: [1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48]
+        distortion: state_value
+        lloyd_max_iterations: 50
+        vqvi: {method: monotone, max_sweeps: 20}
+        n_layers: 2
+      evaluation: {episodes: 1000, seed: 0}
+    CartPole-v1:                   # solved: 475; mirrored (every axis negated, push swapped)
+      params: {counts: [8, 8, 16, 16], samples_per_axis: 2}  # (x, x_dot, theta, theta_dot)
+      value_iteration: {theta: 1.0e-6, max_sweeps: 100000}
+      vq:
+        blockings: [[1, 1, 1, 0], [1, 1, 0, 0], [1, 0, 1, 0]]
+        n_codewords: [1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64]
+        distortion: state_value
+        lloyd_max_iterations: 50
+        vqvi: {method: monotone, max_sweeps: 20}
+        n_layers: 2
+      evaluation: {episodes: 1000, seed: 0}
+    Pendulum-v1:                   # torque discretised to -2, -1, 0, 1, 2 N m; no threshold
+      params: {counts: [64, 64], samples_per_axis: 2}        # (theta, theta_dot)
+      value_iteration: {theta: 1.0e-6, max_sweeps: 100000}
+      vq:
+        blockings: [[1, 0]]
+        n_codewords: [1, 2, 4, 8, 16, 32]
+        distortion: state_value
+        lloyd_max_iterations: 50
+        vqvi: {method: monotone, max_sweeps: 20}
+      evaluation: {episodes: 1000, seed: 0}
+tasks:                             # a user's own tasks (vqmdp.tasks.Task): on demand
+  in_all: false                    # snakemake --cores 2 tasks  (results/task/{name}/summary.csv)
+  defs:
+    brake:                         # the worked example (examples/user_task/)
+      module: examples/user_task/brake.py
+      params: {n_x: 24, n_v: 24, samples_per_axis: 3}
+      value_iteration: {theta: 1.0e-6, max_sweeps: 100000}
+      vq:
+        blockings: [[1, 0], [2, 4]]
+        n_codewords: [1, 2, 3, 4, 6, 8]
+        lloyd_max_iterations: 50
+        vqvi: {method: monotone, max_sweeps: 20}
+      evaluation: {episodes: 1000, seed: 0}

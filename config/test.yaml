@@ -122,3 +122,37 @@ scoring:                           # the coarse grid (72,900 8-D states): the ch
     checkpoint_seconds: 5
     store_dir: results/scoring/store
     restart: false
+gym:                               # seconds: coarse grids, few episodes (the issue's runs: config.yaml)
+  in_all: false
+  envs:
+    MountainCar-v0:
+      params: {counts: [40, 40], samples_per_axis: 3}
+      value_iteration: {theta: 1.0e-6, max_sweeps: 5000}
+      vq:
+        blockings: [[1, 0]]
+        n_codewords: [1, 2, 4]
+        lloyd_max_iterations: 10
+        vqvi: {method: monotone, max_sweeps: 5}
+      evaluation: {episodes: 10, seed: 0}
+    CartPole-v1:
+      params: {counts: [4, 4, 8, 8], samples_per_axis: 1}
+      value_iteration: {theta: 1.0e-6, max_sweeps: 5000}
+      vq:
+        blockings: [[1, 1, 1, 0]]
+        n_codewords: [1, 2, 4]
+        lloyd_max_iterations: 10
+        vqvi: {method: monotone, max_sweeps: 5}
+      evaluation: {episodes: 10, seed: 0}
+tasks:
+  in_all: false
+  defs:
+    brake:
+      module: examples/user_task/brake.py
+      params: {n_x: 12, n_v: 12, samples_per_axis: 2}
+      value_iteration: {theta: 1.0e-6, max_sweeps: 5000}
+      vq:
+        blockings: [[1, 0]]
+        n_codewords: [1, 2, 4]
+        lloyd_max_iterations: 10
+        vqvi: {method: monotone, max_sweeps: 5}
+      evaluation: {episodes: 20, seed: 0}

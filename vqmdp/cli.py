@@ -1,5 +1,5 @@
 """Command line: ``vqmdp run``, ``vqmdp validate``, ``vqmdp inspect``, ``vqmdp export``,
-``vqmdp puddle``."""
+``vqmdp compress``, ``vqmdp puddle``."""
 from __future__ import annotations
 
 import argparse
@@ -132,6 +132,29 @@ def _export(args) -> int:
     return 0
 
 
+def _compress(args) -> int:
+    from .experiments.budget import DEFAULT_N_CODEWORDS, compress_to_budget
+
+    grid = ([int(c) for c in args.n_codewords.split(",")] if args.n_codewords
+            else DEFAULT_N_CODEWORDS)
+    out = compress_to_budget(args.store, args.budget, args.out, n_codewords=grid,
+                             top_blockings=args.top_blockings, full=args.full,
+                             lloyd_max_iterations=args.lloyd_max_iterations,
+                             vqvi_sweeps=args.vqvi_sweeps)
+    best, cost = out["best"], out["cost"]
+    print(f"budget: {out['budget_bits']:,} bit; uncompressed map {out['plain_size_bits']:,} bit, "
+          f"-J = {out['plain_minus_J']:.4f}")
+    if best is None:
+        print("no map fits the budget")
+    else:
+        print(f"best: blocking {best['widths']}, N_c = {best['n_codewords']}, "
+              f"{best['size_bits']:,} bit as {best['form']}, -J = {best['minus_J']:.4f}")
+    print(f"cost: {cost['lloyd_runs']} Lloyd runs on {cost['blockings_searched']} of "
+          f"{cost['blockings_possible']} blockings, {cost['seconds']:.1f} s")
+    print(f"wrote {args.out}/budget.json, pareto.csv, pareto.png, tried.csv, chosen.zarr")
+    return 0 if best is not None else 1
+
+
 def _puddle(args) -> int:
     from . import dp
     from .samap import StateActionMap
@@ -189,6 +212,20 @@ def main(argv=None) -> int:
     p.add_argument("--n-parts", type=int, default=3,
                    help="partitions of the ball task's chosen map (ball.vq.n_parts)")
     p.set_defaults(func=_export)
+    p = sub.add_parser("compress", help="the best VQ map of a solved task under a bit budget")
+    p.add_argument("store", help="a value-iteration store (vi.zarr) with its mdp.zarr beside it")
+    p.add_argument("--budget", type=int, required=True, help="the size limit [bit]")
+    p.add_argument("--out", default="budget", help="folder for the results (default: budget)")
+    p.add_argument("--top-blockings", type=int, default=8,
+                   help="blockings searched, lowest normalised entropy (Eq. 4.4) first")
+    p.add_argument("--n-codewords", help="the N_c grid, comma-separated")
+    p.add_argument("--lloyd-max-iterations", type=int, default=50)
+    p.add_argument("--vqvi-sweeps", type=int, default=20,
+                   help="sweeps of VQ value iteration (Fig. 4.5) per map; 0: none")
+    p.add_argument("--full", action="store_true",
+                   help="search every blocking and N_c (the grid search budget mode is checked "
+                        "against)")
+    p.set_defaults(func=_compress)
     p = sub.add_parser("puddle", help="solve and evaluate one puddle-world map")
     p.add_argument("--n", type=int, default=40, help="cells per axis (N = n^2)")
     p.add_argument("--eta", type=float, default=1e-7)

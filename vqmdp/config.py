@@ -64,7 +64,52 @@ def validate_config(config: dict, schema_path=None) -> dict:
         _check_scoring(config["scoring"])
     if "goalkeeper" in config:
         _check_goalkeeper(config["goalkeeper"])
+    for section, key in (("gym", "envs"), ("tasks", "defs")):
+        if section in config:
+            for name, entry in config[section][key].items():
+                _check_task_entry(f"{section}.{key}.{name}", name, entry,
+                                  section == "gym")
     return config
+
+
+def task_spec(name: str, entry: dict, gym: bool) -> dict:
+    """The spec ``experiments.task_vq.load_task`` takes, from a gym.envs or tasks.defs entry."""
+    if gym:
+        return {"gym": name, "params": dict(entry.get("params") or {})}
+    return {"module": entry["module"], "factory": entry.get("factory", "task"),
+            "params": dict(entry.get("params") or {})}
+
+
+def _check_task_entry(key: str, name: str, entry: dict, gym: bool) -> None:
+    """The task loads (a Task missing a part is refused, naming it) and every blocking fits
+    its grid."""
+    from .tasks.registry import load_task
+    from .tasks.task import TaskError
+    from .vq.blocking import Blocking
+
+    try:
+        task = load_task(task_spec(name, entry, gym), name)
+    except TaskError as err:
+        raise ConfigError(f"config key {key!r}: {err}") from None
+    except TypeError as err:      # a factory given parameters it does not take
+        raise ConfigError(f"config key '{key}.params': {err}") from None
+    shape = task.stored_grid.shape
+    for k, widths in enumerate(entry["vq"]["blockings"]):
+        if len(widths) != len(shape):
+            raise ConfigError(f"config key '{key}.vq.blockings.{k}': {widths} needs one width "
+                              f"per axis of the stored grid {list(shape)} "
+                              f"({list(task.grid.names)})")
+        try:
+            Blocking(tuple(shape), tuple(int(w) or n for w, n in zip(widths, shape)))
+        except ValueError as err:
+            raise ConfigError(f"config key '{key}.vq.blockings.{k}': {err} (0 = the whole "
+                              f"axis; the stored grid is {list(shape)})") from None
+    if entry["vq"].get("distortion") == "control_input" and task.controls is None:
+        try:
+            [float(a) for a in task.actions]
+        except (TypeError, ValueError):
+            raise ConfigError(f"config key '{key}.vq.distortion': control_input needs the "
+                              f"task's controls (its actions are not numbers)") from None
 
 
 def _check_puddle(cfg: dict) -> None:
@@ -80,8 +125,26 @@ def _check_puddle(cfg: dict) -> None:
 
 
 def load_config(path) -> dict:
+    """Validate a config file. A task module named by a relative path is looked for in the
+    working directory, then beside the config file and in its parent folder (a checkout's
+    config/test.yaml names examples/… from the checkout's root)."""
+    import os
+
+    from .tasks.registry import SEARCH_PATH_VARIABLE
+
     with open(path, encoding="utf-8") as fh:
-        return validate_config(yaml.safe_load(fh) or {})
+        cfg = yaml.safe_load(fh) or {}
+    here = Path(path).resolve().parent
+    before = os.environ.get(SEARCH_PATH_VARIABLE)
+    os.environ[SEARCH_PATH_VARIABLE] = os.pathsep.join(
+        p for p in (before, str(here), str(here.parent)) if p)
+    try:
+        return validate_config(cfg)
+    finally:
+        if before is None:
+            os.environ.pop(SEARCH_PATH_VARIABLE, None)
+        else:
+            os.environ[SEARCH_PATH_VARIABLE] = before
 
 
 def _check_widths(key, n, blocking):

@@ -67,7 +67,9 @@ def policy_evaluation(mdp, policy, theta: float = 1e-6, max_sweeps: int = 100_00
                       traps: str = "raise", blocks: int = 1) -> Result:
     """V^pi of a fixed policy: Fig. 2.4 (``iterative``) or a sparse linear solve (``direct``).
 
-    The direct solve needs the policy to reach a final state with probability 1; a state from
+    The direct solve needs the policy to reach a final state with probability 1 (a row that
+    loses more than LEAK_AS_END of its mass, by a discount or runs that end beyond the grid,
+    counts as reaching one with that chance); a state from
     which it may never does (it can reach a state that cannot reach the goal) has value -inf.
     ``traps='raise'`` makes such a state a ValueError, ``traps='inf'`` returns the -inf values
     (the solve then runs on the other states, whose successors are all finite).
@@ -86,6 +88,10 @@ def policy_evaluation(mdp, policy, theta: float = 1e-6, max_sweeps: int = 100_00
     residuals, converged = _sweep_loop(mdp, V, policy, theta, max_sweeps, order, None,
                                        blocks=blocks)
     return Result(V, policy, len(residuals), residuals, converged, time.perf_counter() - t0)
+
+
+# the missing mass of a row above which the row counts as ending the run (``policy_evaluation``)
+LEAK_AS_END = 1e-6
 
 
 def _reaching(graph, seeds):
@@ -118,7 +124,11 @@ def _direct_policy_values(mdp, policy, traps="raise"):
     terminal = np.asarray(csr.terminal, bool)
     edges = (sp.diags((~terminal).astype(np.float64)) @ P).tocsr()   # final states end the run
     edges.eliminate_zeros()
-    stuck = ~_reaching(edges, terminal)    # can never reach a final state
+    # a row that misses a share of its mass (a discount, runs that end on leaving the grid:
+    # the Tasks of vqmdp.tasks.task) ends the run with that chance, so such a state reaches an
+    # end as a final one does; a cut-off's rounding-level loss (the puddle world's eta) does not
+    leaks = ~terminal & (np.asarray(P.sum(axis=1)).ravel() < 1.0 - LEAK_AS_END)
+    stuck = ~_reaching(edges, terminal | leaks)    # can never reach a final state
     finite = ~_reaching(edges, stuck)      # cannot even reach such a state
     if not finite.all() and traps == "raise":
         s = int(np.flatnonzero(~finite)[0])

@@ -12,12 +12,40 @@ properties:
     $ref: "#/$defs/scoring"
   goalkeeper:
     $ref: "#/$defs/goalkeeper"
+  gym:
+    description: Gymnasium classic-control environments as tasks (vqmdp.tasks.gym), their maps and VQ maps run back in Gymnasium; results/gym/{env}/.
+    type: object
+    additionalProperties: false
+    required: [in_all, envs]
+    properties:
+      in_all: {type: boolean, description: "Whether the default target makes them (snakemake gym makes them on demand)."}
+      envs:
+        type: object
+        minProperties: 1
+        propertyNames: {enum: [MountainCar-v0, CartPole-v1, Acrobot-v1, Pendulum-v1]}
+        additionalProperties: {$ref: "#/$defs/task_entry"}
+  tasks:
+    description: A user's own tasks (vqmdp.tasks.Task from a module's factory) through the whole chain; results/task/{name}/.
+    type: object
+    additionalProperties: false
+    required: [in_all, defs]
+    properties:
+      in_all: {type: boolean, description: "Whether the default target makes them (snakemake tasks makes them on demand)."}
+      defs:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+        additionalProperties:
+          allOf:
+            - $ref: "#/$defs/task_entry"
+            - required: [module]
   puddle:
     description: Puddle world, thesis ch. 2, its VQ maps (ch. 3, 4) and baselines.
     type: object
     additionalProperties: false
     required: [n, transitions, value_iteration, evaluation, figures]
     properties:
+      in_all: {type: boolean, description: "Whether the default target makes the puddle world's tables and figures (default true; an example config that runs only its own task sets false)."}
       vq:
         $ref: "#/$defs/vq"
       baselines:
@@ -110,6 +138,56 @@ properties:
             properties:
               n: {type: integer, minimum: 1, maximum: 2000, description: "sqrt N of the map drawn (the thesis: 40)."}
 $defs:
+  task_entry:
+    description: One task of gym.envs or tasks.defs.
+    type: object
+    additionalProperties: false
+    required: [value_iteration, vq, evaluation]
+    properties:
+      module: {type: string, description: "A .py file (relative to the workflow's folder) or a dotted module whose factory returns a vqmdp.tasks.Task."}
+      factory: {type: string, description: "The module's function (or Task object) name; default 'task'."}
+      params: {type: object, description: "Keyword arguments of the factory (for gym: counts, edges, samples_per_axis, discount, actions, mirror, max_steps)."}
+      value_iteration:
+        type: object
+        additionalProperties: false
+        required: [theta, max_sweeps]
+        properties:
+          theta: {type: number, exclusiveMinimum: 0}
+          max_sweeps: {type: integer, minimum: 1}
+      vq:
+        type: object
+        additionalProperties: false
+        required: [blockings, n_codewords, lloyd_max_iterations]
+        properties:
+          blockings:
+            description: Block widths per grid axis (slowest first); 0 = the whole axis.
+            type: array
+            minItems: 1
+            items: {type: array, minItems: 1, items: {type: integer, minimum: 0}}
+          n_codewords:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer, minimum: 1}
+          distortion: {enum: [state_value, difference_count, control_input]}
+          lloyd_max_iterations: {type: integer, minimum: 1}
+          vqvi:
+            description: VQ value iteration after Lloyd (Fig. 4.4 free, Fig. 4.5 monotone); absent = none.
+            type: object
+            additionalProperties: false
+            properties:
+              method: {enum: [free, monotone]}
+              max_sweeps: {type: integer, minimum: 1}
+              theta: {type: number, exclusiveMinimum: 0}
+          n_layers: {type: integer, minimum: 1, maximum: 4, description: "Layers of the multi-layered map whose size is reported (2: DLVQ)."}
+      evaluation:
+        type: object
+        additionalProperties: false
+        required: [episodes, seed]
+        properties:
+          episodes: {type: integer, minimum: 2, description: "Seeded episodes per map (seed + k for episode k); the issue's runs: 1000."}
+          seed: {type: integer, minimum: 0}
+          threshold: {type: [number, "null"], description: "The return a map must reach; default Gymnasium's reward_threshold (gym), none for a user task (then the uncompressed map's own)."}
   acrobot_grid:
     description: Intervals per axis (theta1, theta2 over 360 deg; velocities over their domain, Table 5.3).
     type: object

@@ -7,6 +7,9 @@ import os
 from vqmdp.codehash import code_hash
 from vqmdp.config import validate_config
 
+# a task module given as a relative path is found beside the Snakefile too (snakemake -d ...)
+os.environ["VQMDP_TASK_PATH"] = os.pathsep.join(
+    p for p in (workflow.basedir, os.environ.get("VQMDP_TASK_PATH")) if p)
 validate_config(config)  # the schema shipped in the vqmdp package
 
 LOGS = "results/logs"

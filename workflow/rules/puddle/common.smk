@@ -3,6 +3,7 @@ import pandas as pd
 from snakemake.utils import Paramspace
 
 PUDDLE = config["puddle"]
+_TARGETS_BEFORE_PUDDLE = len(ALL_TARGETS)
 PUDDLE_N = PUDDLE["n"]
 PUDDLE_DIR = "results/puddle"
 VQ_DIR = f"{PUDDLE_DIR}/vq"
@@ -79,6 +80,9 @@ BASELINE_TARGETS = [f"{PUDDLE_DIR}/{name}" for name in
                      "peers.csv", "peers.png", "peers_smallest.csv")]
 if BASELINES and BASELINES["in_all"]:
     ALL_TARGETS += BASELINE_TARGETS
+PUDDLE_TARGETS = ALL_TARGETS[_TARGETS_BEFORE_PUDDLE:]
+if not PUDDLE.get("in_all", True):   # an example config that runs only its own task
+    del ALL_TARGETS[_TARGETS_BEFORE_PUDDLE:]
 
 
 def vq_store(kind, **select):
