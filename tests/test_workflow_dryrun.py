@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 import shutil
 import subprocess
+from types import SimpleNamespace
 from pathlib import Path
 
 import pytest
@@ -306,7 +307,10 @@ def test_every_target_is_in_the_report_with_a_caption(every_task_workflow):
             continue
         flag = get_flag_value(items[0], "report")
         task = target.split("/")[1]
-        assert flag.category == categories[task] and flag.subcategory, target
+        category = flag.category          # a function of the wildcards where a path has them
+        if callable(category):
+            category = category(SimpleNamespace(**items[0].match(target).groupdict()))
+        assert category == categories[task] and flag.subcategory, target
         caption = Path(flag.caption.get_path_or_uri(secret_free=True))
         assert caption.is_file(), f"{target}: no caption {caption}"
         assert caption.read_text().strip(), f"{target}: empty caption {caption}"

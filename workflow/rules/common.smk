@@ -30,7 +30,9 @@ def logfile(name):
 # whose output has a wildcard renders one caption per value (snakemake.wildcards).
 REPORT_CATEGORIES = {"puddle": "Puddle world (ch. 2-4)", "acrobot": "Acrobot (ch. 5)",
                      "ball": "Going to ball (Sec. 6.2)", "scoring": "Scoring by two robots (Sec. 6.3-6.6)",
-                     "goalkeeper": "Goalkeeper (App. C)", "summary": "Summary (ch. 7)"}
+                     "goalkeeper": "Goalkeeper (App. C)", "summary": "Summary (ch. 7)",
+                     "gym": "Gymnasium tasks (beyond the thesis)",
+                     "task": "User tasks (beyond the thesis)"}
 report: "../report/workflow.rst"
 
 

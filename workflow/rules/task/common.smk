@@ -80,3 +80,10 @@ def task_threshold(wildcards):
 
         return threshold(wildcards.tname)
     return None
+
+
+def task_reported(path, caption):
+    """``path`` in the report: the family's category (Gymnasium or a user's task), the task's
+    name as subcategory, the caption workflow/report/task/<caption>.rst."""
+    return report(path, caption=f"../../report/task/{caption}.rst",
+                  category=lambda w: REPORT_CATEGORIES[w.family], subcategory="{tname}")

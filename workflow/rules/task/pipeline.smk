@@ -75,9 +75,9 @@ rule task_summary:
     input:
         "results/{family}/{tname}/evaluation.csv",
     output:
-        summary="results/{family}/{tname}/summary.csv",
-        smallest="results/{family}/{tname}/smallest.csv",
-        plot=report("results/{family}/{tname}/size_return.png", category="tasks"),
+        summary=task_reported("results/{family}/{tname}/summary.csv", "summary"),
+        smallest=task_reported("results/{family}/{tname}/smallest.csv", "smallest"),
+        plot=task_reported("results/{family}/{tname}/size_return.png", "size_return"),
     params:
         threshold=lambda w: task_threshold(w),
         code=code_hash("vqmdp.experiments.task_vq"),
