@@ -323,3 +323,29 @@ def test_cli_exports_a_tuned_dlvq_store(tmp_path, puddle_maps, capsys):
     assert f"data bytes: {-(-dlvq.size_bits // 8)} " in capsys.readouterr().out
     own = ex.export_c(dlvq, ex.puddle_quantiser(n), tmp_path / "own", "tuned")
     assert (tmp_path / "c" / "tuned.c").read_text() == own.source.read_text()
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+def test_a_user_task_map_reads_the_same_in_c_as_the_task_reads_its_cells(tmp_path, cc):
+    """The worked example's grid (uneven, mirrored): the exported quantiser is the Task's own
+    state_index (every axis clipped, the mirror side read flipped) on random points."""
+    import sys
+    from pathlib import Path
+
+    from vqmdp.experiments.export_store import task_quantiser
+    from vqmdp.experiments.task_vq import task_attrs
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples" / "user_task"))
+    import brake
+
+    task = brake.task(n_x=12, n_v=12, samples_per_axis=2)
+    q = task_quantiser(task_attrs(task))
+    assert q.mirror_actions is not None and q.n_states == task.stored_grid.n_states
+    policy = np.random.default_rng(3).integers(0, len(task.actions), q.n_states)
+    samap = StateActionMap(policy, len(task.actions))
+    points, rows = check(tmp_path, samap, q, "brake", compiler(cc))
+    index, mirrored = task.state_index(points.astype(np.float64))
+    inside = rows[:, 0] >= 0
+    np.testing.assert_array_equal(rows[inside, 0], index[inside])
+    np.testing.assert_array_equal(rows[inside, 1], mirrored[inside])
+    assert inside.all() and rows[:, 1].any()          # clipped: no point is outside

@@ -18,10 +18,21 @@ from ..tasks import ball as tb
 from ..tasks import puddle
 from ..tasks.acrobot import TORQUES
 from ..vq import multilayer
-from . import acrobot_vq, puddle_vq
+from ..grid import Grid
+from . import acrobot_vq, puddle_vq, task_vq
 from .acrobot import grid_from as acrobot_grid_from
 
-KINDS = ("value_iteration", "vq_maps", "acrobot_vqmaps", "dlvq", "tuned_dlvq")
+KINDS = ("value_iteration", "vq_maps", "acrobot_vqmaps", "dlvq", "tuned_dlvq",
+         "task_value_iteration", "task_vqmaps")
+
+
+def task_quantiser(attrs) -> export.Quantiser:
+    """A Task's quantiser (``tasks.task.Task.state_index``): every axis clipped to its end
+    cells, angles wrapped, the mirror of the first axis where the task has one."""
+    grid = Grid.from_dict(attrs["full_grid"])
+    mirror = attrs.get("mirror_actions")
+    return export.Quantiser(grid, (export.CLIP,) * grid.ndim,
+                            mirror_actions=None if mirror is None else tuple(mirror))
 
 
 def _pick(maps: dict, n_codewords, path):
@@ -107,6 +118,15 @@ def load_map(path, n_codewords=None, n_parts: int = 3):
                 f"puddle world tuned DLVQ map (Table 4.3), N = {int(attrs['n'])}^2, N_c = "
                 f"{attrs['selected']}, no worse than the N = {attrs['target']} map",
                 puddle.ACTIONS)
+    if kind == "task_value_iteration":
+        policy = store.read_array(path, "policy").astype(np.int64)
+        return (StateActionMap(policy, len(attrs["actions"])), task_quantiser(attrs),
+                f"task {attrs['task']}, grid {tuple(Grid.from_dict(attrs['full_grid']).shape)}",
+                list(attrs["actions"]))
+    if kind == "task_vqmaps":
+        c, vq = _pick(task_vq.load_vqmaps(path), n_codewords, path)
+        return (vq, task_quantiser(attrs), f"task {attrs['task']} VQ map, N_c = {c}",
+                list(attrs["actions"]))
     raise ValueError(f"{path}: cannot export a store of kind {kind!r}; exportable: {KINDS}")
 
 
