@@ -2,6 +2,7 @@
 # Each task's folder (puddle/, acrobot/, ball/) holds its config, targets and path helpers in
 # common.smk and its rules, one file per stage. Paths name grid values as name~value
 # (Paramspace's style: n~40, map~normal, blocking~w1-3-6-9-15).
+import math
 import os
 
 from vqmdp.codehash import code_hash
@@ -24,6 +25,40 @@ def logfile(name):
 def benchfile(name):
     """A rule's benchmark: the same name as its log, under results/benchmarks/."""
     return f"{BENCH}/{name.removeprefix('results/')}.tsv"
+
+
+# ----------------------------------------------------------------------------- resources
+# Every rule that runs a job declares what it needs, so that a cluster's scheduler (README
+# "Running on a cluster") neither kills it nor keeps it waiting for more than it uses:
+#
+#     threads: 1                 # numba threads it uses (2 for the parallel kernels)
+#     resources:
+#         mem_mb=JOB_MB,         # resident memory at its peak, MB
+#         runtime=JOB_MIN,       # wall clock, minutes
+#
+# JOB_MB and JOB_MIN suit a job that loads the package and small arrays (measured 140-600 MiB
+# and seconds to a few minutes). A job whose memory or time grows with its grid says so with
+# mem_mb() and runtime() of the bytes it holds and the seconds it takes at that size, as
+# functions of the grid (of the wildcards, `lambda wc: ...`, where the grid is one). The
+# figures behind each rule's values are in workflow/measured_peaks.tsv (the max_rss and s
+# columns of results/benchmarks/ files, with the config and machine they came from);
+# tests/test_resources.py checks that every rule of the workflow declares all three and that
+# no declared value is below a recorded peak. A new rule: declare them, run it once, add its
+# benchmark's row to measured_peaks.tsv.
+JOB_MB = 2000
+JOB_MIN = 30
+
+
+def mem_mb(n_bytes=0.0, base_mb=JOB_MB, margin=1.5):
+    """MB to request: base_mb (interpreter, libraries, small arrays) plus ``margin`` times the
+    ``n_bytes`` of arrays the job holds at its peak."""
+    return int(math.ceil(base_mb + margin * n_bytes / 1e6))
+
+
+def runtime(seconds=0.0, base_min=JOB_MIN, margin=3.0):
+    """Minutes to request: base_min plus ``margin`` times the ``seconds`` the work takes (on
+    the project's 2-core machine; a cluster's cores are rarely slower)."""
+    return int(math.ceil(base_min + margin * seconds / 60.0))
 
 
 onsuccess:

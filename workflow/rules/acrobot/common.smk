@@ -23,6 +23,15 @@ def acrobot_vq(kind, measure="state_value"):
     return f"{ACROBOT_DIR}/vq/distortion~{measure}/{kind}"
 
 
+def acrobot_cells(name):
+    """Cells a map stores, theta1 < 180 deg (the mirror half, Table 5.3): what its jobs'
+    memory and time grow with (0 for the 2-bit map of Eq. 5.8, which has no grid)."""
+    dims = ACROBOT["maps"].get(name)
+    if dims is None:
+        return 0
+    return dims["n_theta1"] * dims["n_theta2"] * dims["n_dtheta1"] * dims["n_dtheta2"] // 2
+
+
 if ACROBOT:
     ACROBOT_VQ_FIGURES = {k: c for k, c in ACROBOT_VQ_FIGURES.items()
                           if c in ACROBOT["vq"]["n_codewords"]}

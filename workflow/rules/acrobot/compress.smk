@@ -13,6 +13,9 @@ if ACROBOT:
             lloyd_max_iterations=ACROBOT["vq"]["lloyd_max_iterations"],
             code=code_hash("vqmdp.experiments.acrobot_vq"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(40 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=runtime(6e-6 * acrobot_cells(ACROBOT["vq"]["map"])),
         log:
             logfile(acrobot_vq("compress", "{measure}")),
         benchmark:

@@ -10,6 +10,9 @@ if ACROBOT:
             max_time=ACROBOT["max_time_s"],
             code=code_hash("vqmdp.experiments.acrobot"),
         threads: 2
+        resources:
+            mem_mb=lambda wc: mem_mb(16 * acrobot_cells(wc.map)),
+            runtime=JOB_MIN,
         log:
             logfile("acrobot/map~{map}/evaluate"),
         benchmark:
@@ -27,6 +30,9 @@ if ACROBOT:
             max_time=ACROBOT["max_time_s"],
             code=code_hash("vqmdp.experiments.acrobot_vq"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(16 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=JOB_MIN,
         log:
             logfile(acrobot_vq("evaluate_vq", "{measure}")),
         benchmark:
@@ -48,6 +54,9 @@ if ACROBOT:
             max_time=ACROBOT["max_time_s"],
             code=code_hash("vqmdp.experiments.acrobot_vq"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(16 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=runtime(1e-5 * acrobot_cells(ACROBOT["vq"]["map"])),
         log:
             logfile("acrobot/{table}"),
         benchmark:

@@ -20,6 +20,10 @@ if ACROBOT:
         params:
             motion_n_codewords=ACROBOT["figures"]["fig5_14"]["n_codewords"],
             code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots.acrobot"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(16 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=JOB_MIN,
         log:
             logfile("acrobot/figures"),
         benchmark:

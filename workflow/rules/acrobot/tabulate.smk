@@ -9,6 +9,10 @@ if ACROBOT:
             f"{ACROBOT_DIR}/table5_4.csv",
         params:
             code=code_hash("vqmdp.experiments.acrobot"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(16 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=JOB_MIN,
         log:
             logfile("acrobot/table5_4"),
         benchmark:
@@ -32,6 +36,10 @@ if ACROBOT:
         params:
             figures=ACROBOT_VQ_FIGURES,
             code=code_hash("vqmdp.experiments.acrobot_figures"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(16 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=JOB_MIN,
         log:
             logfile("acrobot/vq_tables"),
         benchmark:
@@ -52,6 +60,10 @@ if ACROBOT:
         params:
             measures=ACROBOT_MEASURES,
             code=code_hash("vqmdp.experiments.acrobot_figures"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(40 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=runtime(2e-5 * acrobot_cells(ACROBOT["vq"]["map"])),
         log:
             logfile("acrobot/measures"),
         benchmark:

@@ -8,6 +8,9 @@ if ACROBOT:
             substeps=ACROBOT["substeps"],
             code=code_hash("vqmdp.experiments.acrobot"),
         threads: 2
+        resources:
+            mem_mb=lambda wc: mem_mb(80 * acrobot_cells(wc.map)),
+            runtime=lambda wc: runtime(2e-6 * acrobot_cells(wc.map)),
         log:
             logfile("acrobot/map~{map}/transitions"),
         benchmark:

@@ -10,6 +10,9 @@ if ACROBOT:
             max_sweeps=ACROBOT["max_sweeps"],
             code=code_hash("vqmdp.experiments.acrobot"),
         threads: 2
+        resources:
+            mem_mb=lambda wc: mem_mb(80 * acrobot_cells(wc.map)),
+            runtime=lambda wc: runtime(4e-6 * acrobot_cells(wc.map)),
         log:
             logfile("acrobot/map~{map}/value_iteration"),
         benchmark:

@@ -15,6 +15,11 @@ if BALL:
             n_parts=BALL["vq"]["n_parts"],
             evaluation=BALL["evaluation"],
             code=code_hash("vqmdp.experiments.ball_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
+        group: "ball_pnn"
         log:
             logfile(ball_blocking_store("{blocking}", "compress")),
         benchmark:

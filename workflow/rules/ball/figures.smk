@@ -20,6 +20,10 @@ if BALL:
         params:
             evaluation=BALL["evaluation"],
             code=code_hash("vqmdp.experiments.ball", "vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("ball/dp_figures"),
         benchmark:
@@ -38,6 +42,10 @@ if BALL:
         params:
             n_parts=BALL["vq"]["n_parts"],
             code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("ball/vq_figures"),
         benchmark:

@@ -5,6 +5,10 @@ if BALL:
             "results/.ball_kernels.txt",
         params:
             code=code_hash("vqmdp.experiments.warmup_ball"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("compile_ball_kernels"),
         benchmark:

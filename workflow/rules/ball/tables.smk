@@ -11,6 +11,10 @@ if BALL:
             grid=BALL_GRID,
             tables=BALL["tables"],
             code=code_hash("vqmdp.experiments.ball"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("ball/tables"),
         benchmark:

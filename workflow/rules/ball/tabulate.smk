@@ -21,6 +21,10 @@ if BALL:
             n_parts=BALL["vq"]["n_parts"],
             ratios=BALL["vq"]["ratios"],
             code=code_hash("vqmdp.experiments.ball_vq", "vqmdp.plots.ball"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("ball/vq_tables"),
         benchmark:
@@ -40,6 +44,10 @@ if BALL:
             conditions=BALL["conditions"],
             max_steps=BALL["evaluation"]["max_steps"],
             code=code_hash("vqmdp.experiments.ball_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("ball/table6_9"),
         benchmark:

@@ -10,6 +10,9 @@ if BALL:
             max_sweeps=BALL["max_sweeps"],
             code=code_hash("vqmdp.experiments.ball"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("ball/value_iteration"),
         benchmark:

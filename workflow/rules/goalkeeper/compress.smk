@@ -15,6 +15,9 @@ if GOALKEEPER:
             evaluation=GOALKEEPER["evaluation"],
             code=code_hash("vqmdp.experiments.goalkeeper_vq"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(2.4e9 * GOALKEEPER_SHARE),
+            runtime=runtime(780 * GOALKEEPER_SHARE),
         log:
             logfile("goalkeeper/compress"),
         benchmark:

@@ -17,6 +17,10 @@ if GOALKEEPER:
         params:
             evaluation=GOALKEEPER["evaluation"],
             code=code_hash("vqmdp.experiments.goalkeeper", "vqmdp.plots.goalkeeper"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("goalkeeper/figures"),
         benchmark:

@@ -12,6 +12,10 @@ if GOALKEEPER:
             grid=GOALKEEPER_GRID,
             tables=GOALKEEPER["tables"],
             code=code_hash("vqmdp.experiments.goalkeeper"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("goalkeeper/tables"),
         benchmark:

@@ -10,6 +10,9 @@ if GOALKEEPER:
             max_sweeps=GOALKEEPER["max_sweeps"],
             code=code_hash("vqmdp.experiments.goalkeeper"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(1.3e9 * GOALKEEPER_SHARE),
+            runtime=runtime(180 * GOALKEEPER_SHARE),
         log:
             logfile("goalkeeper/value_iteration"),
         benchmark:

@@ -20,6 +20,10 @@ if BASELINES:
             "results/.baseline_kernels.txt",
         params:
             code=code_hash("vqmdp.experiments.warmup_baselines"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("compile_baseline_kernels"),
         benchmark:
@@ -38,6 +42,9 @@ if BASELINES:
             transitions=PUDDLE["transitions"],
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/baselines/tile/n~{n}/tile_values"),
         benchmark:
@@ -66,6 +73,9 @@ if BASELINES:
             max_steps=PUDDLE["evaluation"]["max_steps"],
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/baselines/value_functions/kind~{kind}/n~{n}/value_function_agents"),
         benchmark:
@@ -84,6 +94,10 @@ if BASELINES:
                            category="Puddle world baselines"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig2_15_17"),
         benchmark:
@@ -101,6 +115,10 @@ if BASELINES:
                        category="Puddle world baselines"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig2_18"),
         benchmark:
@@ -120,6 +138,9 @@ if BASELINES:
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/baselines/trees/n~{n}/trees"),
         benchmark:
@@ -136,6 +157,10 @@ if BASELINES:
         params:
             n_nodes=TREES["fig3_16"]["n_nodes"],
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig3_16"),
         benchmark:
@@ -159,6 +184,10 @@ if BASELINES:
                            category="Puddle world baselines"),
         params:
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig3_17_18"),
         benchmark:
@@ -176,6 +205,10 @@ if BASELINES:
             n_nodes=TREES["fig3_16"]["n_nodes"],
             maps=PUDDLE_N,
             code=code_hash("vqmdp.experiments.puddle_baselines"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/table3_2"),
         benchmark:
@@ -198,6 +231,9 @@ if BASELINES:
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_baselines"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/baselines/peers/n~{n}/peers"),
         benchmark:
@@ -221,6 +257,10 @@ if BASELINES:
         params:
             targets=BASELINES["targets_minus_J_steps"],
             code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/peers"),
         benchmark:

@@ -15,6 +15,10 @@ if BLOCKING:
                        category="Puddle world VQ"),
         params:
             code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_10"),
         benchmark:
@@ -36,6 +40,10 @@ if BLOCKING:
             minus_J_steps=BLOCKING["fig4_11"]["minus_J_steps"],
             above_uncompressed=BLOCKING["fig4_11"]["above_uncompressed"],
             code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_11"),
         benchmark:

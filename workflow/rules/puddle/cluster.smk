@@ -12,6 +12,9 @@ if VQ:
             checkpoint_every_seconds=VQ["checkpoint_every_seconds"],
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/cluster"),
         benchmark:

@@ -25,6 +25,12 @@ def puddle_store(kind):
     return [map_store(n, kind) for n in PUDDLE_N]
 
 
+def puddle_mem_mb(wildcards):
+    """Memory of a job on the n x n map (common.smk "resources"): about 0.9 kB a state over
+    the libraries at n = 400 (measured 345 MiB against 205 MiB at n = 20), 2 kB requested."""
+    return mem_mb(2000 * int(wildcards.n) ** 2)
+
+
 def divisors(n):
     return [d for d in range(1, n + 1) if n % d == 0]
 

@@ -3,6 +3,10 @@ rule puddle_discretise:
         map_store("{n}", "grid.json"),
     params:
         code=code_hash("vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=puddle_mem_mb,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/n~{n}/discretise"),
     benchmark:

@@ -10,6 +10,9 @@ if VQ:
         params:
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/distortion"),
         benchmark:

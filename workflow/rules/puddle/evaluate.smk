@@ -8,6 +8,9 @@ rule puddle_evaluate:
         evaluation=PUDDLE["evaluation"],
         code=code_hash("vqmdp.experiments.puddle"),
     threads: 2
+    resources:
+        mem_mb=puddle_mem_mb,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/n~{n}/evaluate"),
     benchmark:
@@ -28,6 +31,10 @@ if VQ:
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
+        group: "puddle_evaluate_vq"
         log:
             logfile(f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/evaluate"),
         benchmark:
@@ -49,6 +56,9 @@ if VQVI:
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_vqvi"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile(horizontal_state_value("{n}", "evaluate_vqvi")),
         benchmark:

@@ -10,6 +10,10 @@ rule puddle_fig2_9_10:
         fig2_10=report(f"{PUDDLE_DIR}/fig2_10.png", caption="../../report/fig2_10.rst", category="Puddle world"),
     params:
         code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_9_10"),
     benchmark:
@@ -27,6 +31,10 @@ rule puddle_fig2_11:
         starts=PUDDLE["figures"]["trajectory_starts"],
         seed=PUDDLE["evaluation"]["seed"],
         code=code_hash("vqmdp.experiments.puddle_figures"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_11"),
     benchmark:
@@ -42,6 +50,10 @@ rule puddle_fig2_12:
         f"{PUDDLE_DIR}/fig2_12.txt",
     params:
         code=code_hash("vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_12"),
     benchmark:
@@ -57,6 +69,10 @@ rule puddle_fig2_13_plot:
         report(f"{PUDDLE_DIR}/fig2_13.png", caption="../../report/fig2_13.rst", category="Puddle world"),
     params:
         code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_13_plot"),
     benchmark:
@@ -72,6 +88,10 @@ rule puddle_fig4_8:
     params:
         n=PUDDLE["figures"]["fig4_8"]["n"],  # Eq. 4.1 needs only N, N_eps, N_c and M: no map
         code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig4_8"),
     benchmark:
@@ -91,6 +111,10 @@ if VQ:
             fig7_1=report(f"{PUDDLE_DIR}/fig7_1.png", caption="../../report/fig7_1.rst", category="Puddle world VQ"),
         params:
             code=code_hash("vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/vq_size_plots"),
         benchmark:
@@ -109,6 +133,10 @@ if VQ:
         params:
             n_codewords=VQ["figures"]["fig3_10"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig3_10"),
         benchmark:
@@ -131,6 +159,9 @@ if VQ:
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig3_12_13"),
         benchmark:
@@ -148,6 +179,10 @@ if VQ:
         params:
             n_codewords=VQ["figures"]["fig7_2"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig7_2"),
         benchmark:
@@ -166,6 +201,10 @@ if VQVI:
             report(f"{PUDDLE_DIR}/fig4_6.png", caption="../../report/fig4_6.rst", category="Puddle world VQ"),
         params:
             code=code_hash("vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_6_plot"),
         benchmark:
@@ -185,6 +224,10 @@ if VQVI:
         params:
             n_codewords=VQVI["fig4_7"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_7"),
         benchmark:

@@ -3,6 +3,10 @@ rule compile_kernels:
         "results/.kernels.txt",
     params:
         code=code_hash("vqmdp.experiments.warmup"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("compile_kernels"),
     benchmark:

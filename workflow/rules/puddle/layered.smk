@@ -18,6 +18,10 @@ if LAYERED:
         params:
             n_layers=LAYERED["n_layers"],
             code=code_hash("vqmdp.experiments.puddle_layered"),
+        threads: 1
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile(horizontal_state_value("{n}", "dlvq")),
         benchmark:
@@ -36,6 +40,10 @@ if LAYERED:
                        category="Puddle world VQ"),
         params:
             code=code_hash("vqmdp.experiments.puddle_layered", "vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_15"),
         benchmark:
@@ -62,6 +70,9 @@ if LAYERED:
             n_layers=LAYERED["n_layers"],
             code=code_hash("vqmdp.experiments.puddle_layered"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=lambda wc: runtime(0.02 * int(wc.n) ** 2),
         log:
             logfile("puddle/tuned/n~{n}/tune_dlvq"),
         benchmark:
@@ -77,6 +88,10 @@ if LAYERED:
             f"{PUDDLE_DIR}/table4_3.csv",
         params:
             code=code_hash("vqmdp.experiments.puddle_layered"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/table4_3"),
         benchmark:

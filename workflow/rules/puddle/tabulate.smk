@@ -7,6 +7,10 @@ rule puddle_fig2_13_table:
         f"{PUDDLE_DIR}/fig2_13.csv",
     params:
         code=code_hash("vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_13_table"),
     benchmark:
@@ -22,6 +26,10 @@ rule puddle_table4_1:
         f"{PUDDLE_DIR}/table4_1.csv",
     params:
         code=code_hash("vqmdp.experiments.puddle_vq"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/table4_1"),
     benchmark:
@@ -39,6 +47,10 @@ if VQ:
             f"{PUDDLE_DIR}/vq_maps.csv",
         params:
             code=code_hash("vqmdp.experiments.puddle_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/vq_maps_table"),
         benchmark:
@@ -56,6 +68,10 @@ if VQ:
             fig7_1=f"{PUDDLE_DIR}/fig7_1.csv",
         params:
             code=code_hash("vqmdp.experiments.puddle_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/vq_tables"),
         benchmark:
@@ -74,6 +90,10 @@ if VQVI:
             f"{PUDDLE_DIR}/fig4_6.csv",
         params:
             code=code_hash("vqmdp.experiments.puddle_vqvi"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_6_table"),
         benchmark:

@@ -8,6 +8,9 @@ rule puddle_transitions:
         transitions=PUDDLE["transitions"],
         code=code_hash("vqmdp.experiments.puddle"),
     threads: 2
+    resources:
+        mem_mb=puddle_mem_mb,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/n~{n}/transitions"),
     benchmark:

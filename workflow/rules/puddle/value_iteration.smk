@@ -8,6 +8,9 @@ rule puddle_value_iteration:
         value_iteration=PUDDLE["value_iteration"],
         code=code_hash("vqmdp.experiments.puddle"),
     threads: 2
+    resources:
+        mem_mb=puddle_mem_mb,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/n~{n}/value_iteration"),
     benchmark:
@@ -31,6 +34,9 @@ if VQVI:
             theta=VQVI["theta"],
             code=code_hash("vqmdp.experiments.puddle_vqvi"),
         threads: 2
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
         log:
             logfile(horizontal_state_value("{n}", "vq_value_iteration")),
         benchmark:

@@ -21,6 +21,10 @@ if VALUE_LOSS:
         params:
             change=VALUE_LOSS["fig4_1"]["change"],
             code=code_hash("vqmdp.experiments.puddle_loss", "vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_1_3"),
         benchmark:

@@ -18,6 +18,10 @@ if SCORING:
         params:
             grid=SCORING["grid"],
             code=code_hash("vqmdp.experiments.scoring_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/vq8_sizes"),
         benchmark:
@@ -36,7 +40,8 @@ if SCORING:
             code=code_hash("vqmdp.experiments.scoring_vq"),
         threads: 2
         resources:
-            mem_mb=8000,
+            mem_mb=scoring_vq8_mem_mb,
+            runtime=scoring_vq8_runtime,
         log:
             logfile("scoring/vq8_{measure}_{start}"),
         benchmark:
@@ -55,6 +60,9 @@ if SCORING:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=runtime(3600 * SCORING_SHARE),
         log:
             logfile("scoring/vq8_{measure}_{start}_half_steps"),
         benchmark:
@@ -76,6 +84,10 @@ if SCORING:
         params:
             measure=lambda w: "state_value" if w.figure == "6_30" else "difference_count",
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/fig{figure}"),
         benchmark:
@@ -96,6 +108,9 @@ if SCORING:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/table6_17"),
         benchmark:
@@ -117,6 +132,9 @@ if SCORING:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=runtime(3600 * SCORING_SHARE),
         log:
             logfile("scoring/table7_6"),
         benchmark:
@@ -137,6 +155,10 @@ if SCORING:
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/vq8_figures"),
         benchmark:
@@ -155,6 +177,10 @@ if SCORING:
             json=f"{SCORING_DIR}/vq8_map.json",
         params:
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/vq8_export"),
         benchmark:

@@ -14,6 +14,9 @@ if SCORING:
             vi8=SCORING_VI8_INPUT.get("vi8"),   # the 8-D row's map, or None
             code=code_hash("vqmdp.experiments.scoring"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/table6_14"),
         benchmark:
@@ -33,6 +36,10 @@ if SCORING:
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_figures"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/figures_5d"),
         benchmark:
@@ -54,6 +61,9 @@ if SCORING:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=runtime(600 * SCORING_SHARE),
         log:
             logfile("scoring/tables6_15_16"),
         benchmark:

@@ -14,6 +14,7 @@ if SCORING:
         threads: 2
         resources:
             mem_mb=4000,
+            runtime=runtime(600 * SCORING_SHARE),
         log:
             logfile("scoring/tables"),
         benchmark:

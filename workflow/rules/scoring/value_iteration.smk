@@ -13,6 +13,9 @@ if SCORING:
             max_sweeps=SCORING["max_sweeps"],
             code=code_hash("vqmdp.experiments.scoring"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/value_iteration_5d"),
         benchmark:
@@ -36,7 +39,8 @@ if SCORING:
             code=code_hash("vqmdp.experiments.scoring_vi"),
         threads: 2
         resources:
-            mem_mb=6000,
+            mem_mb=scoring_vi8_mem_mb,
+            runtime=scoring_vi8_runtime,
         log:
             logfile("scoring/value_iteration_8d"),
         benchmark:
@@ -53,6 +57,10 @@ if SCORING:
             png=report(f"{SCORING_DIR}/fig6_24.png", caption="../../report/scoring.rst", category="Scoring"),
         params:
             code=code_hash("vqmdp.experiments.scoring_figures"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=JOB_MIN,
         log:
             logfile("scoring/fig6_24"),
         benchmark:
@@ -72,6 +80,10 @@ if SCORING:
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_figures"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=runtime(600 * SCORING_SHARE),
         log:
             logfile("scoring/figures_8d"),
         benchmark:

@@ -7,6 +7,10 @@ rule summary_tables:
         sources=SUMMARY_SOURCES,
         present=SUMMARY_PRESENT,
         code=code_hash("vqmdp.experiments.summary"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("summary/tables"),
     benchmark:
