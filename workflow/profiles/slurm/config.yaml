@@ -8,7 +8,7 @@ jobs: 200                     # jobs queued or running at once
 rerun-incomplete: true        # jobs resume from their checkpoints (README "Killed runs resume")
 latency-wait: 60              # shared file systems show a finished job's files late
 retries: 1                    # once more after a failed or timed-out job (it resumes)
-printshellcmds: false
+slurm-logdir: .snakemake/slurm_logs   # each job's sbatch log (the plugin's default, named here)
 # Many short jobs go to one submission each of this many (rules' `group:`, README):
 group-components:
   - "ball_pnn=27"             # ball_compress: PNN of one blocking, Eq. 6.14 (135 on the thesis grid)
@@ -21,7 +21,6 @@ group-components:
 # Array jobs for the rules with many jobs of one kind (sbatch --array), e.g.:
 # slurm-array-jobs: "ball_compress,puddle_evaluate_vq"
 # slurm-array-limit: 1000
-# slurm-logdir: ".snakemake/slurm_logs"
 # The 8-D scoring value iteration runs for days and resumes from its batches: give it the
 # longest partition your site has (`retries` resubmits it and it goes on where it was):
 # set-resources:
