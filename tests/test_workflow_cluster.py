@@ -24,6 +24,8 @@ from pathlib import Path
 
 import pytest
 
+from vqmdp.jobs import AUDIT_ENV
+
 ROOT = Path(__file__).resolve().parent.parent
 PROFILE = ROOT / "workflow" / "profiles" / "cluster-generic"
 STORE = "results/puddle/vq/n~10/wx~10/wy~1"
@@ -54,12 +56,15 @@ pytestmark = [
 ]
 
 
-def _snakemake(directory, *extra, timeout=300):
+def _snakemake(directory, *extra):
     cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"),
            "--directory", str(directory), *extra, *TARGETS,
            "--configfile", str(ROOT / "config" / "test.yaml")]
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env={**os.environ, "PYTHONPATH": str(ROOT)}, start_new_session=True)
+                            env={**os.environ, "PYTHONPATH": str(ROOT),
+                                 # every job records what it touched under results/ (vqmdp.jobs)
+                                 AUDIT_ENV: str(Path(directory) / "audit.txt")},
+                            start_new_session=True)
 
 
 def _cluster(directory):
@@ -178,6 +183,18 @@ def test_outputs_equal_a_local_run(runs):
             for key in TIME_ATTRIBUTES:
                 meta["attributes"].pop(key, None)
         assert a == b, name
+
+
+def test_no_job_touches_a_path_it_did_not_declare(runs):
+    """The audit of every job's paths under results/ (vqmdp.jobs.audit_paths): scripts and the
+    library code they call open only their rules' inputs, outputs and logs, as a node of a
+    cluster without a shared file system would require. Each job that ran reports itself."""
+    for run, n_jobs in (("local", 11), ("cluster", 11)):
+        lines = (runs[run] / "audit.txt").read_text().splitlines()
+        audited = [line for line in lines if line.startswith("audited ")]
+        assert len(audited) == n_jobs, lines
+        assert all(int(line.split()[2]) > 0 for line in audited), lines
+        assert not [line for line in lines if line.startswith("undeclared ")], lines
 
 
 def test_it_fits_ci(runs):
