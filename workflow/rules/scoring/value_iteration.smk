@@ -37,7 +37,7 @@ if SCORING:
             # what decides the sweeps' values (the stop only decides how many are run)
             config={k: SCORING[k] for k in ("grid", "tables")},
             code=code_hash("vqmdp.experiments.scoring_vi"),
-        threads: 2
+        threads: max(2, scoring_vi8_processes())
         resources:
             mem_mb=scoring_vi8_mem_mb,
             runtime=scoring_vi8_runtime,
