@@ -5,9 +5,9 @@ exit status), one group job included, against a local run of the same targets; a
 under the executor is reported failed and the next invocation reruns it.
 
 The targets are a subset of the test config, small enough for CI (each cluster job starts a
-Snakemake of its own, seconds of parsing): the N = 10^2 map's chain (kernels, discretise,
-transitions, value iteration, evaluation) and two of its VQ stores (distortion, PNN + Lloyd,
-evaluation), whose evaluations are leaves of one group (`puddle_evaluate_vq`) that the
+Snakemake of its own, seconds of parsing): two VQ stores of the N = 10^2 map, 10 jobs (kernels,
+discretise, transitions, value iteration; per store distortion, PNN + Lloyd, evaluation of
+10^4 starts), whose evaluations are leaves of one group (`puddle_evaluate_vq`) that the
 profile's --group-components joins into one submission.
 """
 from __future__ import annotations
@@ -29,8 +29,8 @@ from vqmdp.jobs import AUDIT_ENV
 ROOT = Path(__file__).resolve().parent.parent
 PROFILE = ROOT / "workflow" / "profiles" / "cluster-generic"
 STORE = "results/puddle/vq/n~10/wx~10/wy~1"
-TARGETS = ["results/puddle/n~10/evaluation.json",
-           f"{STORE}/distortion~state_value/evaluation.csv",
+KILLED = "results/puddle/n~10/vi.zarr"       # the value iteration's output
+TARGETS = [f"{STORE}/distortion~state_value/evaluation.csv",
            f"{STORE}/distortion~difference_count/evaluation.csv"]
 # what may differ between runs: logs and benchmarks (times, paths), the kernels' marker (the
 # seconds they took to compile or load) and, in each store's root zarr.json, the attributes
@@ -118,7 +118,7 @@ def runs(tmp_path_factory):
     first = _cluster(cluster)
     killed = _kill_when_submitted(first, cluster, "puddle_value_iteration")
     first_log, _ = first.communicate(timeout=300)
-    first_made = (cluster / TARGETS[0]).exists()
+    first_made = (cluster / KILLED).exists()
     t_first = time.monotonic() - t0 - t_local
     # second invocation: the same command
     second = _cluster(cluster)
@@ -137,7 +137,7 @@ def test_killed_job_is_reported_failed(runs):
     assert out.strip() == "failed"          # gone without an exit status
     assert runs["first"].returncode != 0, runs["first_log"][-3000:]
     assert "Error in rule puddle_value_iteration" in runs["first_log"], runs["first_log"][-3000:]
-    assert not runs["first_made"]           # nothing after it ran
+    assert not runs["first_made"]           # the job's output was not made
 
 
 def test_next_invocation_reruns_it_and_finishes(runs):
@@ -189,7 +189,7 @@ def test_no_job_touches_a_path_it_did_not_declare(runs):
     """The audit of every job's paths under results/ (vqmdp.jobs.audit_paths): scripts and the
     library code they call open only their rules' inputs, outputs and logs, as a node of a
     cluster without a shared file system would require. Each job that ran reports itself."""
-    for run, n_jobs in (("local", 11), ("cluster", 11)):
+    for run, n_jobs in (("local", 10), ("cluster", 10)):
         lines = (runs[run] / "audit.txt").read_text().splitlines()
         audited = [line for line in lines if line.startswith("audited ")]
         assert len(audited) == n_jobs, lines

@@ -38,7 +38,8 @@ def _dry_run(directory, targets):
     assert proc.returncode == 0, out[-4000:]
     assert not any(p.name == "results" and any(p.iterdir()) for p in Path(directory).iterdir()
                    if p.is_dir()), "a dry run must not write results"
-    return out, lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))
+    # a group job's members (rules with `group:`) are indented under "Group job ..."
+    return out, lambda rule: len(re.findall(rf"^[ \t]*rule {rule}:", out, re.M))
 
 
 @pytest.fixture(scope="module")
