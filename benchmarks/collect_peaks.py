@@ -72,7 +72,7 @@ def main(argv=None):
     ap.add_argument("--configfile", required=True)
     ap.add_argument("--source", required=True, help="machine, cores and load of the run")
     ap.add_argument("targets", nargs="*", default=["all"])
-    args = ap.parse_args(argv)
+    args = ap.parse_intermixed_args(argv)
     new = []
     for job in planned_jobs(args.configfile, args.targets):
         tsv = args.run_dir / job["benchmark"] if job["benchmark"] else None
