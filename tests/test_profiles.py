@@ -3,10 +3,12 @@ Snakemake accepts (a dry run of the test config with the Slurm executor plugin i
 from __future__ import annotations
 
 import importlib.util
+import json
 import re
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -54,3 +56,42 @@ def test_slurm_profile_validates_on_the_test_config(tmp_path):
     assert "profiles/slurm for setting default command line arguments" in out
     assert out.count("Group job ball_pnn") == 1 and out.count("rule ball_compress:") == 17
     assert re.search(r"resources: .*mem_mb=\d+.*", out) and "runtime=" in out
+
+
+JOBSCRIPT = """#!/bin/sh
+# properties = {"type": "single", "rule": "r", "jobid": 4, "threads": 2, "resources": {"mem_mb": 2001, "runtime": 31}}
+%s
+"""
+
+
+def test_cluster_generic_scripts_submit_report_and_cancel(tmp_path):
+    """The shipped submit, status and cancel scripts on their own: a job's request is read
+    from its script, its status follows its exit status, a job gone without one (cancelled,
+    killed) failed."""
+    here = PROFILES / "cluster-generic"
+
+    def submit(body):
+        script = tmp_path / f"job{len(list(tmp_path.glob('job*')))}.sh"
+        script.write_text(JOBSCRIPT % body)
+        return subprocess.run([str(here / "submit"), str(script)], cwd=tmp_path,
+                              capture_output=True, text=True, check=True).stdout.strip()
+
+    def status(job_id):
+        return subprocess.run([str(here / "status"), job_id], cwd=tmp_path, capture_output=True,
+                              text=True, check=True).stdout.strip()
+
+    ok, bad, slow = submit("exit 0"), submit("exit 3"), submit("sleep 60")
+    state = tmp_path / ".snakemake" / "cluster-local"
+    assert json.loads((state / f"{ok}.json").read_text()) == {
+        "name": "r", "type": "single", "threads": 2, "mem_mb": 2001, "runtime": 31, "jobs": 4}
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and "running" in (status(ok), status(bad)):
+        time.sleep(0.1)
+    assert (status(ok), status(bad)) == ("success", "failed")
+    assert status(slow) == "running"
+    subprocess.run([str(here / "cancel"), slow], cwd=tmp_path, check=True)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and status(slow) == "running":
+        time.sleep(0.1)
+    assert status(slow) == "failed"
+    assert not (state / f"{slow}.exit").exists()      # stopped, not ended

@@ -41,6 +41,8 @@ if SCORING:
         resources:
             mem_mb=scoring_vi8_mem_mb,
             runtime=scoring_vi8_runtime,
+            # what each slab a worker holds adds (scoring/common.smk; 70 MB on the thesis grid)
+            mem_mb_per_slab=math.ceil(SCORING_VI8_SLAB_MB),
         log:
             logfile("scoring/value_iteration_8d"),
         benchmark:
