@@ -8,9 +8,9 @@
 if SCORING:
     VQ8 = SCORING["vq8"]
 
-    wildcard_constraints:
-        measure="state_value|difference_count",
-        start="split|partition|sample",
+    # the measures and starts of scoring.vq8, for its rules only (a workflow-wide constraint on
+    # {measure} kept the Acrobot's control_input stores from being made: Table 7.5)
+    VQ8_WILDCARDS = dict(measure="state_value|difference_count", start="split|partition|sample")
 
     rule scoring_vq8_sizes:
         output:
@@ -30,6 +30,8 @@ if SCORING:
             "../../scripts/scoring_vq8_sizes.py"
 
     rule scoring_vq8:
+        wildcard_constraints:
+            **VQ8_WILDCARDS,
         input:
             tables=f"{SCORING_DIR}/tables.zarr",
             vi8=f"{SCORING_DIR}/vi8.json",
@@ -50,6 +52,8 @@ if SCORING:
             "../../scripts/scoring_vq8.py"
 
     rule scoring_vq8_half_steps:
+        wildcard_constraints:
+            **VQ8_WILDCARDS,
         input:
             tables=f"{SCORING_DIR}/tables.zarr",
             vi8=f"{SCORING_DIR}/vi8.json",
