@@ -21,7 +21,7 @@ BASELINE_TARGETS = [f"results/puddle/{name}" for name in
                      "fig3_18.png", "table3_2.csv", "fig4_16.png", "peers.png")]
 ACROBOT_TARGETS = [f"results/acrobot/{name}" for name in
                    ("table5_4.csv", "table5_5_times.csv", "table5_6.csv", "fig5_2.png", "fig5_4.png",
-                    "fig5_7.png", "fig5_15.png")]
+                    "fig5_7.png", "fig5_15.png", "table7_5.csv")]
 needs_snakemake = pytest.mark.skipif(shutil.which("snakemake") is None,
                                      reason="snakemake is not installed")
 
@@ -90,8 +90,11 @@ def test_dry_run_plans_the_acrobot_targets(planned):
     # config/test.yaml: maps normal and coarse_b, plus the 2-bit minimum map (no store)
     assert count("acrobot_transitions") == 2 and count("acrobot_value_iteration") == 2
     assert count("acrobot_evaluate") == 3
-    for rule in ("acrobot_table5_4", "acrobot_compress", "acrobot_vq_tables", "acrobot_figures"):
+    for rule in ("acrobot_table5_4", "acrobot_vq_tables", "acrobot_figures", "acrobot_measures"):
         assert count(rule) == 1, rule
+    # one VQ store per distortion measure (Table 7.5), control_input too
+    assert count("acrobot_compress") == 3
+    assert "results/acrobot/vq/distortion~control_input/evaluation.csv" in out
     assert "results/acrobot/map~minimum/evaluation.json" in out
     assert "results/logs/acrobot/map~normal/value_iteration.log" in out
 
