@@ -109,17 +109,18 @@ def runs(tmp_path_factory):
     local = tmp_path_factory.mktemp("local")
     cluster = tmp_path_factory.mktemp("cluster")
     t0 = time.monotonic()
+    # the local run beside the cluster's first invocation (both chains are mostly one job at a
+    # time, so together they fit CI's two cores better than one after the other)
     proc = _snakemake(local, "--cores", "2")
-    local_log, _ = proc.communicate(timeout=300)
-    assert proc.returncode == 0, local_log[-4000:]
-    t_local = time.monotonic() - t0
-
     # first invocation: the value iteration's job is killed under the executor
     first = _cluster(cluster)
     killed = _kill_when_submitted(first, cluster, "puddle_value_iteration")
     first_log, _ = first.communicate(timeout=300)
     first_made = (cluster / KILLED).exists()
-    t_first = time.monotonic() - t0 - t_local
+    t_first = time.monotonic() - t0
+    local_log, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0, local_log[-4000:]
+    t_local = time.monotonic() - t0
     # second invocation: the same command
     second = _cluster(cluster)
     second_log, _ = second.communicate(timeout=300)
@@ -201,6 +202,7 @@ def test_it_fits_ci(runs):
     """Both runs and the rerun in under two minutes on CI's 2 cores (a busy machine gets
     more)."""
     load = os.getloadavg()[0]
-    print(f"local {runs['local_seconds']:.0f} s, killed cluster run {runs['first_seconds']:.0f} s, "
+    print(f"local run {runs['local_seconds']:.0f} s, beside it the killed cluster run "
+          f"{runs['first_seconds']:.0f} s, "
           f"all {runs['seconds']:.0f} s at load {load:.1f}")
     assert runs["seconds"] < 120 * max(1.0, load / 2), (runs["seconds"], load)
