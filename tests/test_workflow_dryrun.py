@@ -40,7 +40,8 @@ def _dry_run(directory, targets):
     assert proc.returncode == 0, out[-4000:]
     assert not any(p.name == "results" and any(p.iterdir()) for p in Path(directory).iterdir()
                    if p.is_dir()), "a dry run must not write results"
-    return out, lambda rule: len(re.findall(rf"^rule {rule}:", out, re.M))
+    # a group job's members (rules with `group:`) are indented under "Group job ..."
+    return out, lambda rule: len(re.findall(rf"^[ \t]*rule {rule}:", out, re.M))
 
 
 @pytest.fixture(scope="module")
@@ -94,8 +95,9 @@ def test_dry_run_plans_the_acrobot_targets(planned):
     assert count("acrobot_evaluate") == 3
     for rule in ("acrobot_table5_4", "acrobot_vq_tables", "acrobot_figures", "acrobot_measures"):
         assert count(rule) == 1, rule
-    # one VQ store per distortion measure (Table 7.5), whatever other tasks name {measure}
+    # one VQ store per distortion measure (Table 7.5), control_input too
     assert count("acrobot_compress") == 3
+    assert "results/acrobot/vq/distortion~control_input/evaluation.csv" in out
     assert "results/acrobot/map~minimum/evaluation.json" in out
     assert "results/logs/acrobot/map~normal/value_iteration.log" in out
 

@@ -20,6 +20,10 @@ if ACROBOT:
             motion_starts=[(0, 0, 0, 0), (0.1, 0, 0, 0), (1, -1, 0, 0), (30, 0, 0, 0),
                            (60, 0, 0, 0), (90, 0, 0, 0), (120, 0, 0, 0)],
             code=code_hash("vqmdp.experiments.acrobot_vq", "vqmdp.plots.acrobot"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(16 * acrobot_cells(ACROBOT["vq"]["map"])),
+            runtime=JOB_MIN,
         log:
             logfile("acrobot/figures"),
         benchmark:

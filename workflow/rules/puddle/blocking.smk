@@ -14,6 +14,10 @@ if BLOCKING:
             png=reported(f"{PUDDLE_DIR}/fig4_10.png", "4.2 Choice of blocking"),
         params:
             code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_10"),
         benchmark:
@@ -34,6 +38,10 @@ if BLOCKING:
             minus_J_steps=BLOCKING["fig4_11"]["minus_J_steps"],
             above_uncompressed=BLOCKING["fig4_11"]["above_uncompressed"],
             code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_11"),
         benchmark:

@@ -10,6 +10,10 @@ rule puddle_fig2_9_10:
         fig2_10=reported(f"{PUDDLE_DIR}/fig2_10.png", "2.3.3 Computing result"),
     params:
         code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_9_10"),
     benchmark:
@@ -27,6 +31,10 @@ rule puddle_fig2_11:
         starts=PUDDLE["figures"]["trajectory_starts"],
         seed=PUDDLE["evaluation"]["seed"],
         code=code_hash("vqmdp.experiments.puddle_figures"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_11"),
     benchmark:
@@ -42,6 +50,10 @@ rule puddle_fig2_12:
         reported(f"{PUDDLE_DIR}/fig2_12.txt", "2.3.3 Computing result"),
     params:
         code=code_hash("vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_12"),
     benchmark:
@@ -57,6 +69,10 @@ rule puddle_fig2_13_plot:
         reported(f"{PUDDLE_DIR}/fig2_13.png", "2.3.4 Size and efficiency"),
     params:
         code=code_hash("vqmdp.plots.puddle", "vqmdp.experiments.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig2_13_plot"),
     benchmark:
@@ -72,6 +88,10 @@ rule puddle_fig4_8:
     params:
         n=PUDDLE["figures"]["fig4_8"]["n"],  # Eq. 4.1 needs only N, N_eps, N_c and M: no map
         code=code_hash("vqmdp.experiments.puddle_vq", "vqmdp.plots.puddle"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("puddle/fig4_8"),
     benchmark:
@@ -91,6 +111,10 @@ if VQ:
             fig7_1=reported(f"{PUDDLE_DIR}/fig7_1.png", "7.2.2 Distortion measures"),
         params:
             code=code_hash("vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/vq_size_plots"),
         benchmark:
@@ -109,6 +133,10 @@ if VQ:
         params:
             n_codewords=VQ["figures"]["fig3_10"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig3_10"),
         benchmark:
@@ -131,6 +159,9 @@ if VQ:
             evaluation=PUDDLE["evaluation"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig3_12_13"),
         benchmark:
@@ -152,6 +183,10 @@ if VQ:
             params:
                 n=VQ["figures"]["fig3_19"]["n"],
                 code=code_hash("vqmdp.experiments.puddle_figures", "vqmdp.plots.puddle"),
+            threads: 1
+            resources:
+                mem_mb=JOB_MB,
+                runtime=JOB_MIN,
             log:
                 logfile("puddle/fig3_19"),
             benchmark:
@@ -169,6 +204,10 @@ if VQ:
         params:
             n_codewords=VQ["figures"]["fig7_2"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig7_2"),
         benchmark:
@@ -187,6 +226,10 @@ if VQVI:
             reported(f"{PUDDLE_DIR}/fig4_6.png", "4.1 Value iteration for VQ maps"),
         params:
             code=code_hash("vqmdp.plots.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_6_plot"),
         benchmark:
@@ -206,6 +249,10 @@ if VQVI:
         params:
             n_codewords=VQVI["fig4_7"]["n_codewords"],
             code=code_hash("vqmdp.experiments.puddle_figures"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/fig4_7"),
         benchmark:
@@ -223,6 +270,10 @@ if "figA_1" in PUDDLE["figures"]:
             share=PUDDLE["figures"]["figA_1"],
             code=code_hash("vqmdp.experiments.puddle_figures", "vqmdp.plots.puddle",
                            "vqmdp.tasks.puddle"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("puddle/figA_1"),
         benchmark:

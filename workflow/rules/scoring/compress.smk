@@ -17,6 +17,10 @@ if SCORING:
         params:
             grid=SCORING["grid"],
             code=code_hash("vqmdp.experiments.scoring_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/vq8_sizes"),
         benchmark:
@@ -25,19 +29,20 @@ if SCORING:
             "../../scripts/scoring_vq8_sizes.py"
 
     rule scoring_vq8:
+        wildcard_constraints:
+            **VQ8_WILDCARDS,
         input:
             tables=f"{SCORING_DIR}/tables.zarr",
             vi8=f"{SCORING_DIR}/vi8.json",
         output:
             f"{SCORING_DIR}/vq8_{{measure}}_{{start}}.json",
-        wildcard_constraints:
-            **VQ8_WILDCARDS,
         params:
             vq8=VQ8,
             code=code_hash("vqmdp.experiments.scoring_vq"),
         threads: 2
         resources:
-            mem_mb=8000,
+            mem_mb=scoring_vq8_mem_mb,
+            runtime=scoring_vq8_runtime,
         log:
             logfile("scoring/vq8_{measure}_{start}"),
         benchmark:
@@ -46,18 +51,21 @@ if SCORING:
             "../../scripts/scoring_vq8.py"
 
     rule scoring_vq8_half_steps:
+        wildcard_constraints:
+            **VQ8_WILDCARDS,
         input:
             tables=f"{SCORING_DIR}/tables.zarr",
             vi8=f"{SCORING_DIR}/vi8.json",
             vq8=f"{SCORING_DIR}/vq8_{{measure}}_{{start}}.json",
         output:
             f"{SCORING_DIR}/vq8_{{measure}}_{{start}}_half_steps.csv",
-        wildcard_constraints:
-            **VQ8_WILDCARDS,
         params:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=runtime(3600 * SCORING_SHARE),
         log:
             logfile("scoring/vq8_{measure}_{start}_half_steps"),
         benchmark:
@@ -81,6 +89,10 @@ if SCORING:
         params:
             measure=lambda w: "state_value" if w.figure == "6_30" else "difference_count",
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/fig{figure}"),
         benchmark:
@@ -101,6 +113,9 @@ if SCORING:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/table6_17"),
         benchmark:
@@ -122,6 +137,9 @@ if SCORING:
             evaluation=SCORING["evaluation"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
         threads: 2
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=runtime(3600 * SCORING_SHARE),
         log:
             logfile("scoring/table7_6"),
         benchmark:
@@ -142,6 +160,10 @@ if SCORING:
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/vq8_figures"),
         benchmark:
@@ -160,6 +182,10 @@ if SCORING:
             json=reported(f"{SCORING_DIR}/vq8_map.json", "6.5-6.6 Compression of the 8-D map"),
         params:
             code=code_hash("vqmdp.experiments.scoring_vq_eval"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/vq8_export"),
         benchmark:

@@ -13,6 +13,9 @@ if SCORING:
             max_sweeps=SCORING["max_sweeps"],
             code=code_hash("vqmdp.experiments.scoring"),
         threads: 2
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
         log:
             logfile("scoring/value_iteration_5d"),
         benchmark:
@@ -34,9 +37,12 @@ if SCORING:
             # what decides the sweeps' values (the stop only decides how many are run)
             config={k: SCORING[k] for k in ("grid", "tables")},
             code=code_hash("vqmdp.experiments.scoring_vi"),
-        threads: 2
+        threads: max(2, scoring_vi8_processes())
         resources:
-            mem_mb=6000,
+            mem_mb=scoring_vi8_mem_mb,
+            runtime=scoring_vi8_runtime,
+            # what each slab a worker holds adds (scoring/common.smk; 70 MB on the thesis grid)
+            mem_mb_per_slab=math.ceil(SCORING_VI8_SLAB_MB),
         log:
             logfile("scoring/value_iteration_8d"),
         benchmark:
@@ -53,6 +59,10 @@ if SCORING:
             png=reported(f"{SCORING_DIR}/fig6_24.png", "6.4.6-6.4.8 The 8-D map"),
         params:
             code=code_hash("vqmdp.experiments.scoring_figures"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=JOB_MIN,
         log:
             logfile("scoring/fig6_24"),
         benchmark:
@@ -72,6 +82,10 @@ if SCORING:
         params:
             max_decisions=SCORING["evaluation"]["max_decisions"],
             code=code_hash("vqmdp.experiments.scoring_figures"),
+        threads: 1
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=runtime(600 * SCORING_SHARE),
         log:
             logfile("scoring/figures_8d"),
         benchmark:

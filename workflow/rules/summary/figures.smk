@@ -14,6 +14,10 @@ rule summary_fig1_14:
         reported(f"{SUMMARY_DIR}/fig1_14.png", "1.5 The tasks"),
     params:
         code=code_hash("vqmdp.experiments.overview", "vqmdp.plots.overview"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("summary/fig1_14"),
     benchmark:

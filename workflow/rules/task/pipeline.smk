@@ -7,6 +7,9 @@ rule task_transitions:
         spec=task_spec_of,
         code=code_hash("vqmdp.experiments.task_vq"),
     threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("{family}/{tname}/transitions"),
     benchmark:
@@ -24,6 +27,9 @@ rule task_value_iteration:
         vi=lambda w: task_entry(w)["value_iteration"],
         code=code_hash("vqmdp.experiments.task_vq"),
     threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("{family}/{tname}/value_iteration"),
     benchmark:
@@ -44,6 +50,9 @@ rule task_compress:
         spec=task_spec_of,
         code=code_hash("vqmdp.experiments.task_vq"),
     threads: 2
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("{family}/{tname}/vq/blocking~{tblocking}/compress"),
     benchmark:
@@ -63,6 +72,9 @@ rule task_evaluate:
         evaluation=lambda w: task_entry(w)["evaluation"],
         code=code_hash("vqmdp.experiments.task_vq"),
     threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("{family}/{tname}/evaluate"),
     benchmark:
@@ -81,6 +93,10 @@ rule task_summary:
     params:
         threshold=lambda w: task_threshold(w),
         code=code_hash("vqmdp.experiments.task_vq"),
+    threads: 1
+    resources:
+        mem_mb=JOB_MB,
+        runtime=JOB_MIN,
     log:
         logfile("{family}/{tname}/summary"),
     benchmark:
