@@ -18,6 +18,7 @@ LAYERS = (
     {"mdp", "checkpoint"},       # MDP kinds with their sweeps; checkpoints of long jobs
     {"dp"},                      # the front door of the sparse and separable solvers
     {"tasks", "vq"},             # models of the tasks; vector quantisation
+    {"loc"},                     # Monte Carlo localisation on the RoboCup ground
     {"export"},                  # maps as C for robots
     {"sim"},                     # continuous simulators of the tasks
     {"baselines"},               # what VQ maps are compared with

@@ -25,6 +25,7 @@ from ..tasks.robocup import FIELD_X, FIELD_Y, ball_field_position, relative_ball
 from .sensing import SensorNoise, sensed_pose_and_ball
 
 START_DISTRIBUTIONS = ("cells", "field")
+START_READINGS = ("both_200mm", "robot_at_wall")  # condition III's start
 # half the ERS-210's width (150 mm, Sec. 6.1.1) plus the ball's radius (about 40 mm)
 PUSH_HALF_WIDTH_MM = 115.0
 
@@ -52,7 +53,7 @@ def _clip_index(edges, v):
 
 
 @numba.njit(cache=True)
-def _clipped_index(ex, ey, et, er, ep, x, y, theta, r, phi):
+def clipped_index(ex, ey, et, er, ep, x, y, theta, r, phi):
     ix, iy = _clip_index(ex, x), _clip_index(ey, y)
     it = _clip_index(et, (theta + 180.0) % 360.0 - 180.0)
     ir, ip = _clip_index(er, r), _clip_index(ep, phi)
@@ -78,7 +79,7 @@ def _run(policy, terminal, ex, ey, et, er, ep, starts, max_steps, sigmas, sensin
                 break  # left the state space
             if sensing:
                 ex_, ey_, eth, er_, eph = sensed_pose_and_ball(x, y, th, r, ph, sigmas)
-                sensed = _clipped_index(ex, ey, et, er, ep, ex_, ey_, eth, er_, eph)
+                sensed = clipped_index(ex, ey, et, er, ep, ex_, ey_, eth, er_, eph)
             else:
                 sensed = s
             if terminal[sensed]:
@@ -174,14 +175,20 @@ def _valid_starts(rows, edges, terminal):
     return keep
 
 
-def condition_starts(condition: str, n: int, seed: int = 0) -> np.ndarray:
+def condition_starts(condition: str, n: int, seed: int = 0,
+                     start_reading: str = "both_200mm") -> np.ndarray:
     """Initial states of conditions I-III (Sec. 6.2.6).
 
     I: robot on x = 0 with theta = 0, ball on x = 1750 in front of the goal (|y| < 300, the
-    goal mouth); II: robot on x = 1750 with theta = 180, ball on x = 0; III: robot beside a
-    wall (200 mm from it, y = -1150 or 1150) with theta = 180, ball 300 mm in front of it.
-    Unstated coordinates are uniform: y for I-II (keeping 100 mm from the walls), x and the
-    wall for III (the ball kept on the field)."""
+    goal mouth); II: robot on x = 1750 with theta = 180, ball on x = 0; III: "the robot is
+    placed next to a wall ... with theta = 180 ... The ball is placed 200 mm from the wall and
+    300 mm in front of the robot", read two ways (``start_reading``): "both_200mm", robot and
+    ball 200 mm from the wall (y = -1150 or 1150), the ball 300 mm ahead; "robot_at_wall", the
+    robot against the wall (its centre half its 150 mm width from it) and the ball 300 mm ahead
+    and 200 mm from the wall. Unstated coordinates are uniform: y for I-II (keeping 100 mm from
+    the walls), x and the wall for III (the ball kept on the field)."""
+    if start_reading not in START_READINGS:
+        raise ValueError(f"start_reading must be one of {START_READINGS}")
     rng = np.random.default_rng(seed)
     margin = 100.0
     y_range = (FIELD_Y[0] + margin, FIELD_Y[1] - margin)
@@ -193,7 +200,8 @@ def condition_starts(condition: str, n: int, seed: int = 0) -> np.ndarray:
                                 np.full(n, 180.0), np.zeros(n), rng.uniform(*y_range, n)])
     if condition == "III":
         side = rng.choice([-1.0, 1.0], n)
-        y = side * (FIELD_Y[1] - 200.0)
+        ball_y = side * (FIELD_Y[1] - 200.0)
+        robot_y = ball_y if start_reading == "both_200mm" else side * (FIELD_Y[1] - 75.0)
         x = rng.uniform(FIELD_X[0] + 300.0 + margin, FIELD_X[1] - margin, n)
-        return np.column_stack([x, y, np.full(n, 180.0), x - 300.0, y])
+        return np.column_stack([x, robot_y, np.full(n, 180.0), x - 300.0, ball_y])
     raise ValueError(f"condition must be I, II or III, got {condition!r}")
