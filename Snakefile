@@ -43,6 +43,9 @@ include: "workflow/rules/goalkeeper/value_iteration.smk"
 include: "workflow/rules/goalkeeper/figures.smk"
 include: "workflow/rules/goalkeeper/compress.smk"
 
+include: "workflow/rules/loc/common.smk"
+include: "workflow/rules/loc/localisation.smk"
+
 include: "workflow/rules/scoring/common.smk"
 include: "workflow/rules/scoring/tables.smk"
 include: "workflow/rules/scoring/value_iteration.smk"

@@ -122,3 +122,44 @@ scoring:                           # the coarse grid (72,900 8-D states): the ch
     checkpoint_seconds: 5
     store_dir: results/scoring/store
     restart: false
+localisation:                      # tiny: seconds
+  in_all: false                    # snakemake --cores 2 localisation (needs the ball task's map and chosen VQ map)
+  landmarks:                       # the 2003 field (Sec. 6.1.2): corner and halfway-line poles 100 mm outside the side walls, and the goals
+    poles: [[-2100, 1450], [0, 1450], [2100, 1450], [-2100, -1450], [0, -1450], [2100, -1450]]
+    goals: [[2100, 0], [-2100, 0]]
+    pole_width_mm: 103.0
+    goal_width_mm: 600.0
+  camera:                          # ERS-210 (Sec. 6.1.1); phi_sigma_deg and frames_per_step calibrated to Sec. 6.1.3's 233 mm, 6.5 deg
+    fov_deg: 57.6
+    width_px: 176
+    min_range_mm: 300.0
+    max_range_mm: 5000.0
+    phi_sigma_deg: 18.0
+    h_sigma_px: 1.0
+    pan_deg: [-60.0, 0.0, 60.0]
+    frames_per_step: 1
+  sensor_model: {n_measurements: 3000, seed: 0, eps_max_deg: 45.5}   # Eq. B.9's tables (App. B.2.4: 71,920 measurements)
+  filter: {n_particles: 100, alpha_th: 0.001, motion_rel: 0.1, motion_xy_mm: 10.0, motion_theta_deg: 1.0, resample_ess: 0.5}
+  variants: [uniform, plain, sensor, expansion, blend]
+  errors: {n_poses: 2, n_steps: 20, burn_in: 5, seed: 0, true_motion: [0.1, 5.0, 1.0]}
+  kidnap: {n_runs: 1, n_steps: 20, kidnap_step: 8, seed: 0}
+  protocol:                        # Table 6.9 (Sec. 6.2.6) in the protocol mode, with the strict mode beside
+    n_trials: [5, 10]
+    seed: 0
+    max_steps: 100
+    position_mm: 233.0             # Gaussian pose errors of Sec. 6.1.3
+    theta_deg: 6.5
+    ball_phi_deg: 0.0
+    contact_ahead_mm: 150.0
+    contact_half_width_mm: 115.0
+    ball_visible_phi_deg: 118.0
+    true_motion: [0.0, 0.0, 0.0]
+    burn_in: 5
+    readings:
+      - {mode: strict, pose: gaussian, ball_error: gaussian, ball_rel: 0.3}
+      - {mode: protocol, pose: gaussian, persistence: 0.0, ball_error: gaussian, ball_rel: 0.3}
+      - {mode: protocol, pose: gaussian, persistence: 0.0, ball_error: uniform, ball_rel: 0.3}
+      - {mode: protocol, pose: gaussian, persistence: 0.9, ball_error: gaussian, ball_rel: 0.3}
+      - {mode: protocol, pose: gaussian, persistence: 0.9, ball_error: uniform, ball_rel: 0.3}
+      - {mode: protocol, pose: mcl, variant: uniform, ball_error: gaussian, ball_rel: 0.3}
+      - {mode: protocol, pose: mcl, variant: uniform, ball_error: uniform, ball_rel: 0.3}

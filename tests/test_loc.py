@@ -14,18 +14,18 @@ LANDMARKS = Landmarks.from_config()
 
 @pytest.fixture(scope="module")
 def camera():
-    return Camera(phi_sigma_deg=3.0, h_sigma_px=1.0)
+    return Camera(phi_sigma_deg=3.0, h_sigma_px=1.0, frames_per_step=3)
 
 
 @pytest.fixture(scope="module")
 def model(camera):
-    return lm.tabulate(LANDMARKS, camera, DISPLACEMENTS, 20_000, seed=0)
+    return lm.tabulate(LANDMARKS, camera, DISPLACEMENTS, 20_000, seed=0, eps_max=30.5)
 
 
 @pytest.fixture(scope="module")
 def exact():
-    cam = Camera().noiseless()
-    return cam, lm.tabulate(LANDMARKS, cam, DISPLACEMENTS, 20_000, seed=1)
+    cam = Camera(frames_per_step=3).noiseless()
+    return cam, lm.tabulate(LANDMARKS, cam, DISPLACEMENTS, 20_000, seed=1, eps_max=30.5)
 
 
 def test_tables_are_distributions_and_match_the_camera(model, camera):

@@ -64,7 +64,33 @@ def validate_config(config: dict, schema_path=None) -> dict:
         _check_scoring(config["scoring"])
     if "goalkeeper" in config:
         _check_goalkeeper(config["goalkeeper"])
+    if "localisation" in config:
+        _check_localisation(config["localisation"], "ball" in config)
     return config
+
+
+def _check_localisation(cfg: dict, has_ball: bool) -> None:
+    """What the schema cannot say of the ``localisation`` section."""
+    key = "config key 'localisation"
+    if not has_ball:
+        raise ConfigError(f"{key}': Table 6.9 needs the ball section's map and chosen VQ map")
+    cam = cfg["camera"]
+    if cam["min_range_mm"] >= cam["max_range_mm"]:
+        raise ConfigError(f"{key}.camera.min_range_mm': not below max_range_mm")
+    for part in ("errors", "kidnap"):
+        step = "burn_in" if part == "errors" else "kidnap_step"
+        if cfg[part][step] >= cfg[part]["n_steps"]:
+            raise ConfigError(f"{key}.{part}.{step}': must be below {part}.n_steps")
+    for k, r in enumerate(cfg["protocol"]["readings"]):
+        at = f"{key}.protocol.readings[{k}]'"
+        if r["mode"] == "strict" and (r["pose"] != "gaussian" or r["ball_error"] != "gaussian"
+                                      or r.get("persistence", 0.0) != 0.0):
+            raise ConfigError(f"{at}: the strict mode draws fresh Gaussian errors only "
+                              "(pose gaussian, ball_error gaussian, no persistence)")
+        if r["pose"] == "mcl" and "variant" not in r:
+            raise ConfigError(f"{at}: an mcl reading names its filter variant")
+        if r["pose"] != "mcl" and "variant" in r:
+            raise ConfigError(f"{at}: variant is for pose mcl only")
 
 
 def _check_puddle(cfg: dict) -> None:

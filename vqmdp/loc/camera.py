@@ -73,10 +73,10 @@ class Camera:
     width_px: int = 176
     min_range_mm: float = 300.0
     max_range_mm: float = 5000.0
-    phi_sigma_deg: float = 2.0
+    phi_sigma_deg: float = 18.0  # calibrated (module docstring)
     h_sigma_px: float = 1.0
     pan_deg: tuple = field(default=(-60.0, 0.0, 60.0))  # the head's angles, in turn
-    frames_per_step: int = 3  # frames processed per step, at the next pans in turn
+    frames_per_step: int = 1  # frames processed per step, at the next pans in turn
 
     @property
     def focal_px(self) -> float:

@@ -81,7 +81,7 @@ def _random_walk(lm_pos, lm_width, cam, pans_lo, pans_hi, displacements, n_wante
 
 def tabulate(landmarks: Landmarks, camera: Camera, displacements,
              n_measurements: int = THESIS_MEASUREMENTS, seed: int = 0,
-             eps_max: float = 30.5) -> SensorModel:
+             eps_max: float = 45.5) -> SensorModel:
     """Eq. B.9's frequency tables from ``n_measurements`` of a random walk (the head panning
     over the camera's pan range). The direction bins run from ``-eps_max`` (a half-integer:
     bins centred on whole degrees, zero error in the middle of one)."""

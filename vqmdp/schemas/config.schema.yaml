@@ -12,6 +12,8 @@ properties:
     $ref: "#/$defs/scoring"
   goalkeeper:
     $ref: "#/$defs/goalkeeper"
+  localisation:
+    $ref: "#/$defs/localisation"
   puddle:
     description: Puddle world, thesis ch. 2, its VQ maps (ch. 3, 4) and baselines.
     type: object
@@ -492,6 +494,107 @@ $defs:
               theta_deg: {type: number, minimum: 0, description: "Mean heading error (thesis 6.5)."}
               ball_distance_rel: {type: number, minimum: 0, description: "Mean relative ball-distance error (thesis about 0.3)."}
               ball_phi_deg: {type: number, minimum: 0}
+  localisation:
+    description: Monte Carlo localisation (thesis App. B, Sec. 6.1.3) and Table 6.9 under the thesis's protocol (Sec. 6.2.6); needs the ball section.
+    type: object
+    additionalProperties: false
+    required: [in_all, landmarks, camera, sensor_model, filter, variants, errors, kidnap, protocol]
+    properties:
+      in_all: {type: boolean, description: "Whether the default target makes the localisation targets."}
+      landmarks:
+        type: object
+        additionalProperties: false
+        required: [poles, goals, pole_width_mm, goal_width_mm]
+        properties:
+          poles: {type: array, minItems: 1, items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}, description: "Field positions [mm] of the poles."}
+          goals: {type: array, items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}, description: "Field positions [mm] of the goals, seen as wide landmarks."}
+          pole_width_mm: {type: number, exclusiveMinimum: 0}
+          goal_width_mm: {type: number, exclusiveMinimum: 0}
+      camera:
+        type: object
+        additionalProperties: false
+        required: [fov_deg, width_px, min_range_mm, max_range_mm, phi_sigma_deg, h_sigma_px, pan_deg, frames_per_step]
+        properties:
+          fov_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180, description: "Horizontal field of view (ERS-210: 57.6)."}
+          width_px: {type: integer, minimum: 1, description: "Image columns (ERS-210: 176)."}
+          min_range_mm: {type: number, minimum: 0, description: "Landmarks nearer are dropped (App. B: 300)."}
+          max_range_mm: {type: number, exclusiveMinimum: 0}
+          phi_sigma_deg: {type: number, minimum: 0, description: "Direction error of an observation (calibrated)."}
+          h_sigma_px: {type: number, minimum: 0, description: "Width error of an observation [px]."}
+          pan_deg: {type: array, minItems: 1, items: {type: number, minimum: -180, maximum: 180}, description: "Head pan angles visited in turn."}
+          frames_per_step: {type: integer, minimum: 1}
+      sensor_model:
+        type: object
+        additionalProperties: false
+        required: [n_measurements, seed, eps_max_deg]
+        properties:
+          n_measurements: {type: integer, minimum: 100, description: "Measurements of the random walk (App. B.2.4: 71,920)."}
+          seed: {type: integer, minimum: 0}
+          eps_max_deg: {type: number, exclusiveMinimum: 0, maximum: 180, description: "Direction errors tabulated in [-eps_max, eps_max) (a half-integer centres the 1 deg bins)."}
+      filter:
+        type: object
+        additionalProperties: false
+        required: [n_particles, alpha_th, motion_rel, motion_xy_mm, motion_theta_deg, resample_ess]
+        properties:
+          n_particles: {type: integer, minimum: 1, description: "N (App. B.2.4: 1,000)."}
+          alpha_th: {type: number, exclusiveMinimum: 0, description: "Threshold of Eq. B.6."}
+          motion_rel: {type: number, minimum: 0}
+          motion_xy_mm: {type: number, minimum: 0}
+          motion_theta_deg: {type: number, minimum: 0}
+          resample_ess: {type: number, minimum: 0, maximum: 1}
+      variants:
+        type: array
+        minItems: 1
+        items: {enum: [uniform, plain, sensor, expansion, blend]}
+      errors:
+        type: object
+        additionalProperties: false
+        required: [n_poses, n_steps, burn_in, seed, true_motion]
+        properties:
+          n_poses: {type: integer, minimum: 1}
+          n_steps: {type: integer, minimum: 2}
+          burn_in: {type: integer, minimum: 0}
+          seed: {type: integer, minimum: 0}
+          true_motion: {type: array, minItems: 3, maxItems: 3, items: {type: number, minimum: 0}, description: "True motion noise: relative, mm, deg."}
+      kidnap:
+        type: object
+        additionalProperties: false
+        required: [n_runs, n_steps, kidnap_step, seed]
+        properties:
+          n_runs: {type: integer, minimum: 1}
+          n_steps: {type: integer, minimum: 2}
+          kidnap_step: {type: integer, minimum: 1}
+          seed: {type: integer, minimum: 0}
+      protocol:
+        type: object
+        additionalProperties: false
+        required: [n_trials, seed, max_steps, position_mm, theta_deg, ball_phi_deg, contact_ahead_mm, contact_half_width_mm, ball_visible_phi_deg, true_motion, burn_in, readings]
+        properties:
+          n_trials: {type: array, minItems: 1, items: {type: integer, minimum: 1}, description: "Trial counts; each a prefix of the largest."}
+          seed: {type: integer, minimum: 0}
+          max_steps: {type: integer, minimum: 1}
+          position_mm: {type: number, minimum: 0}
+          theta_deg: {type: number, minimum: 0}
+          ball_phi_deg: {type: number, minimum: 0}
+          contact_ahead_mm: {type: number, exclusiveMinimum: 0}
+          contact_half_width_mm: {type: number, exclusiveMinimum: 0}
+          ball_visible_phi_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
+          true_motion: {type: array, minItems: 3, maxItems: 3, items: {type: number, minimum: 0}}
+          burn_in: {type: integer, minimum: 0}
+          readings:
+            type: array
+            minItems: 1
+            items:
+              type: object
+              additionalProperties: false
+              required: [mode, pose, ball_error, ball_rel]
+              properties:
+                mode: {enum: [strict, protocol]}
+                pose: {enum: [gaussian, mcl]}
+                persistence: {type: number, minimum: 0, maximum: 1}
+                variant: {enum: [uniform, plain, sensor, expansion, blend]}
+                ball_error: {enum: [gaussian, uniform]}
+                ball_rel: {type: number, minimum: 0}
   goalkeeper:
     description: RoboCup goalkeeper, thesis App. C.
     type: object

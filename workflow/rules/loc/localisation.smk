@@ -1,0 +1,52 @@
+# The filter's errors standing, walking and after a kidnap; Table 6.9 and Fig. 6.18 under the
+# protocol mode (with the strict mode beside).
+
+if LOC:
+
+    rule loc_errors:
+        output:
+            errors=f"{LOC_DIR}/errors.csv",
+            kidnap=f"{LOC_DIR}/kidnap.csv",
+            figure=report(f"{LOC_DIR}/particles.png", caption="../../report/loc.rst",
+                          category="Localisation", subcategory="App. B"),
+        params:
+            cfg=LOC,
+            code=code_hash("vqmdp.experiments.loc", "vqmdp.loc.camera", "vqmdp.loc.model",
+                           "vqmdp.loc.mcl", "vqmdp.loc.runs", "vqmdp.plots.loc"),
+        threads: 1
+        resources:
+            mem_mb=2000,
+            runtime=60,
+        log:
+            logfile("loc/errors"),
+        benchmark:
+            benchfile("loc/errors")
+        script:
+            "../../scripts/loc_errors.py"
+
+    rule loc_table6_9:
+        input:
+            tables=f"{BALL_DIR}/tables.zarr",
+            vi=f"{BALL_DIR}/vi.zarr",
+            chosen=f"{BALL_DIR}/chosen.json",
+        output:
+            table=f"{LOC_DIR}/table6_9.csv",
+            figure=report(f"{LOC_DIR}/fig6_18.png", caption="../../report/loc.rst",
+                          category="Localisation", subcategory="Sec. 6.2.6"),
+        params:
+            cfg=LOC,
+            n_parts=BALL["vq"]["n_parts"],
+            code=code_hash("vqmdp.experiments.loc", "vqmdp.loc.camera", "vqmdp.loc.model",
+                           "vqmdp.loc.mcl", "vqmdp.loc.runs", "vqmdp.sim.ball",
+                           "vqmdp.sim.ball_protocol", "vqmdp.experiments.ball_vq",
+                           "vqmdp.plots.loc"),
+        threads: 1
+        resources:
+            mem_mb=4000,
+            runtime=120,
+        log:
+            logfile("loc/table6_9"),
+        benchmark:
+            benchfile("loc/table6_9")
+        script:
+            "../../scripts/loc_table6_9.py"
