@@ -181,6 +181,7 @@ localisation:                      # Monte Carlo localisation (App. B) and Table
     ball_visible_phi_deg: 118.0
     true_motion: [0.0, 0.0, 0.0]
     burn_in: 20                    # steps the localiser stands at the start before a trial
+    vq_map: chosen                 # or {blocking: w1-1-3-9-15, n_codewords: 8}: the thesis's map (Sec. 6.2.6)
     readings:
       - {mode: strict, pose: gaussian, ball_error: gaussian, ball_rel: 0.3}
       - {mode: strict, pose: gaussian, ball_error: gaussian, ball_rel: 0.15}

@@ -155,6 +155,7 @@ localisation:                      # tiny: seconds
     ball_visible_phi_deg: 118.0
     true_motion: [0.0, 0.0, 0.0]
     burn_in: 5
+    vq_map: chosen                 # or {blocking: w1-1-3-9-15, n_codewords: 8}: the thesis's map (Sec. 6.2.6)
     readings:
       - {mode: strict, pose: gaussian, ball_error: gaussian, ball_rel: 0.3}
       - {mode: protocol, pose: gaussian, persistence: 0.0, ball_error: gaussian, ball_rel: 0.3}

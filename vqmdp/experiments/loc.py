@@ -149,10 +149,15 @@ def errors(cfg: dict, errors_csv, kidnap_csv, figure_png) -> tuple[pd.DataFrame,
 
 
 # ----------------------------------------------------------------------------- Table 6.9
-def _maps(tables_path, vi_path, chosen_path, n_parts):
+def _maps(tables_path, vi_path, chosen_path, n_parts, vq_choice="chosen"):
+    """The uncompressed map and the VQ map: ``chosen.json``'s (``vq_choice`` "chosen") or the
+    one a {blocking, n_codewords} names (the thesis's: w1-1-3-9-15, N_c = 8)."""
     grid, op = load_operator(tables_path)
     _, policy = load_policy(vi_path)
-    ch = json.loads(Path(chosen_path).read_text())
+    if vq_choice == "chosen":
+        ch = json.loads(Path(chosen_path).read_text())
+    else:
+        ch = {"blocking": vq_choice["blocking"], "n_codewords": vq_choice["n_codewords"]}
     vq = vq_map(tables_path, vi_path, parse_blocking(ch["blocking"]), ch["n_codewords"], n_parts)
     return grid, op.terminal, {"uncompressed": policy, "vq": vq.to_policy()}, ch
 
@@ -173,8 +178,10 @@ def _rows(tr_success, tr_steps, reasons, n_list, base):
 
 def table6_9(cfg: dict, tables_path, vi_path, chosen_path, n_parts: int, csv_path,
              fig_png) -> pd.DataFrame:
+    """``chosen_path`` is read when ``protocol.vq_map`` is "chosen" (None otherwise)."""
     p = cfg["protocol"]
-    grid, terminal, maps, chosen = _maps(tables_path, vi_path, chosen_path, n_parts)
+    grid, terminal, maps, chosen = _maps(tables_path, vi_path, chosen_path, n_parts,
+                                         p["vq_map"])
     n_list = sorted(p["n_trials"])
     n_max = n_list[-1]
     proto = bp.Protocol(p["contact_ahead_mm"], p["contact_half_width_mm"],
@@ -211,7 +218,8 @@ def table6_9(cfg: dict, tables_path, vi_path, chosen_path, n_parts: int, csv_pat
                 log.info("%s %s %s %s: %.3f (%.1f s)", cond, reading, name, base["pose"],
                          rows[-1]["success_rate"], time.perf_counter() - t0)
     df = pd.DataFrame(rows)
-    df["chosen_blocking"], df["chosen_n_codewords"] = chosen["blocking"], chosen["n_codewords"]
+    df["vq_blocking"], df["vq_n_codewords"] = chosen["blocking"], chosen["n_codewords"]
+    df["vq_source"] = "chosen.json" if p["vq_map"] == "chosen" else "config"
     df.to_csv(csv_path, index=False, float_format="%.6g")
     _fig6_18(grid, terminal, maps["vq"], p, proto, fig_png)
     return df

@@ -568,7 +568,7 @@ $defs:
       protocol:
         type: object
         additionalProperties: false
-        required: [n_trials, seed, max_steps, position_mm, theta_deg, ball_phi_deg, contact_ahead_mm, contact_half_width_mm, ball_visible_phi_deg, true_motion, burn_in, readings]
+        required: [n_trials, seed, max_steps, position_mm, theta_deg, ball_phi_deg, contact_ahead_mm, contact_half_width_mm, ball_visible_phi_deg, true_motion, burn_in, vq_map, readings]
         properties:
           n_trials: {type: array, minItems: 1, items: {type: integer, minimum: 1}, description: "Trial counts; each a prefix of the largest."}
           seed: {type: integer, minimum: 0}
@@ -581,6 +581,16 @@ $defs:
           ball_visible_phi_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
           true_motion: {type: array, minItems: 3, maxItems: 3, items: {type: number, minimum: 0}}
           burn_in: {type: integer, minimum: 0}
+          vq_map:
+            description: "'chosen' (results/ball/chosen.json, which needs the whole VQ grid of the ball task) or a VQ map named by its blocking and N_c (the thesis's: w1-1-3-9-15, 8)."
+            oneOf:
+              - {const: chosen}
+              - type: object
+                additionalProperties: false
+                required: [blocking, n_codewords]
+                properties:
+                  blocking: {type: string, pattern: "^w\\d+-\\d+-\\d+-\\d+-\\d+$"}
+                  n_codewords: {type: integer, minimum: 1}
           readings:
             type: array
             minItems: 1

@@ -28,7 +28,8 @@ if LOC:
         input:
             tables=f"{BALL_DIR}/tables.zarr",
             vi=f"{BALL_DIR}/vi.zarr",
-            chosen=f"{BALL_DIR}/chosen.json",
+            # the chosen VQ map, unless protocol.vq_map names one (the thesis's)
+            chosen=[f"{BALL_DIR}/chosen.json"] if LOC["protocol"]["vq_map"] == "chosen" else [],
         output:
             table=f"{LOC_DIR}/table6_9.csv",
             figure=report(f"{LOC_DIR}/fig6_18.png", caption="../../report/loc.rst",
