@@ -32,7 +32,7 @@ def full():
 def test_shipped_configs_pass():
     for path in ("config.yaml", "config/test.yaml", "config/full.yaml"):
         cfg = load_config(ROOT / path)
-        assert set(cfg) == {"puddle", "acrobot", "ball", "scoring", "goalkeeper"}
+        assert set(cfg) == {"puddle", "acrobot", "ball", "scoring", "goalkeeper", "localisation"}
         assert {"vq", "baselines"} <= set(cfg["puddle"])            # the puddle world's own
         assert set(cfg["puddle"]["vq"]["maps"]) <= set(cfg["puddle"]["n"])
         assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]

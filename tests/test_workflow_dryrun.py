@@ -210,7 +210,7 @@ def test_rules_live_in_one_folder_per_task():
     top = ROOT / "workflow" / "rules"
     assert sorted(p.name for p in top.glob("*.smk")) == ["common.smk"]
     tasks = sorted(p.name for p in top.iterdir() if p.is_dir())
-    assert tasks == ["acrobot", "ball", "goalkeeper", "puddle", "scoring", "summary"]
+    assert tasks == ["acrobot", "ball", "goalkeeper", "loc", "puddle", "scoring", "summary"]
     for task in tasks:
         assert (top / task / "common.smk").exists()
     snakefile = (ROOT / "Snakefile").read_text()

@@ -1,0 +1,381 @@
+# expect: localisation.protocol.readings[0]
+# the strict mode draws fresh Gaussian errors only
+puddle:
+  n:
+  - 10
+  - 20
+  transitions:
+    eta: 1.0e-07
+    renormalise: true
+    reward_points_per_axis: 4
+  value_iteration:
+    theta: 1.0e-06
+    max_sweeps: 10000
+    order: ascending
+    checkpoint_every_sweeps: null
+    checkpoint_every_seconds: 60
+  evaluation:
+    starts_per_axis: 100
+    seed: 7
+    max_steps: 500
+  figures:
+    bitstring_n: 10
+    trajectory_n: 20
+    trajectory_starts:
+      A:
+      - 0.05
+      - 0.55
+      B:
+      - 0.35
+      - 0.15
+      C:
+      - 0.3
+      - 0.95
+    fig4_8:
+      n: 40
+  vq:
+    maps:
+    - 10
+    - 20
+    blockings:
+    - - 0
+      - 1
+    distortions:
+    - state_value
+    - difference_count
+    - control_input
+    n_codewords:
+    - 1
+    - 2
+    - 3
+    - 4
+    - 8
+    lloyd_max_iterations: 20
+    checkpoint_every_seconds: 60
+    vqvi:
+      maps:
+      - 10
+      - 20
+      max_sweeps: 50
+      theta: 1.0e-06
+      fig4_7:
+        n: 20
+        n_codewords: 3
+    blocking_study:
+      in_all: false
+      fig4_10:
+        maps:
+        - 10
+        - 20
+      fig4_11:
+        n: 10
+        minus_J_steps:
+        - 20.52
+        - 21.0
+        above_uncompressed:
+        - 0.01
+        - 0.49
+    value_loss:
+      fig4_1:
+        n: 20
+        change:
+          x: 0.705
+          y: 0.905
+          action: left
+      fig4_2:
+        n: 10
+      fig4_3:
+        n: 10
+    layered:
+      n_layers: 2
+      table4_3:
+        maps:
+        - 10
+        n_codewords:
+        - 1
+        - 2
+        - 3
+        - 4
+        - 5
+        - 6
+        - 8
+        - 10
+        - 12
+        - 16
+        - 20
+        - 24
+        - 32
+        - 40
+        - 48
+        - 64
+        - 96
+        - 128
+    figures:
+      fig3_10:
+        n: 20
+        n_codewords: 4
+        blockings:
+        - - 10
+          - 10
+        - - 0
+          - 1
+      fig7_2:
+        n: 20
+        n_codewords: 4
+      fig3_13:
+        uncompressed:
+        - 10
+        - 20
+        cells_per_axis: 20
+  baselines:
+    in_all: false
+    value_functions:
+      samples:
+      - 2
+      - 10
+      bits:
+      - 8
+      - 16
+      plain:
+      - 10
+      - 20
+      interpolation:
+      - 10
+      - 20
+      tile:
+      - 10
+      starts_per_axis: 20
+      fig2_15:
+      - 10
+      fig2_17:
+      - 10
+      - 20
+    trees:
+      maps:
+      - 10
+      - 20
+      max_nodes: 300
+      fig3_16:
+        n: 20
+        n_nodes:
+        - 30
+        - 200
+    peers:
+      maps:
+      - 10
+      - 20
+      max_leaf_nodes: 100
+      compressors:
+      - zlib
+      - lzma
+      - zstd
+    targets_minus_J_steps:
+    - 20.5
+    - 21.0
+    - 22.0
+acrobot:
+  in_all: false
+  maps:
+    normal:
+      n_theta1: 36
+      n_theta2: 36
+      n_dtheta1: 24
+      n_dtheta2: 54
+    coarse_b:
+      n_theta1: 18
+      n_theta2: 18
+      n_dtheta1: 24
+      n_dtheta2: 54
+      final_rule: centre
+  substeps: 1
+  theta: 1.0e-05
+  max_sweeps: 5000
+  max_time_s: 60
+  vq:
+    map: normal
+    n_codewords:
+    - 1
+    - 2
+    - 4
+    - 8
+    - 16
+    - 32
+    - 64
+    - 128
+    lloyd_max_iterations: 20
+  figures:
+    fig5_14:
+      n_codewords: 1
+ball:
+  in_all: false
+  grid: coarse
+  final_rule: union
+  tables:
+    robot_samples: 4000
+    ball_samples: 2000
+    cutoff: 0.01
+    seed: 0
+  initial_values: zero
+  max_sweeps: 3000
+  evaluation:
+    n_trials: 300
+    max_steps: 100
+    seed: 0
+    start_distribution: cells
+  vq:
+    n_parts: 3
+    min_elements: 20
+    max_elements: 200
+    ratios:
+    - 0.1
+    - 0.02
+  conditions:
+    n_trials: 10
+    seed: 0
+    noise:
+      position_mm: 233.0
+      theta_deg: 6.5
+      ball_distance_rel: 0.3
+      ball_phi_deg: 0.0
+goalkeeper:
+  in_all: false
+  grid: coarse
+  action_set: distinct
+  tables:
+    robot_samples: 4000
+    ball_samples: 2000
+    cutoff: 0.01
+    seed: 0
+  initial_values: zero
+  max_sweeps: 3000
+  evaluation:
+    n_trials: 300
+    max_steps: 200
+    seed: 0
+  vq:
+    n_parts: 3
+    min_elements: 4
+    max_elements: 50
+    n_blockings: 3
+scoring:
+  in_all: false
+  grid: coarse
+  tables:
+    robot_samples: 4000
+    ball_samples: 2000
+    cutoff: 0.01
+    seed: 0
+    zeta: 100
+  initial_values: zero
+  max_sweeps: 3000
+  evaluation:
+    n_trials: 300
+    max_decisions: 180
+    seed: 0
+  vi8:
+    in_tables: true
+    store_dir: results/scoring/store
+    stop_delta_steps: 0
+    max_sweeps: 3000
+    restart: false
+    scheduler: null
+    slabs_per_task: 1
+  vq8:
+    in_scoring: true
+    n_codewords: 16
+    start: split
+    compare_starts:
+    - partition
+    max_iterations: 30
+    checkpoint_seconds: 5
+    store_dir: results/scoring/store
+    restart: false
+localisation:
+  in_all: false
+  landmarks:
+    poles:
+    - - -2100
+      - 1450
+    - - 0
+      - 1450
+    - - 2100
+      - 1450
+    - - -2100
+      - -1450
+    - - 0
+      - -1450
+    - - 2100
+      - -1450
+    goals:
+    - - 2100
+      - 0
+    - - -2100
+      - 0
+    pole_width_mm: 103.0
+    goal_width_mm: 600.0
+  camera:
+    fov_deg: 57.6
+    width_px: 176
+    min_range_mm: 300.0
+    max_range_mm: 5000.0
+    phi_sigma_deg: 18.0
+    h_sigma_px: 1.0
+    pan_deg:
+    - -60.0
+    - 0.0
+    - 60.0
+    frames_per_step: 1
+  sensor_model:
+    n_measurements: 3000
+    seed: 0
+    eps_max_deg: 45.5
+  filter:
+    n_particles: 100
+    alpha_th: 0.001
+    motion_rel: 0.1
+    motion_xy_mm: 10.0
+    motion_theta_deg: 1.0
+    resample_ess: 0.5
+  variants:
+  - uniform
+  - plain
+  - sensor
+  - expansion
+  - blend
+  errors:
+    n_poses: 2
+    n_steps: 20
+    burn_in: 5
+    seed: 0
+    true_motion:
+    - 0.1
+    - 5.0
+    - 1.0
+  kidnap:
+    n_runs: 1
+    n_steps: 20
+    kidnap_step: 8
+    seed: 0
+  protocol:
+    n_trials:
+    - 5
+    - 10
+    seed: 0
+    max_steps: 100
+    position_mm: 233.0
+    theta_deg: 6.5
+    ball_phi_deg: 0.0
+    contact_ahead_mm: 150.0
+    contact_half_width_mm: 115.0
+    ball_visible_phi_deg: 118.0
+    true_motion:
+    - 0.0
+    - 0.0
+    - 0.0
+    burn_in: 5
+    vq_map: chosen
+    readings:
+    - mode: strict
+      pose: gaussian
+      ball_error: uniform
+      ball_rel: 0.3
