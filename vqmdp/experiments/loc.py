@@ -221,22 +221,24 @@ def table6_9(cfg: dict, tables_path, vi_path, chosen_path, n_parts: int, csv_pat
     df["vq_blocking"], df["vq_n_codewords"] = chosen["blocking"], chosen["n_codewords"]
     df["vq_source"] = "chosen.json" if p["vq_map"] == "chosen" else "config"
     df.to_csv(csv_path, index=False, float_format="%.6g")
-    _fig6_18(grid, terminal, maps["vq"], p, proto, fig_png)
+    _fig6_18(grid, terminal, maps, p, proto, fig_png)
     return df
 
 
-def _fig6_18(grid, terminal, policy, p, proto, fig_png, n_each: int = 3):
-    """Fig. 6.18: trajectories of the VQ map in each condition, protocol mode with exact
-    sensing (the thesis shows "ideal trajectories")."""
+def _fig6_18(grid, terminal, maps, p, proto, fig_png, n_each: int = 3):
+    """Fig. 6.18: trajectories of the VQ map (and of the uncompressed map, from the same
+    starts) in each condition, protocol mode with exact sensing (the thesis shows "ideal
+    trajectories")."""
     from ..plots import loc as loc_plots
 
     panels = []
     exact = SensorNoise(0.0, 0.0, 0.0, 0.0)
-    for k, (cond, reading) in enumerate(CONDITIONS):
-        starts = sim.condition_starts(cond, n_each, p["seed"] + 100 + k, reading)
-        tr, traj = bp.run(policy, grid, starts, p["max_steps"], exact, protocol=proto,
-                          seed=p["seed"] + k, terminal=terminal, record=True)
-        panels.append((f"Condition {cond}" + (" (robot at the wall)"
-                                             if reading == "robot_at_wall" else ""),
-                       starts, traj, tr.success))
+    for name in ("vq", "uncompressed"):
+        for k, (cond, reading) in enumerate(CONDITIONS):
+            starts = sim.condition_starts(cond, n_each, p["seed"] + 100 + k, reading)
+            tr, traj = bp.run(maps[name], grid, starts, p["max_steps"], exact, protocol=proto,
+                              seed=p["seed"] + k, terminal=terminal, record=True)
+            panels.append((f"{'VQ map' if name == 'vq' else 'uncompressed'}, condition {cond}"
+                           + (" (robot at the wall)" if reading == "robot_at_wall" else ""),
+                           starts, traj, tr.success))
     loc_plots.fig6_18(panels, fig_png)

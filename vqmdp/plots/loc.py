@@ -40,9 +40,13 @@ def particles_and_errors(traces: dict, landmarks, kidnap_step: int, path):
 
 
 def fig6_18(panels, path, arrows: int = 4):
-    """Fig. 6.18: per condition, the paths of a few trials of the VQ map (robot start as a
+    """Fig. 6.18: per (map, condition) panel, the paths of a few trials (robot start as a
     square, ball as an orange dot, arrows for the heading; a dashed path failed)."""
     fig, axes = panel_grid(len(panels), width=4.6, height=3.4)
+    if len(panels) == 8:  # two maps by four conditions: one map a row
+        plt.close(fig)
+        fig, grid = plt.subplots(2, 4, figsize=(18.4, 6.8), layout="constrained")
+        axes = grid.ravel()
     for ax, (title, starts, traj, success) in zip(axes, panels):
         field_frame(ax)
         for k, tr in enumerate(traj):
@@ -58,6 +62,6 @@ def fig6_18(panels, path, arrows: int = 4):
                       scale_units="inches", scale=4.0, width=0.005)
         ax.plot(starts[:, 3], starts[:, 4], "o", color=BALL_COLOUR, mec="k", ms=6, ls="none")
         ax.set_title(title, fontsize=9)
-    fig.suptitle("Trajectories of the VQ map, protocol mode, exact sensing (Fig. 6.18)",
+    fig.suptitle("Trajectories, protocol mode, exact sensing (Fig. 6.18; dashed: failed)",
                  fontsize=10)
     return save_figure(fig, path, dpi=110)
