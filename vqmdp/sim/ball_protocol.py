@@ -46,7 +46,7 @@ from ..loc.mcl import predict, uniform_particles, weighted_pose
 from ..loc.runs import observe_and_correct, true_move
 from ..tasks.ball import ACTION_TABLE, DISPLACEMENTS, FORWARD, BallGrid, terminal_mask
 from ..tasks.robocup import relative_ball
-from .ball import clipped_index
+from .ball import Trials, clipped_index
 from .sensing import SensorNoise
 
 REASONS = ("success", "wrong_roll", "blind_spot", "step_cap")
@@ -74,20 +74,10 @@ class Protocol:
 
 
 @dataclass
-class ProtocolTrials:
-    """Per trial: success, actions (the push included), reason index into ``REASONS``."""
+class ProtocolTrials(Trials):
+    """``Trials`` with each trial's reason, an index into ``REASONS``."""
 
-    success: np.ndarray
-    steps: np.ndarray
-    reason: np.ndarray
-
-    @property
-    def success_rate(self) -> float:
-        return float(self.success.mean())
-
-    @property
-    def mean_steps(self) -> float:
-        return float(self.steps[self.success].mean()) if self.success.any() else float("nan")
+    reason: np.ndarray = None
 
     def reason_counts(self) -> dict:
         return {name: int((self.reason == k).sum()) for k, name in enumerate(REASONS)}
