@@ -43,6 +43,6 @@ def test_fig6_18_draws_paths_dashed_when_failed(tmp_path):
     axes = [ax for ax in fig.axes if ax.get_visible()]
     assert len(axes) == 8 and axes[3].get_title() == "panel 3"
     paths = [l for l in axes[0].get_lines() if l.get_linestyle() in ("-", "--")
-             and len(l.get_xdata()) > 1]
+             and len(l.get_xdata()) > 1 and l.get_label() != "goal"]
     assert [l.get_linestyle() for l in paths] == ["-", "--"]
     assert_allclose(paths[0].get_xdata(), [0, 113, 226])
