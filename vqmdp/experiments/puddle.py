@@ -13,8 +13,7 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, store
-from ..checkpoint import ResumableSweeps, fingerprint
-from ..mdp.base import initial_values
+from ..checkpoint import fingerprint
 from ..mdp.stored import load_mdp, save_mdp
 from ..samap import StateActionMap
 from ..sim import puddle as sim
@@ -58,22 +57,10 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
     """
     model = load_mdp(mdp_path)
     attrs = store.read_attrs(mdp_path)
-    sweeps = ResumableSweeps(path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps,
-                                               order=order, code=code),
-                             checkpoint_every_sweeps, checkpoint_every_seconds, log)
-    V0, residuals0 = None, None
-    if sweeps.saved is not None:
-        V0, residuals0 = sweeps.saved["V"], sweeps.saved["residuals"]
-    sweeps.start(initial_values(model, V0), 0 if residuals0 is None else len(residuals0))
-
-    def progress(sweep, V, residuals):
-        sweeps.record(sweep, residuals[-1], V,
-                      lambda: {"V": V, "residuals": np.asarray(residuals)})
-
-    result = dp.value_iteration(model, theta=theta, max_sweeps=max_sweeps, order=order,
-                                callback=progress, V0=V0, residuals0=residuals0)
-    if not result.converged:
-        raise RuntimeError(f"value iteration did not reach theta={theta} in {max_sweeps} sweeps")
+    result, resumed_after, sweeps = dp.resumable_value_iteration(
+        model, path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps, order=order,
+                                 code=code),
+        theta, max_sweeps, order, checkpoint_every_sweeps, checkpoint_every_seconds, log)
     samap = StateActionMap(result.policy, model.n_actions)
     store.write_store(path, {
         "V": result.V, "policy": result.policy.astype(np.uint8),
@@ -85,7 +72,7 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
                         n_states=model.n_states, n_actions=model.n_actions,
                         theta=theta, order=order, sweeps=result.sweeps,
                         seconds=round(result.seconds, 4), size_bits=samap.size_bits,
-                        resumed_after_sweep=0 if residuals0 is None else len(residuals0),
+                        resumed_after_sweep=resumed_after,
                         transitions={k: attrs[k] for k in ("eta", "renormalise",
                                                            "reward_points_per_axis")}))
     sweeps.finish()

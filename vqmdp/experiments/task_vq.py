@@ -19,9 +19,8 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, store
-from ..checkpoint import ResumableSweeps, fingerprint
+from ..checkpoint import fingerprint
 from ..grid import Grid
-from ..mdp.base import initial_values
 from ..mdp.stored import load_mdp, save_mdp
 from ..samap import StateActionMap
 from ..sim import gym as sim_gym
@@ -74,21 +73,9 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, code: str = "",
     """Fig. 2.5 on the task's MDP, checkpointed beside ``path``."""
     model = load_mdp(mdp_path)
     attrs = store.read_attrs(mdp_path)
-    sweeps = ResumableSweeps(path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps,
-                                               code=code), None, checkpoint_every_seconds, log)
-    V0, residuals0 = None, None
-    if sweeps.saved is not None:
-        V0, residuals0 = sweeps.saved["V"], sweeps.saved["residuals"]
-    sweeps.start(initial_values(model, V0), 0 if residuals0 is None else len(residuals0))
-
-    def progress(sweep, V, residuals):
-        sweeps.record(sweep, residuals[-1], V,
-                      lambda: {"V": V, "residuals": np.asarray(residuals)})
-
-    result = dp.value_iteration(model, theta=theta, max_sweeps=max_sweeps, callback=progress,
-                                V0=V0, residuals0=residuals0)
-    if not result.converged:
-        raise RuntimeError(f"value iteration did not reach theta={theta} in {max_sweeps} sweeps")
+    result, _, sweeps = dp.resumable_value_iteration(
+        model, path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps, code=code),
+        theta, max_sweeps, every_seconds=checkpoint_every_seconds, log=log)
     samap = StateActionMap(result.policy, model.n_actions)
     keep = ("task", "grid", "full_grid", "actions", "mirror_actions", "discount", "gym", "spec")
     store.write_store(path, {

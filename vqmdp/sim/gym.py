@@ -12,6 +12,7 @@ import pandas as pd
 
 from ..tasks import gym as tg
 from ..tasks.task import MapPolicy
+from .task import summarise
 
 
 def run_episodes(env_id: str, policy, episodes: int = 1000, seed: int = 0, batch: int = 250,
@@ -59,14 +60,6 @@ def run_episodes(env_id: str, policy, episodes: int = 1000, seed: int = 0, batch
                          "terminated": bool(term[k]), "truncated": bool(trunc[k]),
                          "success": bool(ok[k])})
     return pd.DataFrame(rows)
-
-
-def summarise(df: pd.DataFrame) -> dict:
-    r = df["return"].to_numpy()
-    return {"episodes": int(len(df)), "mean_return": float(r.mean()),
-            "return_stderr": float(r.std(ddof=1) / np.sqrt(len(r))) if len(r) > 1 else 0.0,
-            "min_return": float(r.min()), "success_rate": float(df["success"].mean()),
-            "mean_steps": float(df["steps"].mean())}
 
 
 def evaluate_map(task, policy, episodes: int, seed: int) -> dict:
