@@ -61,7 +61,7 @@ def _open_category(page, category, subcategory):
     or more (with one it shows the files at once)."""
     page.get_by_text(category, exact=True).click()
     listing = page.get_by_text(subcategory, exact=True)
-    listing.or_(page.get_by_text("FILE", exact=True)).first.wait_for()
+    listing.or_(page.locator("a[iconname=eye]")).first.wait_for()   # subcategories or files
     if listing.count():
         listing.click()
 

@@ -111,8 +111,13 @@ POINTS = [("_write_slabs", None), ("_write_slabs", None), ("_atomic_json", "mark
           ("_atomic_json", "mark"), ("_atomic_json", "history")]
 
 
+# by default one seed of each kind of point and one random moment (CI's time); all ten with -m slow
+FAST_SEEDS = (0, 2, 4, 5)
+
+
 @needs_snakemake
-@pytest.mark.parametrize("seed", range(10))
+@pytest.mark.parametrize("seed", [s if s in FAST_SEEDS else pytest.param(s, marks=pytest.mark.slow)
+                                  for s in range(10)])
 def test_the_8d_value_iteration_resumes_bitwise_after_sigkill(seed, reference, tmp_path):
     config, site, start, values, codes = reference
     directory = tmp_path / "run"

@@ -176,29 +176,3 @@ def greedy(mdp, V) -> np.ndarray:
     policy[mdp.terminal] = 0
     return policy
 
-
-def resumable_value_iteration(mdp, path, fingerprint: str, theta: float, max_sweeps: int,
-                              order: str = "ascending", every_sweeps: int | None = None,
-                              every_seconds: float | None = 60.0, log=None):
-    """``value_iteration`` checkpointed beside the store ``path`` (``checkpoint.
-    ResumableSweeps``) and resumed from it after a kill; a checkpoint of another
-    ``fingerprint`` is discarded. Returns (result, sweeps before the resume, the checkpoint):
-    call the checkpoint's ``finish()`` once the store is written. Raises if not converged."""
-    from .checkpoint import ResumableSweeps
-
-    sweeps = ResumableSweeps(path, fingerprint, every_sweeps, every_seconds, log)
-    V0, residuals0 = None, None
-    if sweeps.saved is not None:
-        V0, residuals0 = sweeps.saved["V"], sweeps.saved["residuals"]
-    resumed_after = 0 if residuals0 is None else len(residuals0)
-    sweeps.start(initial_values(mdp, V0), resumed_after)
-
-    def progress(sweep, V, residuals):
-        sweeps.record(sweep, residuals[-1], V,
-                      lambda: {"V": V, "residuals": np.asarray(residuals)})
-
-    result = value_iteration(mdp, theta=theta, max_sweeps=max_sweeps, order=order,
-                             callback=progress, V0=V0, residuals0=residuals0)
-    if not result.converged:
-        raise RuntimeError(f"value iteration did not reach theta={theta} in {max_sweeps} sweeps")
-    return result, resumed_after, sweeps

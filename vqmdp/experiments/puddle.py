@@ -13,7 +13,8 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, store
-from ..checkpoint import fingerprint
+from ..checkpoint import ResumableSweeps, fingerprint
+from ..mdp.base import initial_values
 from ..mdp.stored import load_mdp, save_mdp
 from ..samap import StateActionMap
 from ..sim import puddle as sim
@@ -47,6 +48,31 @@ def transitions(n: int, path, eta: float, renormalise: bool, reward_points_per_a
     return model
 
 
+def resumable_value_iteration(mdp, path, fingerprint: str, theta: float, max_sweeps: int,
+                              order: str = "ascending", every_sweeps: int | None = None,
+                              every_seconds: float | None = 60.0, log=None):
+    """``value_iteration`` checkpointed beside the store ``path`` (``checkpoint.
+    ResumableSweeps``) and resumed from it after a kill; a checkpoint of another
+    ``fingerprint`` is discarded. Returns (result, sweeps before the resume, the checkpoint):
+    call the checkpoint's ``finish()`` once the store is written. Raises if not converged."""
+    sweeps = ResumableSweeps(path, fingerprint, every_sweeps, every_seconds, log)
+    V0, residuals0 = None, None
+    if sweeps.saved is not None:
+        V0, residuals0 = sweeps.saved["V"], sweeps.saved["residuals"]
+    resumed_after = 0 if residuals0 is None else len(residuals0)
+    sweeps.start(initial_values(mdp, V0), resumed_after)
+
+    def progress(sweep, V, residuals):
+        sweeps.record(sweep, residuals[-1], V,
+                      lambda: {"V": V, "residuals": np.asarray(residuals)})
+
+    result = dp.value_iteration(mdp, theta=theta, max_sweeps=max_sweeps, order=order,
+                             callback=progress, V0=V0, residuals0=residuals0)
+    if not result.converged:
+        raise RuntimeError(f"value iteration did not reach theta={theta} in {max_sweeps} sweeps")
+    return result, resumed_after, sweeps
+
+
 def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
                   checkpoint_every_sweeps: int | None = None,
                   checkpoint_every_seconds: float | None = 60.0, code: str = ""):
@@ -57,7 +83,7 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, order: str,
     """
     model = load_mdp(mdp_path)
     attrs = store.read_attrs(mdp_path)
-    result, resumed_after, sweeps = dp.resumable_value_iteration(
+    result, resumed_after, sweeps = resumable_value_iteration(
         model, path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps, order=order,
                                  code=code),
         theta, max_sweeps, order, checkpoint_every_sweeps, checkpoint_every_seconds, log)

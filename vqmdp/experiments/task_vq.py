@@ -34,6 +34,7 @@ from ..vq.lloyd import lloyd
 from ..vq.pnn import pnn
 from ..vq.vqmap import VQMap
 from ..vq.vqvi import vq_value_iteration
+from .puddle import resumable_value_iteration
 
 log = logging.getLogger(__name__)
 
@@ -73,7 +74,7 @@ def value_iterate(mdp_path, path, theta: float, max_sweeps: int, code: str = "",
     """Fig. 2.5 on the task's MDP, checkpointed beside ``path``."""
     model = load_mdp(mdp_path)
     attrs = store.read_attrs(mdp_path)
-    result, _, sweeps = dp.resumable_value_iteration(
+    result, _, sweeps = resumable_value_iteration(
         model, path, fingerprint(mdp=attrs, theta=theta, max_sweeps=max_sweeps, code=code),
         theta, max_sweeps, every_seconds=checkpoint_every_seconds, log=log)
     samap = StateActionMap(result.policy, model.n_actions)
