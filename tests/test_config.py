@@ -237,3 +237,23 @@ def test_bad_config_file_is_refused_naming_its_key(path):
     with pytest.raises(ConfigError) as err:
         load_config(path)
     assert key in str(err.value), str(err.value)
+
+
+def test_the_shipped_configs_validate_without_gymnasium(monkeypatch):
+    """The Quick start installs no gymnasium: its gym section (made on demand) must not stop
+    the default run's validation; a Gymnasium job then names the missing package."""
+    import importlib.util
+
+    from vqmdp.config import load_config
+
+    import sys
+
+    find_spec = importlib.util.find_spec
+    for name in [m for m in sys.modules if m == "gymnasium" or m.startswith("gymnasium.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "gymnasium", None)      # import gymnasium fails
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "gymnasium" else find_spec(name, *a))
+    for path in ("config.yaml", "config/test.yaml"):
+        cfg = load_config(ROOT / path)
+        assert "MountainCar-v0" in cfg["gym"]["envs"]

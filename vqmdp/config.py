@@ -85,10 +85,16 @@ def task_spec(name: str, entry: dict, gym: bool) -> dict:
 def _check_task_entry(key: str, name: str, entry: dict, gym: bool) -> None:
     """The task loads (a Task missing a part is refused, naming it) and every blocking fits
     its grid."""
+    import importlib.util
+
     from .tasks.registry import load_task
     from .tasks.task import TaskError
     from .vq.blocking import Blocking
 
+    if gym and importlib.util.find_spec("gymnasium") is None:
+        # an optional extra: a run that needs the environment says so in its first job; the
+        # default run (gym.in_all false) must not need it
+        return
     try:
         task = load_task(task_spec(name, entry, gym), name)
     except TaskError as err:
