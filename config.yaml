@@ -123,7 +123,8 @@ goalkeeper:                        # RoboCup goalkeeper, thesis App. C: made on 
 scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: made on demand
   in_all: false                    # snakemake --cores 2 scoring (minutes; see results/README.md)
   grid: thesis                     # Table 6.12 (610,829,100 states); 'coarse' (72,900) for tests
-  tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0, zeta: 100}
+  tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0, zeta: 100,
+           reverse_test: seen_majority}
   initial_values: zero             # Fig. 2.5 from V = 0; 'saturated' starts at 655.35 steps
   max_sweeps: 3000
   evaluation: {n_trials: 10000, max_decisions: 180, seed: 0}   # Sec. 6.4.8

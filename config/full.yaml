@@ -129,7 +129,8 @@ goalkeeper:                        # RoboCup goalkeeper, thesis App. C
 scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6
   in_all: true
   grid: thesis
-  tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0, zeta: 100}
+  tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0, zeta: 100,
+           reverse_test: seen_majority}
   initial_values: zero
   max_sweeps: 3000
   evaluation: {n_trials: 10000, max_decisions: 180, seed: 0}

@@ -103,7 +103,8 @@ goalkeeper:                        # the coarse grid (1,080 states): the chain i
 scoring:                           # the coarse grid (72,900 8-D states): the chain in seconds
   in_all: false
   grid: coarse
-  tables: {robot_samples: 4000, ball_samples: 2000, cutoff: 0.01, seed: 0, zeta: 100}
+  tables: {robot_samples: 4000, ball_samples: 2000, cutoff: 0.01, seed: 0, zeta: 100,
+           reverse_test: seen_majority}
   initial_values: zero
   max_sweeps: 3000
   evaluation: {n_trials: 300, max_decisions: 180, seed: 0}

@@ -224,13 +224,14 @@ def test_robot2_tables_kick_only_in_the_zone_and_walk_only_outside():
 
 
 # ----------------------------------------------------------------------------- reverse states
-def _reverse_brute_force(grid, config):
-    """The 144-sample rule of tasks.scoring, written out with numpy."""
+def _reverse_brute_force(grid, config, test):
+    """The 144-sample rule of tasks.scoring for reverse test ``test``, written out with
+    numpy: (reverse, P_rev histogram, samples where Robot1 sees the ball)."""
     ex, ey, et, er, ep = grid.edges5()
     ii, jj, k1, k2, h, l = config
     di, dj = ii - (grid.n_x - 1), jj - (grid.n_y - 1)
     w = ex[1] - ex[0], ey[1] - ey[0]
-    rows, r1s, r2s = {}, [], []
+    rows, r1s, r2s, swaps = {}, [], [], 0
     for dx in w[0] * (di + np.array([-1, 0, 1])):
         for dy in w[1] * (dj + np.array([-1, 0, 1])):
             for t2 in et[k2:k2 + 2]:
@@ -242,23 +243,30 @@ def _reverse_brute_force(grid, config):
                             r1 = math.hypot(bx, by)
                             p1 = (math.degrees(math.atan2(by, bx)) - t1 + 180) % 360 - 180
                             if 150 <= r1 < 3150 and -95 <= p1 < 95:
-                                c = _cell(er, r1) * (ep.size - 1) + _cell(ep, p1)
-                                rows[c] = rows.get(c, 0) + 1
                                 r1s.append(r1)
                                 r2s.append(r)
-    reverse = bool(r1s) and np.mean(r1s) < np.mean(r2s)
-    return reverse, rows
+                                swaps += r1 < r
+                                if test == "swap_majority" and not r1 < r:
+                                    continue
+                                c = _cell(er, r1) * (ep.size - 1) + _cell(ep, p1)
+                                rows[c] = rows.get(c, 0) + 1
+    nearer = bool(r1s) and np.mean(r1s) < np.mean(r2s)
+    reverse = {"literal": nearer, "seen_majority": nearer and 2 * len(r1s) > 144,
+               "swap_majority": 2 * swaps > 144}[test]
+    return reverse, rows, len(r1s)
 
 
-def test_reverse_table_equals_a_written_out_sampling():
-    table = ts.reverse_table(COARSE)
+@pytest.mark.parametrize("test", ts.REVERSE_TESTS)
+def test_reverse_table_equals_a_written_out_sampling(test):
+    table = ts.reverse_table(COARSE, test)
     shape = COARSE.shape_relative
-    assert table.reverse.size == int(np.prod(shape)) and 0 < table.reverse.sum()
+    assert table.reverse.size == int(np.prod(shape))
     rng = np.random.default_rng(2)
-    picks = list(rng.choice(np.flatnonzero(table.reverse), 60)) + list(rng.integers(
-        0, table.reverse.size, 60))
+    picks = list(rng.integers(0, table.reverse.size, 80))
+    if table.reverse.any():
+        picks += list(rng.choice(np.flatnonzero(table.reverse), 60))
     for c in picks:
-        reverse, rows = _reverse_brute_force(COARSE, np.unravel_index(c, shape))
+        reverse, rows, _ = _reverse_brute_force(COARSE, np.unravel_index(c, shape), test)
         assert table.reverse[c] == reverse, c
         got = dict(zip(table.cell[table.ptr[c]:table.ptr[c + 1]].tolist(),
                        table.count[table.ptr[c]:table.ptr[c + 1]].tolist()))
@@ -270,8 +278,51 @@ def test_reverse_table_equals_a_written_out_sampling():
     assert_allclose(np.bincount(key, p, table.total.size)[table.reverse], 1.0)
 
 
+@pytest.mark.slow
+def test_reverse_tests_on_the_between_grid_against_the_written_out_sampling():
+    """The readings on the grid between (600 x 540 mm cells): the literal test takes
+    configurations where Robot1 sees the ball in under half of the samples, the majority
+    readings never do; random configurations against the written-out sampling."""
+    grid = ts.GRIDS["between"]
+    shape = grid.shape_relative
+    counts = {t: ts.reverse_test_counts(grid, t) for t in ts.REVERSE_TESTS}
+    lit, seen, swap = (counts[t]["reverse_configurations"] for t in ts.REVERSE_TESTS)
+    assert lit > seen > swap > 0
+    assert counts["literal"]["robot1_sees_in_under_half"] > 0
+    assert counts["seen_majority"]["robot1_sees_in_under_half"] == 0
+    assert counts["swap_majority"]["robot1_sees_in_under_half"] == 0
+    rng = np.random.default_rng(5)
+    for c in rng.integers(0, int(np.prod(shape)), 400):
+        got = {t: _reverse_brute_force(grid, np.unravel_index(c, shape), t)
+               for t in ts.REVERSE_TESTS}
+        assert got["seen_majority"][0] == (got["literal"][0] and 2 * got["literal"][2] > 144)
+
+
+# Robot1 one x cell (700 mm) ahead of Robot2 on the coarse grid, Robot2 facing +x
+# (theta2 cell [-36, 36)) with the ball 950-3150 mm away (r cell 2)
+PART_OF_THE_CELL = (COARSE.n_x, COARSE.n_y - 1, 0, 2, 2, 1)   # Robot1 faces -x, phi ahead
+MOST_OF_THE_CELL = (COARSE.n_x, COARSE.n_y - 1, 1, 2, 2, 0)   # Robot1 -108..-36, phi right
+
+
+@pytest.mark.parametrize("config, n_seen, expected", [
+    # Robot1 sees the ball in 49 of the 144 samples and is nearer on average there: the
+    # literal test calls it reverse (a swap the robots can make in a third of the cell)
+    (PART_OF_THE_CELL, 49, {"literal": True, "seen_majority": False, "swap_majority": False}),
+    # in 80 of 144, nearer on average, but the per-sample rule swaps in fewer than 73
+    (MOST_OF_THE_CELL, 80, {"literal": True, "seen_majority": True, "swap_majority": False})])
+def test_reverse_test_robot1_seeing_the_ball_in_part_of_the_cell(config, n_seen, expected):
+    c = np.ravel_multi_index(config, COARSE.shape_relative)
+    for test, want in expected.items():
+        reverse, rows, seen = _reverse_brute_force(COARSE, config, test)
+        assert seen == n_seen and reverse == want, test
+        table = ts.reverse_table(COARSE, test)
+        assert table.reverse[c] == want, test
+        if want:   # P_rev over the samples Robot1 sees the ball in
+            assert table.total[c] == n_seen == sum(rows.values())
+
+
 def test_a_robot1_standing_by_the_ball_makes_the_state_reverse():
-    table = ts.reverse_table(COARSE)
+    table = ts.reverse_table(COARSE, "literal")
     ii, jj = COARSE.n_x - 1 + 1, COARSE.n_y - 1   # Robot1 one x cell ahead of Robot2
     # Robot2 faces +x (theta2 cell [-36, 36)), sees the ball far ahead; Robot1 faces -x
     c = np.ravel_multi_index((ii, jj, 0, 2, 2, 1), COARSE.shape_relative)
@@ -283,7 +334,7 @@ def test_a_robot1_standing_by_the_ball_makes_the_state_reverse():
 def test_kinds_counted_over_every_state_by_precedence():
     out5 = ts.ball_out_cells(COARSE).ravel()
     final5 = ts.final_mask5(COARSE, ts.final_pose_cells(ts.kick_goal_counts(COARSE, 100, 2), 100))
-    table = ts.reverse_table(COARSE)
+    table = ts.reverse_table(COARSE, "literal")
     kinds = ts.count_kinds(COARSE, final5, out5, table.reverse)
     cells = ts.unravel(COARSE, np.arange(COARSE.n_states))
     x1, x2, y1, y2, t1, t2, r, p = cells.T

@@ -267,18 +267,57 @@ def test_reverse_code_without_b_deadlocks_until_the_cap(teleport5):
     assert t.changes[0] == 0
 
 
-def test_reverse_code_with_b_swaps_and_walks_forward(teleport5):
-    """Each decision the nearer robot is named Robot2, the map says reverse, the other robot
-    walks Forward: B goes 600 -> 487 -> 374 -> 261; then B is nearer (261 < 300), the swap
-    makes A Robot2 and A walks to -187: one change of names."""
+def test_reverse_code_with_b_in_a_loop_walks_the_seeing_robot_forward(teleport5):
+    """Every state reverse (Fig. 6.28's loop): the rule names the nearer robot A, the map
+    swaps to B, B's state is reverse too: the thesis's fallback, B (who sees the ball) walks
+    Forward: 600 -> 487 -> 374 -> 261. At decisions 2 and 3 the rule renames A (two changes
+    in X); at decision 4 B is nearer (261 < 300), the map swaps to A and A walks to -187."""
     t, traj, roles = run("8d", reverse_start(), teleport5,
                          actions8=uniform8(task.REVERSE_CODE), shot_decision=False,
                          reverse_detection=True, max_decisions=4, record=True)
     assert t.reason[0] == sim.CAP and t.steps[0] == 4
     assert_array_equal(roles[0, :4], [1, 1, 1, 0])
-    assert t.changes[0] == 1
+    assert t.changes[0] == 2
+    assert t.event("map_swaps")[0] == 4 and t.event("fallback_loop")[0] == 4
+    assert t.event("fallback_blind")[0] == 0 and t.fallbacks()[0] == 4
     assert_allclose(traj[0, 4, [0, 3]], (-300.0 + 113.0, 600.0 - 3 * 113.0))
     assert_allclose(traj[0, 4, [1, 4]], (0.0, 0.0), atol=1e-9)
+
+
+def index8(robot1, robot2, ball):
+    r, phi = relative_ball(*robot2, *ball)
+    return sim.continuous_index8(*EDGES, *robot1, *robot2, r, phi)
+
+
+def test_reverse_code_swaps_and_acts_from_the_map_when_the_other_robot_sees(teleport5):
+    """A (r 300) is named Robot2 by the rule; the map says reverse there; B sees the ball, so
+    the names swap and B's state is read: Robot1 (A) Stay, Robot2 (B) Forward, as the
+    backup's P_rev average assumed. No fallback, no change in X."""
+    start = reverse_start()
+    a, b, ball = start[:3], start[3:6], start[6:]
+    actions8 = uniform8(STAY_FORWARD_JOINT)
+    s_a = index8(b, a, ball)
+    actions8[s_a] = task.REVERSE_CODE
+    assert actions8[index8(a, b, ball)] == STAY_FORWARD_JOINT
+    t, traj, roles = run("8d", start, teleport5, actions8=actions8, shot_decision=False,
+                         reverse_detection=True, max_decisions=1, record=True)
+    assert roles[0, 0] == 1
+    assert_allclose(traj[0, 1, :6], (-300.0, 0.0, 0.0, 487.0, 0.0, -180.0), atol=1e-9)
+    assert t.event("map_swaps")[0] == 1 and t.fallbacks()[0] == 0 and t.changes[0] == 0
+    assert t.event("map_walks")[0] == 1 and t.event("map_walks_lost_ball")[0] == 0
+
+
+def test_reverse_code_never_swaps_to_a_robot_blind_to_the_ball(teleport5):
+    """B faces away from the ball (phi 180): at a reverse code the names stay, the seeing
+    Robot2 A walks Forward and B Stays."""
+    start = [-300.0, 0.0, 0.0, 600.0, 0.0, 0.0, 0.0, 0.0]
+    assert not task.sees(*relative_ball(*start[3:6], *start[6:]))
+    t, traj, roles = run("8d", start, teleport5, actions8=uniform8(task.REVERSE_CODE),
+                         shot_decision=False, reverse_detection=True, max_decisions=1,
+                         record=True)
+    assert roles[0, 0] == 0
+    assert_allclose(traj[0, 1, :6], (-187.0, 0.0, 0.0, 600.0, 0.0, 0.0), atol=1e-9)
+    assert t.event("fallback_blind")[0] == 1 and t.event("map_swaps")[0] == 0
 
 
 def test_without_b_names_persist(teleport5):

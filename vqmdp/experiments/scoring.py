@@ -34,7 +34,7 @@ TABLE_ARRAYS = ("robot_ptr", "robot_di", "robot_dj", "robot_k", "robot_p", "ball
 
 # ----------------------------------------------------------------------------- tables and kinds
 def table_arrays(grid: ts.ScoringGrid, robot_samples: int, ball_samples: int, cutoff: float,
-                 seed: int, zeta: int) -> tuple[dict, dict]:
+                 seed: int, zeta: int, reverse_test: str = "seen_majority") -> tuple[dict, dict]:
     """Every table of Sec. 6.4.4 and the final and virtual states of ``grid``, as the arrays
     of the tables store, with the seconds each part took."""
     seconds = {}
@@ -53,7 +53,7 @@ def table_arrays(grid: ts.ScoringGrid, robot_samples: int, ball_samples: int, cu
     final5 = ts.final_mask5(grid, ts.final_pose_cells(goal_counts, zeta))
     seconds["final"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    rev = ts.reverse_table(grid)
+    rev = ts.reverse_table(grid, reverse_test)
     seconds["P_rev"] = time.perf_counter() - t0
     arrays = dict(zip(TABLE_ARRAYS, robot + ball))
     arrays.update(kick_cells=ts.kick_table(grid), ball_out=ball_out.ravel(),
@@ -64,11 +64,14 @@ def table_arrays(grid: ts.ScoringGrid, robot_samples: int, ball_samples: int, cu
 
 
 def build_tables(grid_name: str, path, table6_13_csv, states_csv, robot_samples: int,
-                 ball_samples: int, cutoff: float, seed: int, zeta: int) -> dict:
+                 ball_samples: int, cutoff: float, seed: int, zeta: int,
+                 reverse_test: str = "seen_majority", readings_csv=None) -> dict:
     """Every table of Sec. 6.4.4 and the final and virtual states, in one store; Table 6.13
-    and the state counts beside the thesis's."""
+    and the state counts beside the thesis's; with ``readings_csv`` what every reverse test
+    of ``tasks.scoring.REVERSE_TESTS`` gives on the grid, the chosen one marked."""
     grid = ts.grid_from(grid_name)
-    arrays, seconds = table_arrays(grid, robot_samples, ball_samples, cutoff, seed, zeta)
+    arrays, seconds = table_arrays(grid, robot_samples, ball_samples, cutoff, seed, zeta,
+                                   reverse_test)
     final5, ball_out = arrays["final5"], arrays["ball_out"].reshape(grid.shape5)
     rev = ts.ReverseTable(*(arrays[n] for n in ("reverse", "rev_ptr", "rev_cell", "rev_count",
                                                 "rev_total")))
@@ -85,7 +88,8 @@ def build_tables(grid_name: str, path, table6_13_csv, states_csv, robot_samples:
     store.write_store(path, arrays, store.provenance(
         __name__, kind="scoring_tables", task="scoring", grid=grid.to_dict(), grid_name=grid_name,
         robot_samples=robot_samples, ball_samples=ball_samples, cutoff=cutoff, seed=seed,
-        zeta=zeta, rows=rows, kinds=kinds, reverse_states=reverse_any,
+        zeta=zeta, reverse_test=reverse_test, rows=rows, kinds=kinds,
+        reverse_states=reverse_any,
         reverse_configurations=int(rev.reverse.sum()),
         seconds={k: round(v, 3) for k, v in seconds.items()}))
     log.info("rows %s; kinds %s; %s s", rows, kinds, {k: round(v, 1) for k, v in seconds.items()})
@@ -114,7 +118,20 @@ def build_tables(grid_name: str, path, table6_13_csv, states_csv, robot_samples:
     df["thesis_states"] = [THESIS_STATES.get(k, np.nan) if m == "8d" else np.nan
                            for m, k in zip(df["map"], df["kind"])]
     df.to_csv(states_csv, index=False, float_format="%.0f")
+    if readings_csv is not None:
+        reverse_readings(grid, grid_name, reverse_test, readings_csv)
     return {"rows": rows, "kinds": kinds}
+
+
+def reverse_readings(grid: ts.ScoringGrid, grid_name: str, chosen: str, csv_path) -> pd.DataFrame:
+    """Each reverse test's counts on ``grid`` (``tasks.scoring.reverse_test_counts``) beside
+    the thesis's 45,242,367 P_rev rows; ``chosen`` marks the one the tables use."""
+    rows = [ts.reverse_test_counts(grid, test) for test in ts.REVERSE_TESTS]
+    df = pd.DataFrame(rows).assign(grid=grid_name)
+    df["chosen"] = df["reverse_test"] == chosen
+    df["thesis_P_rev_rows"] = THESIS_ROWS["P_rev"] if grid_name == "thesis" else np.nan
+    df.to_csv(csv_path, index=False, float_format="%.0f")
+    return df
 
 
 def load_tables(tables_path) -> tuple[ts.ScoringGrid, dict, dict]:
@@ -223,8 +240,9 @@ def table6_14(tables_path, vi5_path, csv_path, n_trials: int, seed: int,
                      if mode in collided else np.nan,
                      "thesis_success_rate": thesis[0], "thesis_mean_steps": thesis[1],
                      "thesis_success_rate_collisions": thesis[2], "n_trials": n_trials,
+                     **(tr.role_columns() if mode == "8d" else {}),
                      **{f"ended_{k}": v for k, v in tr.reason_counts().items()}})
-    columns = ["grid"] + list(rows[0])
+    columns = ["grid"] + list(dict.fromkeys(k for row in rows for k in row))
     if vi8_path is None:   # the thesis's 8-D row, to be measured once the 8-D map exists
         thesis = THESIS_TABLE6_14["8d"]
         rows.insert(0, {"case": "8d", "thesis_success_rate": thesis[0],
@@ -260,7 +278,7 @@ def tables6_15_16(tables_path, vi8_path, csv6_15, csv6_16, n_trials: int, seed: 
         for (name, tr), mean in zip(trials.items(), steps):
             ref = thesis[name]
             row = {"grid": attrs["grid_name"], "case": name, "success_rate": tr.success_rate,
-                   "mean_steps_common": mean, "mean_changes": float(tr.changes.mean()),
+                   "mean_steps_common": mean, **tr.role_columns(),
                    "thesis_success_rate": ref[0] if isinstance(ref, tuple) else ref,
                    "thesis_mean_steps": ref[1] if isinstance(ref, tuple) else np.nan,
                    "n_trials": n_trials,

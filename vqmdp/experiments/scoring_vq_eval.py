@@ -76,7 +76,7 @@ def half_step_table(tables_path, vi8, vq_manifest, csv_path, n_trials: int, seed
     base = ev.run8(ev.map8)
     rows = [{"half_step": 0, "iteration": 0, "kind": "8d map", "total_distortion": 0,
              "success_rate": base.success_rate, "mean_steps": base.mean_steps,
-             "mean_steps_common_8d": base.mean_steps, "mean_changes": float(base.changes.mean())}]
+             "mean_steps_common_8d": base.mean_steps, **base.role_columns()}]
     for m in maps:
         vq = read_vqmap(m["path"], ev.grid)
         tr = ev.run8(ev.actions8(vq))
@@ -85,7 +85,7 @@ def half_step_table(tables_path, vi8, vq_manifest, csv_path, n_trials: int, seed
                      "total_distortion": total, "success_rate": tr.success_rate,
                      "mean_steps": tr.mean_steps,
                      "mean_steps_common_8d": sim.common_mean_steps([tr, base])[0],
-                     "mean_changes": float(tr.changes.mean())})
+                     **tr.role_columns()})
         log.info("half-step %d (%s %d): success %.3f, %.1f steps", m["half_step"], m["kind"],
                  m["iteration"], tr.success_rate, tr.mean_steps)
     df = pd.DataFrame(rows).assign(measure=man["measure"], start=man["start"],
@@ -105,7 +105,7 @@ def chosen_maps(half_steps: pd.DataFrame) -> dict[str, dict]:
     return {"smallest_step_vq": smallest.to_dict(), "convergent_vq": vq.iloc[-1].to_dict()}
 
 
-def _path_of(vq_manifest, half_step: int) -> str:
+def path_of(vq_manifest, half_step: int) -> str:
     _, maps = _maps(vq_manifest)
     return next(m["path"] for m in maps if m["half_step"] == int(half_step))
 
@@ -119,7 +119,7 @@ def table6_17(tables_path, vi8, vi5_path, vq_manifest, half_steps_csv, csv_path,
     policy5 = store.read_array(vi5_path, "map")
     cases = {"8d": ev.map8}
     for name, row in chosen.items():
-        cases[name] = ev.actions8(read_vqmap(_path_of(vq_manifest, row["half_step"]), ev.grid))
+        cases[name] = ev.actions8(read_vqmap(path_of(vq_manifest, row["half_step"]), ev.grid))
     trials = {name: ev.run8(a) for name, a in cases.items()}
     collided = {name: ev.run8(a, collisions=True) for name, a in cases.items()}
     trials["5d_two"] = sim.run("5d_two", ev.grid, ev.starts, policy5=policy5, **ev.common)
@@ -139,7 +139,8 @@ def _table(ev, trials, collided, thesis, chosen, key=lambda name: name) -> pd.Da
                "half_step": chosen[name]["half_step"] if name in chosen else np.nan,
                "half_step_kind": chosen[name]["kind"] if name in chosen else "",
                "success_rate": tr.success_rate, "mean_steps_common": steps[name],
-               "mean_changes": float(tr.changes.mean()) if not name.startswith("5d") else np.nan,
+               **({k: np.nan for k in tr.role_columns()} if name.startswith("5d")
+                  else tr.role_columns()),
                "success_rate_collisions": collided[name].success_rate,
                "thesis_success_rate": ref[0], "thesis_mean_steps": ref[1],
                "thesis_mean_changes": ref[2], "thesis_success_rate_collisions": ref[3],
@@ -158,7 +159,7 @@ def table7_6(tables_path, vi8, manifests: dict, half_steps_csvs: dict, csv_path,
     for measure, manifest in manifests.items():
         for name, row in chosen_maps(pd.read_csv(half_steps_csvs[measure])).items():
             label = f"{measure}:{name}"
-            cases[label] = ev.actions8(read_vqmap(_path_of(manifest, row["half_step"]),
+            cases[label] = ev.actions8(read_vqmap(path_of(manifest, row["half_step"]),
                                                   ev.grid))
             chosen[label] = row
     trials = {name: ev.run8(a) for name, a in cases.items()}
@@ -193,7 +194,7 @@ def export_chosen(vq_manifest, half_steps_csv, bin_path, json_path) -> dict:
     whole bytes; the JSON says how to read it."""
     man = json.loads(Path(vq_manifest).read_text())
     chosen = chosen_maps(pd.read_csv(half_steps_csv))["smallest_step_vq"]
-    path = _path_of(vq_manifest, chosen["half_step"])
+    path = path_of(vq_manifest, chosen["half_step"])
     grid = ts.ScoringGrid.from_dict(man["grid"])
     vq = read_vqmap(path, grid)
     data = vq.tobytes()
@@ -220,7 +221,7 @@ def figures(tables_path, vi8, vq_manifest, half_steps_csv, fig6_31_path, fig6_32
     cells and on (x1, y1) for fixed Robot2 cells)."""
     ev = Evaluation(tables_path, vi8, 1, 0, max_decisions)
     chosen = chosen_maps(pd.read_csv(half_steps_csv))["smallest_step_vq"]
-    vq = read_vqmap(_path_of(vq_manifest, chosen["half_step"]), ev.grid)
+    vq = read_vqmap(path_of(vq_manifest, chosen["half_step"]), ev.grid)
     start = np.array([FIG6_25_START])
     paths, titles = [], []
     for label, actions in (("8-D map", ev.map8),

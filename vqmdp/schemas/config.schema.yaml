@@ -789,6 +789,7 @@ $defs:
           cutoff: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "eta of Sec. 6.4.4 (thesis 0.01)."}
           seed: {type: integer, minimum: 0}
           zeta: {type: integer, minimum: 1, description: "Robot2 poses per cell of the final-state test (Sec. 6.4.3)."}
+          reverse_test: {enum: [seen_majority, swap_majority, literal], description: "Which configurations are reverse states (Sec. 6.4.4; tasks.scoring's docstring): seen_majority (default) Robot1 sees the ball in more than half of the samples and is nearer on average there; swap_majority Sec. 6.4.1's rule swaps in more than half; literal the means over the samples Robot1 sees the ball in, however few."}
       initial_values: {enum: [zero, saturated]}
       max_sweeps: {type: integer, minimum: 1}
       evaluation:

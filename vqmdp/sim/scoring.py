@@ -29,13 +29,30 @@ Readings of the text (NOTES.md style):
   6.4.7): A TurnLeft, B TurnRight; in the 8-D mode when neither robot sees the ball (names
   kept), in the 5-D modes for each robot that does not see it.
 - **8-D roles**: Robot2 is the seeing robot with the smaller r (ties: A). With reverse
-  detection (b) this rule holds every decision, and a REVERSE_CODE state swaps names, the new
-  Robot2 walks Forward and the new Robot1 Stays. Without (b) names persist from the previous
-  decision (first set by the rule), are swapped when Robot2 does not see the ball and Robot1
-  does, and a REVERSE_CODE swaps them and looks up again, at most twice; a third reverse, or
-  a swap to a robot that does not see the ball, is a deadlock: both Stay that decision.
-- **Name changes** (Table 6.17) count decisions whose Robot2 differs from the previous
-  decision's (net of the swaps inside one decision; search decisions keep the names).
+  detection (b) this rule is applied to the names as they stand at every decision (Sec.
+  6.4.7(b): "When a state is a reverse state in X, a virtual state transition occurs without
+  relation to the 8D map"). A REVERSE_CODE then means the DP's swap (Eq. 6.18): when the
+  other robot sees the ball the names swap and the map is read at the swapped state, the
+  action the backup's P_rev average assumed (``map_swaps``). The map gives nothing to execute
+  in two cases, where the thesis's fallback ("a change of Robot1/2 occurs and new Robot2
+  chooses Forward") is taken, but never towards a ball the walker does not see: the other
+  robot does not see the ball (no swap; the seeing Robot2 walks Forward, Robot1 Stays:
+  ``fallback_blind``), or the swapped state is reverse too (Fig. 6.28's loop; the new Robot2,
+  who sees the ball, walks Forward: ``fallback_loop``). Without (b) names persist from the
+  previous decision (first set by the rule), are swapped when Robot2 does not see the ball
+  and Robot1 does, and a REVERSE_CODE swaps them and looks up again, at most twice; a third
+  reverse, or a swap to a robot that does not see the ball, is a deadlock: both Stay.
+- **Name changes** (Table 6.17: "the changes of Robot1/2 (not by a map but by the
+  pre-applied decision making in X)") count the decisions at which the rule in X renames
+  the robots as they stood after the previous decision; the map's own swaps at reverse codes
+  are counted apart (``events``), search decisions keep the names.
+- **Events** (``EVENTS``, per trial): each modelling choice of the DP and how often the
+  simulator met it: the swaps and fallbacks above, deadlocks, ball searches, shot decisions
+  (a), kicks at final states and their goals, kicks the map chose elsewhere in the kick zone
+  and those whose ball met a wall (P_kick assumes it never does, Eq. 6.17), teleport
+  look-ups at ball-out codes, the map's walks and those after which the walker lost sight
+  of the ball (the DP forbids actions that may lose it, Sec. 6.4.5), states outside the
+  grid.
 - **Final states** (FINAL_CODE; 5-D maps alike): Robot2 takes the kick with the most goals in
   ``goal_counts`` of its pose cell (ties: the first), Robot1 Stays. BALL_OUT_CODE: r's interval
   is replaced by ``teleport5`` of Robot2's 5-D cell and the map is read again; a ball-out code
@@ -70,6 +87,15 @@ MODES = ("8d", "5d_two", "5d_one")
 MODE_8D, MODE_5D_TWO, MODE_5D_ONE = range(3)
 GOAL, OWN_GOAL, CAP, COLLISION, LOST_BALL, DEADLOCK = range(6)
 REASONS = ("goal", "own_goal", "cap", "collision", "lost_ball", "deadlock")
+# per-trial counters of ScoringTrials.events (module docstring, "Events")
+EVENTS = ("changes", "map_swaps", "fallback_blind", "fallback_loop", "deadlocks", "searches",
+          "shots", "final_kicks", "final_goals", "map_kicks", "map_kick_goals",
+          "map_kick_rebounds", "teleports", "map_walks", "map_walks_lost_ball", "outside_grid")
+(E_CHANGES, E_MAP_SWAPS, E_FALLBACK_BLIND, E_FALLBACK_LOOP, E_DEADLOCKS, E_SEARCHES, E_SHOTS,
+ E_FINAL_KICKS, E_FINAL_GOALS, E_MAP_KICKS, E_MAP_KICK_GOALS, E_MAP_KICK_REBOUNDS, E_TELEPORTS,
+ E_MAP_WALKS, E_MAP_WALKS_LOST, E_OUTSIDE) = range(len(EVENTS))
+# where a robot's action came from (per robot and decision)
+SRC_NONE, SRC_MAP, SRC_FINAL, SRC_SHOT = range(4)
 COLLISION_DISTANCE_MM = 50.0          # Sec. 6.4.9
 INSIDE_MM = 1e-6                      # clipped points stay this far inside the +x, +y walls
 X_MIN, X_MAX = FIELD_X[0], FIELD_X[1] - INSIDE_MM
@@ -87,14 +113,40 @@ R1_TURN_RIGHT = ROBOT1_ACTIONS.index("TurnRight")
 class ScoringTrials(Trials):
     """Per-trial outcome (``Trials``: success, steps, with the success rate and the mean steps
     of the successful trials): ``steps`` counts decisions, ``reason`` indexes ``REASONS``,
-    ``changes`` counts changes of Robot1/2 (8-D mode; 0 otherwise)."""
+    ``changes`` counts changes of Robot1/2 by the rule in X (8-D mode; 0 otherwise, Table
+    6.17's measure), ``events`` (n, len(EVENTS)) the counters of ``EVENTS``."""
 
     reason: np.ndarray
     changes: np.ndarray
+    events: np.ndarray = None
 
     def reason_counts(self) -> dict:
         counts = np.bincount(self.reason, minlength=len(REASONS))
         return dict(zip(REASONS, map(int, counts)))
+
+    def event(self, name: str) -> np.ndarray:
+        """Per-trial count of one of ``EVENTS``."""
+        return self.events[:, EVENTS.index(name)]
+
+    def fallbacks(self) -> np.ndarray:
+        """Decisions per trial at which the map gave nothing to execute (fallbacks of (b) and
+        deadlocks without it)."""
+        return self.event("fallback_blind") + self.event("fallback_loop") + self.event(
+            "deadlocks")
+
+    def role_columns(self) -> dict:
+        """The tables' columns on names: Table 6.17's changes (by the rule in X), the map's own
+        swaps at reverse codes and the fallbacks, each a mean per trial."""
+        return {"mean_changes": float(self.changes.mean()),
+                "mean_map_swaps": float(self.event("map_swaps").mean()),
+                "mean_fallbacks": float(self.fallbacks().mean())}
+
+    def event_means(self) -> dict:
+        """Mean per trial of every counter, with the fallbacks together."""
+        out = {f"mean_{k}": float(self.events[:, i].mean()) for i, k in enumerate(EVENTS)}
+        out["mean_fallbacks"] = float(self.fallbacks().mean())
+        return out
+
 
 
 def common_mean_steps(trials_list) -> list[float]:
@@ -195,26 +247,29 @@ def best_kick(goals, ex, ey, et, x, y, theta):
 
 # ----------------------------------------------------------------------------- decisions
 @numba.njit(cache=True)
-def _policy5_action(policy5, teleport5, goals, ex, ey, et, er, ep, x, y, th, r, ph):
-    """A robot's action (an index into Robot2's 13) by the 5-D map; -1: stay (no action)."""
+def _policy5_action(policy5, teleport5, goals, ex, ey, et, er, ep, x, y, th, r, ph, ev):
+    """(action, source) of a robot by the 5-D map: an index into Robot2's 13 actions, or -1
+    (stay: no action); source SRC_MAP or SRC_FINAL."""
     s = continuous_index5(ex, ey, et, er, ep, x, y, th, r, ph)
     if s < 0:
-        return -1
+        ev[E_OUTSIDE] += 1
+        return -1, SRC_NONE
     nr, nph = er.size - 1, ep.size - 1
     for _ in range(4):
         code = policy5[s]
         if code < N_ROBOT2_ACTIONS:
-            return np.int64(code)
+            return np.int64(code), SRC_MAP
         if code == FINAL_CODE:
-            return FIRST_KICK + best_kick(goals, ex, ey, et, x, y, th)
+            return FIRST_KICK + best_kick(goals, ex, ey, et, x, y, th), SRC_FINAL
         if code != BALL_OUT_CODE:
-            return -1
+            return -1, SRC_NONE
         target = teleport5[s]
         if target < 0:
-            return -1
+            return -1, SRC_NONE
+        ev[E_TELEPORTS] += 1
         h = (s // nph) % nr
         s += (target - h) * nph
-    return -1
+    return -1, SRC_NONE
 
 
 @numba.njit(cache=True)
@@ -227,22 +282,25 @@ def _index8(ex, ey, et, er, ep, pose, view, r2):
 
 @numba.njit(cache=True)
 def _map8_actions(actions8, teleport5, goals, joint, ex, ey, et, er, ep, pose, view, seen,
-                  r2, reverse_detection):
-    """(Robot2 after the decision, Robot1's action, Robot2's action, deadlock) by the 8-D map;
-    Robot1's action indexes Robot1's 7, Robot2's Robot2's 13; -1 for both: both Stay."""
+                  r2, reverse_detection, ev):
+    """(Robot2 after the decision, Robot1's action, Robot2's action, Robot2's source) by the
+    8-D map (module docstring, "8-D roles"); Robot1's action indexes Robot1's 7, Robot2's
+    Robot2's 13; -1 for both: both Stay (a deadlock when the source is SRC_NONE and
+    ``ev[E_DEADLOCKS]`` was counted)."""
     nx, ny, nt, nr, nph = ex.size - 1, ey.size - 1, et.size - 1, er.size - 1, ep.size - 1
     swaps = 0
     s = _index8(ex, ey, et, er, ep, pose, view, r2)
     for _ in range(8):
         if s < 0:
-            return r2, -1, -1, False
+            ev[E_OUTSIDE] += 1
+            return r2, -1, -1, SRC_NONE
         code = actions8[s]
         if code < N_JOINT:
-            return r2, joint[code, 0], joint[code, 1], False
+            return r2, joint[code, 0], joint[code, 1], SRC_MAP
         if code == FINAL_CODE:
             p = 3 * r2
             k = best_kick(goals, ex, ey, et, pose[p], pose[p + 1], pose[p + 2])
-            return r2, R1_STAY, FIRST_KICK + k, False
+            return r2, R1_STAY, FIRST_KICK + k, SRC_FINAL
         if code == BALL_OUT_CODE:
             l = s % nph
             h = (s // nph) % nr
@@ -251,26 +309,43 @@ def _map8_actions(actions8, teleport5, goals, joint, ex, ey, et, er, ep, pose, v
             i2 = (s // (nph * nr * nt * nt * ny * ny)) % nx
             target = teleport5[(((i2 * ny + j2) * nt + k2) * nr + h) * nph + l]
             if target < 0:
-                return r2, -1, -1, False
+                return r2, -1, -1, SRC_NONE
+            ev[E_TELEPORTS] += 1
             s += (target - h) * nph
             continue
         if code == REVERSE_CODE:
             if reverse_detection:
-                return 1 - r2, R1_STAY, FORWARD, False
-            if swaps == 2 or not seen[1 - r2]:
-                return r2, -1, -1, True
+                if not seen[1 - r2]:
+                    ev[E_FALLBACK_BLIND] += 1
+                    return r2, R1_STAY, FORWARD, SRC_NONE
+                if swaps == 1:
+                    ev[E_FALLBACK_LOOP] += 1
+                    return r2, R1_STAY, FORWARD, SRC_NONE
+            elif swaps == 2 or not seen[1 - r2]:
+                ev[E_DEADLOCKS] += 1
+                return r2, -1, -1, SRC_NONE
             r2 = 1 - r2
             swaps += 1
+            ev[E_MAP_SWAPS] += 1
             s = _index8(ex, ey, et, er, ep, pose, view, r2)
             continue
-        return r2, -1, -1, False
-    return r2, -1, -1, True
+        return r2, -1, -1, SRC_NONE
+    ev[E_DEADLOCKS] += 1
+    return r2, -1, -1, SRC_NONE
+
+
+@numba.njit(cache=True)
+def _kick_rebounds(x, y, theta, r_after, phi_after):
+    """Whether a kick's straight path meets a wall before r_after (a goal aside)."""
+    a = np.radians(theta + phi_after)
+    t_best, wall, _ = first_wall(x, y, np.cos(a), np.sin(a))
+    return wall >= 0 and t_best <= r_after
 
 
 @numba.njit(cache=True)
 def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, et, er, ep,
-           shot, reverse_detection, collisions, max_decisions, c_ref, record, traj, roles):
-    """One trial: (success, decisions, reason, changes)."""
+           shot, reverse_detection, collisions, max_decisions, c_ref, record, traj, roles, ev):
+    """One trial: (success, decisions, reason, changes); ``ev`` gets the trial's events."""
     two = mode != MODE_5D_ONE
     pose = np.empty(6)
     pose[:] = starts[t, :6]
@@ -279,8 +354,8 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
     seen = np.zeros(2, dtype=np.bool_)
     act = np.empty(2, dtype=np.int64)     # per robot: index into its action set
     r1set = np.zeros(2, dtype=np.bool_)   # whether act indexes Robot1's set
+    src = np.zeros(2, dtype=np.int64)     # where a Robot2 action came from (SRC_*)
     role = -1
-    changes = 0
     last_search, last_deadlock = False, False
     step = 0
     while True:
@@ -290,7 +365,7 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
             traj[t, step, 6], traj[t, step, 7] = bx, by
         if step == max_decisions:
             return False, step, LOST_BALL if last_search else (DEADLOCK if last_deadlock
-                                                               else CAP), changes
+                                                               else CAP), ev[E_CHANGES]
         for q in range(2 if two else 1):
             view[2 * q], view[2 * q + 1] = relative_ball(pose[3 * q], pose[3 * q + 1],
                                                          pose[3 * q + 2], bx, by)
@@ -299,8 +374,10 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
             seen[1] = False
         last_search = not (seen[0] or seen[1])
         last_deadlock = False
+        src[0], src[1] = SRC_NONE, SRC_NONE
         kicker = -1
         if last_search:
+            ev[E_SEARCHES] += 1
             act[0], act[1] = R1_TURN_LEFT, R1_TURN_RIGHT
             r1set[0], r1set[1] = True, True
         elif mode == MODE_8D:
@@ -310,26 +387,29 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
                 r2 = role
                 if not seen[r2] and seen[1 - r2]:
                     r2 = 1 - r2
+            if role >= 0 and r2 != role:
+                ev[E_CHANGES] += 1
             k = -1
             if shot:
                 p = 3 * r2
                 k = scoring_kick(pose[p], pose[p + 1], pose[p + 2], view[2 * r2],
                                  view[2 * r2 + 1], KICK_TARGETS, c_ref)
             if k >= 0:
-                a1, a2 = R1_STAY, FIRST_KICK + k
+                a1, a2, source = R1_STAY, FIRST_KICK + k, SRC_SHOT
+                ev[E_SHOTS] += 1
             else:
-                r2, a1, a2, last_deadlock = _map8_actions(
+                deadlocks = ev[E_DEADLOCKS]
+                r2, a1, a2, source = _map8_actions(
                     actions8, teleport5, goals, joint, ex, ey, et, er, ep, pose, view, seen,
-                    r2, reverse_detection)
+                    r2, reverse_detection, ev)
+                last_deadlock = ev[E_DEADLOCKS] > deadlocks
             if a1 < 0:
                 a1, a2 = R1_STAY, -1
             act[1 - r2], r1set[1 - r2] = a1, True
             if a2 < 0:
                 act[r2], r1set[r2] = R1_STAY, True
             else:
-                act[r2], r1set[r2] = a2, False
-            if role >= 0 and r2 != role:
-                changes += 1
+                act[r2], r1set[r2], src[r2] = a2, False, source
             role = r2
             if record:
                 roles[t, step] = r2
@@ -343,13 +423,17 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
                 if shot:
                     k = scoring_kick(pose[p], pose[p + 1], pose[p + 2], view[2 * q],
                                      view[2 * q + 1], KICK_TARGETS, c_ref)
-                a = FIRST_KICK + k if k >= 0 else _policy5_action(
-                    policy5, teleport5, goals, ex, ey, et, er, ep, pose[p], pose[p + 1],
-                    pose[p + 2], view[2 * q], view[2 * q + 1])
+                if k >= 0:
+                    a, source = FIRST_KICK + k, SRC_SHOT
+                    ev[E_SHOTS] += 1
+                else:
+                    a, source = _policy5_action(policy5, teleport5, goals, ex, ey, et, er, ep,
+                                                pose[p], pose[p + 1], pose[p + 2], view[2 * q],
+                                                view[2 * q + 1], ev)
                 if a < 0:
                     act[q], r1set[q] = R1_STAY, True
                 else:
-                    act[q], r1set[q] = a, False
+                    act[q], r1set[q], src[q] = a, False, source
             if two and not r1set[0] and not r1set[1] and act[0] >= FIRST_KICK \
                     and act[1] >= FIRST_KICK:
                 loser = 1 if view[0] <= view[2] else 0
@@ -367,11 +451,25 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
                 continue
             pose[p], pose[p + 1], pose[p + 2] = walk(pose[p], pose[p + 1], pose[p + 2], d[0],
                                                      d[1], d[2])
+            if src[q] == SRC_MAP:
+                ev[E_MAP_WALKS] += 1
+                r, ph = relative_ball(pose[p], pose[p + 1], pose[p + 2], bx, by)
+                if not sees(r, ph):
+                    ev[E_MAP_WALKS_LOST] += 1
         if kicker >= 0 and in_kick_zone(view[2 * kicker], view[2 * kicker + 1]):
             p = 3 * kicker
             k = act[kicker] - FIRST_KICK
+            rebounds = _kick_rebounds(pose[p], pose[p + 1], pose[p + 2], KICK_TARGETS[k, 0],
+                                      KICK_TARGETS[k, 1])
             outcome, bx, by = kick_ball(pose[p], pose[p + 1], pose[p + 2], KICK_TARGETS[k, 0],
                                         KICK_TARGETS[k, 1], c_ref)
+            if src[kicker] == SRC_FINAL:
+                ev[E_FINAL_KICKS] += 1
+                ev[E_FINAL_GOALS] += 1 if outcome == 1 else 0
+            elif src[kicker] == SRC_MAP:
+                ev[E_MAP_KICKS] += 1
+                ev[E_MAP_KICK_GOALS] += 1 if outcome == 1 else 0
+                ev[E_MAP_KICK_REBOUNDS] += 1 if rebounds and outcome == 0 else 0
         step += 1
         done, success, reason = False, False, CAP
         if outcome == 1:
@@ -386,17 +484,17 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
                 for c in range(6):
                     traj[t, step, c] = pose[c] if (two or c < 3) else np.nan
                 traj[t, step, 6], traj[t, step, 7] = bx, by
-            return success, step, reason, changes
+            return success, step, reason, ev[E_CHANGES]
 
 
 @numba.njit(cache=True, parallel=True)
 def _run_trials(mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, et, er, ep,
                 shot, reverse_detection, collisions, max_decisions, c_ref, record, traj, roles,
-                success, steps, reason, changes):
+                success, steps, reason, changes, events):
     for t in numba.prange(starts.shape[0]):
         s, n, why, ch = _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex,
                                ey, et, er, ep, shot, reverse_detection, collisions,
-                               max_decisions, c_ref, record, traj, roles)
+                               max_decisions, c_ref, record, traj, roles, events[t])
         success[t], steps[t], reason[t], changes[t] = s, n, why, ch
 
 
@@ -484,11 +582,12 @@ def run(mode: str, grid: ScoringGrid, starts, *, actions8=None, policy5=None, te
     steps = np.zeros(n, dtype=np.int64)
     reason = np.zeros(n, dtype=np.int8)
     changes = np.zeros(n, dtype=np.int64)
+    events = np.zeros((n, len(EVENTS)), dtype=np.int64)
     _run_trials(m, starts, actions8, policy5, teleport5, goals, JOINT_ACTIONS,
                 *grid.edges5(), bool(shot_decision), bool(reverse_detection),
                 bool(collisions), max_decisions, float(c_ref), bool(record), traj, roles,
-                success, steps, reason, changes)
-    trials = ScoringTrials(success, steps, reason, changes)
+                success, steps, reason, changes, events)
+    trials = ScoringTrials(success, steps, reason, changes, events)
     return (trials, traj, roles) if record else trials
 
 
@@ -514,3 +613,34 @@ def _sees_any(row) -> bool:
         if sees(r, phi):
             return True
     return False
+
+
+def start_states(grid: ScoringGrid, starts) -> tuple[np.ndarray, np.ndarray]:
+    """The discrete states the trials from ``starts`` begin in: the 8-D state with Robot2 named
+    by Sec. 6.4.1's rule (-1 when neither robot sees the ball) and each robot's 5-D state
+    (n, 2; -1 where it does not see the ball), for the DP's predictions."""
+    starts = np.ascontiguousarray(starts, dtype=np.float64)
+    s8 = np.full(starts.shape[0], -1, dtype=np.int64)
+    s5 = np.full((starts.shape[0], 2), -1, dtype=np.int64)
+    _start_states(starts, *grid.edges5(), s8, s5)
+    return s8, s5
+
+
+@numba.njit(cache=True)
+def _start_states(starts, ex, ey, et, er, ep, s8, s5):
+    pose = np.empty(6)
+    view = np.empty(4)
+    for t in range(starts.shape[0]):
+        pose[:] = starts[t, :6]
+        seen = np.zeros(2, dtype=np.bool_)
+        for q in range(2):
+            view[2 * q], view[2 * q + 1] = relative_ball(pose[3 * q], pose[3 * q + 1],
+                                                         pose[3 * q + 2], starts[t, 6],
+                                                         starts[t, 7])
+            seen[q] = sees(view[2 * q], view[2 * q + 1])
+            if seen[q]:
+                s5[t, q] = continuous_index5(ex, ey, et, er, ep, pose[3 * q], pose[3 * q + 1],
+                                             pose[3 * q + 2], view[2 * q], view[2 * q + 1])
+        if seen[0] or seen[1]:
+            r2 = 0 if seen[0] and (not seen[1] or view[0] <= view[2]) else 1
+            s8[t] = _index8(ex, ey, et, er, ep, pose, view, r2)

@@ -34,10 +34,24 @@ Readings of the text (NOTES.md style; the closing note lists the counts each giv
   still holds a part of the field.
 - **Reverse states** (Eq. 6.18) depend on (Delta i, Delta j, theta1, theta2, r, phi), Delta
   = Robot1's cell minus Robot2's: 3 values of Delta x and Delta y (300 (Delta i + {-1, 0,
-  1})) and both boundary values of theta1, theta2, r, phi, 144 fixed samples. Among the
-  samples where Robot1 also sees the ball, the configuration is reverse when Robot1's mean
-  distance to the ball is the smaller; P_rev is the distribution of Robot1's (r, phi) cell
-  over those samples. After the virtual transition the robots swap names.
+  1})) and both boundary values of theta1, theta2, r, phi, 144 fixed samples. After the
+  virtual transition the robots swap names. Sec. 6.4.4: "distances of the ball from Robot1
+  and Robot2 are compared from various continuous state x that belongs to s when both of
+  the robots can observe the ball. If the average distance from Robot1 is smaller than the
+  other, the state s is regarded as a reverse state"; Sec. 6.4.1: a robot whose view lies in
+  Table 6.10's domain "can be Robot2", the nearer of two such robots is Robot2. Three
+  readings (``REVERSE_TESTS``, config ``scoring.tables.reverse_test``):
+  - ``seen_majority`` (default): the comparison is made for a cell where both robots observe
+    the ball, read as Robot1 seeing it in more than half of the 144 samples (Robot2 sees it
+    in all: its view defines the cell); the cell is reverse when Robot1's mean distance over
+    those samples is the smaller. A swap the DP takes as certain is then one the robots can
+    make in most of the cell: the simulator swaps only to a robot that sees the ball.
+  - ``swap_majority``: Sec. 6.4.1's rule applied sample by sample (Robot1 sees the ball and
+    is nearer); reverse when it swaps in more than half of the samples.
+  - ``literal``: the sentence alone: the means over the samples where Robot1 sees the ball,
+    however few (1 of 144 suffices); the DP then takes swaps the robots cannot make.
+  P_rev is the distribution of Robot1's (r, phi) cell over the samples the test averaged
+  (for ``swap_majority`` the swapping ones).
 - **Precedence**: a state that is several kinds at once is final before ball-out before
   reverse, as the one code per state of Sec. 6.4.6 (255, 254, 253) needs.
 - **Losing the ball**: an action whose P_ball row leaves the (r, phi) domain is not allowed
@@ -492,14 +506,27 @@ def _robot1_views(ex, ey, et, er, ep, di, dj, k2, h, l, dist, bearing, r2, cell_
                         n += 1
 
 
+REVERSE_TESTS = ("literal", "seen_majority", "swap_majority")   # module docstring
+LITERAL, SEEN_MAJORITY, SWAP_MAJORITY = range(3)
+
+
+def reverse_test_code(name: str) -> int:
+    if name not in REVERSE_TESTS:
+        raise ValueError(f"reverse test must be one of {REVERSE_TESTS}, got {name!r}")
+    return REVERSE_TESTS.index(name)
+
+
 @numba.njit(cache=True)
-def _robot1_cells(ep, t1_lo, t1_hi, dist, bearing, r2, cell_r, counts, touched):
-    """Histogram of Robot1's (r, phi) cells over the 144 samples of one configuration (the 72
-    views at both boundary values of theta1) where Robot1 sees the ball. Returns (number of
-    cells touched, number of samples, whether Robot1 is nearer on average); ``touched`` lists
-    the cells, ``counts`` holds their counts (the caller resets them)."""
+def _robot1_cells(ep, t1_lo, t1_hi, dist, bearing, r2, cell_r, test, counts, touched):
+    """Robot1's (r, phi) cells over the 144 samples of one configuration (the 72 views at
+    both boundary values of theta1) and whether the configuration is reverse by ``test``.
+    The histogram holds the samples P_rev is drawn from: where Robot1 sees the ball (for
+    SWAP_MAJORITY where it also is nearer than Robot2). Returns (cells touched, samples in the
+    histogram, reverse, samples where Robot1 sees the ball); ``touched`` lists the cells,
+    ``counts`` holds their counts (the caller resets them)."""
     nph = ep.size - 1
-    n_touched, total = 0, 0
+    n_samples = 2 * dist.size
+    n_touched, total, seen, swaps = 0, 0, 0, 0
     sum1, sum2 = 0.0, 0.0
     for bt1 in range(2):
         t1 = t1_lo if bt1 == 0 else t1_hi
@@ -510,23 +537,36 @@ def _robot1_cells(ep, t1_lo, t1_hi, dist, bearing, r2, cell_r, counts, touched):
             l1 = interval(ep, p1)
             if l1 < 0:
                 continue
+            seen += 1
+            sum1 += dist[m]
+            sum2 += r2[m]
+            nearer = dist[m] < r2[m]
+            if nearer:
+                swaps += 1
+            if test == SWAP_MAJORITY and not nearer:
+                continue
             c = cell_r[m] * nph + l1
             if counts[c] == 0:
                 touched[n_touched] = c
                 n_touched += 1
             counts[c] += 1
             total += 1
-            sum1 += dist[m]
-            sum2 += r2[m]
-    return n_touched, total, total > 0 and sum1 < sum2
+    if test == LITERAL:
+        reverse = seen > 0 and sum1 < sum2
+    elif test == SEEN_MAJORITY:
+        reverse = 2 * seen > n_samples and sum1 < sum2
+    else:
+        reverse = 2 * swaps > n_samples
+    return n_touched, total, reverse, seen
 
 
 @numba.njit(cache=True, parallel=True)
-def _reverse_pass(ex, ey, et, er, ep, reverse, n_rows, ptr, rev_cell, rev_count, rev_total,
-                  fill):
+def _reverse_pass(ex, ey, et, er, ep, test, reverse, n_rows, n_seen, ptr, rev_cell, rev_count,
+                  rev_total, fill):
     """Over all configurations (Delta i, Delta j, theta1, theta2, r, phi), one group of
-    theta1 values per thread step. Pass 1 (``fill`` False) sets ``reverse`` and ``n_rows``;
-    pass 2 writes the P_rev rows of reverse configurations at ``ptr``."""
+    theta1 values per thread step. Pass 1 (``fill`` False) sets ``reverse``, ``n_rows`` and
+    ``n_seen`` (samples where Robot1 sees the ball); pass 2 writes the P_rev rows of reverse
+    configurations at ``ptr``."""
     nx, ny, nt, nr, nph = ex.size - 1, ey.size - 1, et.size - 1, er.size - 1, ep.size - 1
     n_groups = (2 * nx - 1) * (2 * ny - 1) * nt * nr * nph
     for g in numba.prange(n_groups):
@@ -541,12 +581,13 @@ def _reverse_pass(ex, ey, et, er, ep, reverse, n_rows, ptr, rev_cell, rev_count,
         touched = np.empty(144, dtype=np.int64)
         for k1 in range(nt):
             c = ((((ii * (2 * ny - 1) + jj) * nt + k1) * nt + k2) * nr + h) * nph + l
-            n_touched, total, nearer = _robot1_cells(ep, et[k1], et[k1 + 1], dist, bearing, r2,
-                                                     cell_r, counts, touched)
+            n_touched, total, rev, seen = _robot1_cells(ep, et[k1], et[k1 + 1], dist, bearing,
+                                                        r2, cell_r, test, counts, touched)
             if not fill:
-                reverse[c] = nearer
-                n_rows[c] = n_touched if nearer else 0
-            elif nearer:
+                reverse[c] = rev
+                n_rows[c] = n_touched if rev else 0
+                n_seen[c] = seen
+            elif rev:
                 rev_total[c] = total
                 for e in range(n_touched):
                     rev_cell[ptr[c] + e] = touched[e]
@@ -577,23 +618,48 @@ class ReverseTable:
         return self.count / self.total[key].astype(np.float64)
 
 
-def reverse_table(grid: ScoringGrid) -> ReverseTable:
-    """The reverse configurations and P_rev by the fixed 144-sample rule of the docstring."""
+def _reverse_flags(grid: ScoringGrid, test: int):
     ex, ey, et, er, ep = grid.edges5()
     n = int(np.prod(grid.shape_relative))
     reverse = np.zeros(n, dtype=np.bool_)
     n_rows = np.zeros(n, dtype=np.int64)
+    n_seen = np.zeros(n, dtype=np.uint8)
     none8, none16 = np.empty(0, dtype=np.uint8), np.empty(0, dtype=np.int16)
+    _reverse_pass(ex, ey, et, er, ep, test, reverse, n_rows, n_seen, np.zeros(1, np.int64),
+                  none16, none8, none8, False)
+    return reverse, n_rows, n_seen
+
+
+def reverse_table(grid: ScoringGrid, test: str = "seen_majority") -> ReverseTable:
+    """The reverse configurations and P_rev by the fixed 144 samples and the reverse test
+    ``test`` (one of ``REVERSE_TESTS``, module docstring)."""
+    code = reverse_test_code(test)
+    ex, ey, et, er, ep = grid.edges5()
+    reverse, n_rows, _ = _reverse_flags(grid, code)
+    n = reverse.size
     ptr = np.zeros(n + 1, dtype=np.int64)
-    _reverse_pass(ex, ey, et, er, ep, reverse, n_rows, ptr, none16, none8, none8, False)
     np.cumsum(n_rows, out=ptr[1:])
     del n_rows
     cell = np.empty(int(ptr[-1]), dtype=np.int16)
     count = np.empty(int(ptr[-1]), dtype=np.uint8)
     total = np.zeros(n, dtype=np.uint8)
-    _reverse_pass(ex, ey, et, er, ep, reverse, none8.astype(np.int64), ptr, cell, count,
-                  total, True)
+    none8 = np.empty(0, dtype=np.uint8)
+    _reverse_pass(ex, ey, et, er, ep, code, reverse, none8.astype(np.int64), none8, ptr, cell,
+                  count, total, True)
     return ReverseTable(reverse, ptr, cell, count, total)
+
+
+def reverse_test_counts(grid: ScoringGrid, test: str) -> dict:
+    """What the reverse test ``test`` gives on ``grid`` without building P_rev: reverse
+    configurations, 8-D states on a reverse configuration, P_rev rows, and how many reverse
+    configurations have Robot1 seeing the ball in fewer than half / all of the 144 samples."""
+    reverse, n_rows, n_seen = _reverse_flags(grid, reverse_test_code(test))
+    seen = n_seen[reverse].astype(np.int64)
+    return {"reverse_test": test, "reverse_configurations": int(reverse.sum()),
+            "reverse_states": reverse_state_count(grid, reverse),
+            "P_rev_rows": int(n_rows.sum()),
+            "robot1_sees_in_under_half": int((2 * seen < 144).sum()),
+            "robot1_sees_in_all": int((seen == 144).sum())}
 
 
 # ----------------------------------------------------------------------------- kinds of 8-D state

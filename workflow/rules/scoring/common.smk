@@ -40,7 +40,8 @@ if SCORING:
                                   * max(1.0, SCORING["vq8"]["n_codewords"] / 256))
     SCORING_TARGETS = [f"{SCORING_DIR}/{name}" for name in
                        ["table6_13.csv", "states.csv", "fig5d_convergence.csv",
-                        "table6_14.csv", "fig6_26.png", "fig5d_map.png"]]
+                        "reverse_readings.csv", "table6_14.csv", "consistency.csv",
+                        "fig6_26.png", "fig5d_map.png"]]
     SCORING_8D_TARGETS = [f"{SCORING_DIR}/{name}" for name in
                           ["vi8.json", "fig6_24.csv", "fig6_24_times.csv", "fig6_24.png",
                            "table6_15.csv", "table6_16.csv", "fig6_25.png", "fig6_28_29.png"]]

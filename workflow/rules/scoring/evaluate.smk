@@ -70,3 +70,34 @@ if SCORING:
             benchfile("scoring/tables6_15_16")
         script:
             "../../scripts/scoring_tables6_15_16.py"
+
+
+    # Predicted against realised steps by the kind of the start, and the DP's modelling
+    # choices met in the simulator (experiments.scoring_consistency); the 8-D map and its VQ
+    # maps when the config makes them
+    def scoring_consistency_input(wildcards):
+        out = {"tables": f"{SCORING_DIR}/tables.zarr", "vi5": f"{SCORING_DIR}/vi5.zarr",
+               **SCORING_VI8_INPUT}
+        if SCORING["vi8"]["in_tables"] and SCORING["vq8"]["in_scoring"]:
+            run = f"{SCORING_DIR}/vq8_state_value_{SCORING['vq8']['start']}"
+            out.update(vq8=f"{run}.json", half_steps=f"{run}_half_steps.csv")
+        return out
+
+    rule scoring_consistency:
+        input:
+            unpack(scoring_consistency_input),
+        output:
+            reported(f"{SCORING_DIR}/consistency.csv", "6.4.6-6.4.8 The 8-D map"),
+        params:
+            evaluation=SCORING["evaluation"],
+            code=code_hash("vqmdp.experiments.scoring_consistency"),
+        threads: 2
+        resources:
+            mem_mb=mem_mb(3 * SCORING_STATES),
+            runtime=JOB_MIN,
+        log:
+            logfile("scoring/consistency"),
+        benchmark:
+            benchfile("scoring/consistency")
+        script:
+            "../../scripts/scoring_consistency.py"

@@ -7,6 +7,8 @@ if SCORING:
             store=directory(f"{SCORING_DIR}/tables.zarr"),
             table6_13=reported(f"{SCORING_DIR}/table6_13.csv", "6.4.4 Transitions and states"),
             states=reported(f"{SCORING_DIR}/states.csv", "6.4.4 Transitions and states"),
+            readings=reported(f"{SCORING_DIR}/reverse_readings.csv",
+                              "6.4.4 Transitions and states"),
         params:
             grid=SCORING["grid"],
             tables=SCORING["tables"],
