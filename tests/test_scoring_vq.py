@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from numpy.testing import assert_array_equal
 
@@ -293,3 +294,57 @@ def test_inspect_shows_the_pass_of_an_interrupted_run(coarse, tmp_path, monkeypa
     out = capsys.readouterr().out
     assert "(in progress)" in out and "half-step maps stored: 1" in out
     assert "N_c = 8 in progress: iteration 2, 42 of 108 groups of its pass done" in out
+
+
+def test_consistency_table_on_the_coarse_grid(coarse, split_run, tmp_path):
+    """consistency.csv: every map's predictions are the DP's values at the starts' states,
+    its realised steps and events those of the simulator's trials from the same starts."""
+    from vqmdp.experiments import scoring_consistency as sc
+    from vqmdp.experiments import scoring_vq_eval as ev
+    from vqmdp.sim import scoring as sim
+    from vqmdp.tasks.robocup import relative_ball
+
+    tmp, tables, vi8 = coarse
+    vi5 = tmp_path / "vi5.zarr"
+    es.value_iterate5(tables, vi5, "zero", 5000)
+    half_steps = tmp_path / "half_steps.csv"
+    ev.half_step_table(tables, vi8, tmp / "split.json", half_steps, 300, 0, 60)
+    csv = tmp_path / "consistency.csv"
+    df = sc.consistency(tables, vi5, csv, 300, 0, 60, vi8=vi8, vq_manifest=tmp / "split.json",
+                        half_steps_csv=half_steps)
+    assert set(df["map"]) == {"8d", "5d_two", "5d_one", "smallest_step_vq", "convergent_vq"}
+    grid, arrays, _ = es.load_tables(tables)
+    starts = sim.random_starts(300, 0)
+    # the start states by hand: Robot2 the seeing robot with the smaller r
+    V8 = es.read_values(vi8)
+    predicted = []
+    for row in starts:
+        views = [relative_ball(*row[3 * q:3 * q + 3], *row[6:]) for q in range(2)]
+        seen = [ts.sees(*v) for v in views]
+        r2 = 0 if seen[0] and (not seen[1] or views[0][0] <= views[1][0]) else 1
+        robot1, robot2 = row[3 * (1 - r2):3 * (1 - r2) + 3], row[3 * r2:3 * r2 + 3]
+        s = ts.continuous_index8(*grid.edges5(), *robot1, *robot2, *views[r2])
+        predicted.append(np.inf if V8[s] == 65535 else V8[s] / 100.0)
+    predicted = np.array(predicted)
+    trials = sim.run("8d", grid, starts, actions8=es.read_map(vi8),
+                     teleport5=arrays["teleport"].reshape(grid.shape5),
+                     goal_counts=arrays["goal_counts"], max_decisions=60)
+    row = df[(df["map"] == "8d") & (df["item"] == "all")].iloc[0]
+    assert row["n"] == 300 and row["success_rate"] == trials.success_rate
+    ok = trials.success & np.isfinite(predicted)
+    assert row["predicted_steps"] == pytest.approx(predicted[ok].mean())
+    assert row["realised_steps"] == pytest.approx(trials.steps[ok].mean())
+    assert row["gap_mean"] == pytest.approx((trials.steps[ok] - predicted[ok]).mean())
+    assert row["fallback_share"] == pytest.approx(trials.fallbacks().sum() / trials.steps.sum())
+    # the kinds partition the starts
+    kinds = df[(df["map"] == "8d") & (df["section"] == "start") & (df["item"] != "all")]
+    assert kinds["n"].sum() == 300
+    s8, _ = sim.start_states(grid, starts)
+    assert (kinds.set_index("item").loc["final", "n"]
+            == int(arrays["final5"][np.ravel_multi_index(tuple(ts.unravel(grid, s8)[:, [1, 3, 5, 6, 7]].T),
+                                                          grid.shape5)].sum()))
+    events = df[(df["map"] == "8d") & (df["section"] == "event")].set_index("item")
+    assert events.loc["map_swaps", "n"] == trials.event("map_swaps").sum()
+    assert events.loc["map_walks", "as_modelled_share"] == pytest.approx(
+        1 - trials.event("map_walks_lost_ball").sum() / trials.event("map_walks").sum())
+    assert pd.read_csv(csv).shape == df.shape

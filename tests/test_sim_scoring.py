@@ -156,6 +156,41 @@ def test_kick_without_the_ball_in_the_kick_zone_misses(teleport5):
     assert_allclose(traj[0, 1], start)
 
 
+def test_final_kicks_and_their_goals_are_counted(teleport5):
+    start = [1500.0, 0.0, 0.0, -1500.0, 1000.0, 180.0, 1700.0, 0.0]
+    t = run("8d", start, teleport5, actions8=uniform8(task.FINAL_CODE), shot_decision=False)
+    assert t.event("final_kicks")[0] == 1 and t.event("final_goals")[0] == 1
+    assert t.event("shots")[0] == 0
+    t = run("8d", start, teleport5, actions8=uniform8(task.FINAL_CODE))
+    assert t.event("shots")[0] == 1 and t.event("final_kicks")[0] == 0
+
+
+def test_map_kick_into_a_wall_is_counted_as_a_rebound(teleport5):
+    """Eq. 6.17 assumes a kick never meets a wall: Robot2 at (1500, 1000) facing +y with the
+    ball 200 mm ahead kicks it 2,000 mm into the side wall (a rebound); from (-1000, 0)
+    facing +x the ball stops on the field (no rebound)."""
+    for start, rebounds in (([-1500.0, -1000.0, 0.0, 1500.0, 1000.0, 90.0, 1500.0, 1200.0], 1),
+                            ([1500.0, -1000.0, 90.0, -1000.0, 0.0, 0.0, -800.0, 0.0], 0)):
+        t = run("8d", start, teleport5, actions8=uniform8(KICK_FORWARD_JOINT),
+                shot_decision=False, max_decisions=1)
+        assert t.event("map_kicks")[0] == 1, start
+        assert t.event("map_kick_rebounds")[0] == rebounds and t.event("map_kick_goals")[0] == 0
+
+
+def test_map_walk_that_loses_the_ball_is_counted(teleport5):
+    """Robot2 (B) 160 mm before the ball walks Forward (113 mm): the ball is 47 mm ahead,
+    under the 150 mm of Table 6.10's domain: the walk lost the ball (the DP forbids such
+    walks where P_ball says so); A's Forward keeps its own view but is Robot1's walk."""
+    start = [-1500.0, 0.0, 0.0, 840.0, 0.0, 0.0, 1000.0, 0.0]
+    t = run("8d", start, teleport5, actions8=uniform8(FORWARD_FORWARD_JOINT),
+            shot_decision=False, max_decisions=1)
+    assert t.event("map_walks")[0] == 1 and t.event("map_walks_lost_ball")[0] == 1
+    start = [-1500.0, 0.0, 0.0, 500.0, 0.0, 0.0, 1000.0, 0.0]      # 500 mm: still seen
+    t = run("8d", start, teleport5, actions8=uniform8(FORWARD_FORWARD_JOINT),
+            shot_decision=False, max_decisions=1)
+    assert t.event("map_walks")[0] == 1 and t.event("map_walks_lost_ball")[0] == 0
+
+
 # ----------------------------------------------------------------------------- roles
 def state_of(robot1_pose, robot2_pose, ball):
     r, phi = relative_ball(*robot2_pose, *ball)

@@ -18,7 +18,7 @@ hand-made state, the event row here):
 | reverse states | Sec. 6.4.4 "In a reverse state, the change of Robot1/2 occurs instantaneously" | ``tasks.scoring.reverse_table``, ``sim.scoring._map8_actions`` | ``test_sim_scoring``: ``test_reverse_code_*``; ``test_scoring_model``: ``test_reverse_test_*`` | map_swaps, fallback_blind, fallback_loop |
 | the kick | Eq. 6.17 "if we assume that the ball never collides with the wall or a robot" | ``tasks.scoring.kick_table``, ``sim.scoring.kick_ball`` | ``test_map_kick_into_a_wall_is_counted_as_a_rebound`` | map_kicks |
 | the kick zone | Sec. 6.4.2 "Robot2 always chooses a kick action when 150 <= r < 250 and -35 <= phi < 35" | ``ScoringGrid.kick_zone``, ``sim.scoring.in_kick_zone`` | ``test_kick_without_the_ball_in_the_kick_zone_misses`` | start kind kick_zone |
-| final states | Sec. 6.4.3 "If one of the kicking actions can yield more than zeta/2 goals, the discrete state is regarded as a final state" | ``tasks.scoring.final_pose_cells``, ``sim.scoring.best_kick`` | ``test_final_code_takes_the_best_kick`` | final_kicks |
+| final states | Sec. 6.4.3 "If one of the kicking actions can yield more than zeta/2 goals, the discrete state is regarded as a final state" | ``tasks.scoring.final_pose_cells``, ``sim.scoring.best_kick`` | ``test_final_code_takes_the_best_kick`` | final_kicks, final_kicks_without_a |
 | ball-out states | Sec. 6.4.4 "the ball returns from the outside of the field to the inside instantaneously" | ``tasks.scoring.teleport_targets``, ``_map8_actions`` | ``test_ball_out_code_*`` | teleports, start kind ball_out |
 | losing the ball | Sec. 6.4.5 "When both of the robots cannot observe the ball, R = -inf" | ``mdp.factored.allowed_blocks``, ``scoring_sweep._robot2_sums`` | ``test_map_walk_that_loses_the_ball_is_counted`` | map_walks, searches |
 | collisions | Sec. 6.4.4 "(3) and (4) are neglected in value iteration" | ``sim.scoring`` ``collisions`` | ``test_collision_ends_the_trial`` | collisions |
@@ -55,8 +55,10 @@ EVENT_ROWS = {
     "deadlocks": ("without (b): no robot acts", None),
     "searches": ("neither robot sees the ball: not in the DP (R = -inf, Sec. 6.4.5)", None),
     "shots": ("shot decision (a) in X", None),
-    "final_kicks": ("a final state's best kick scores (Sec. 6.4.3)",
-                    ("final_goals", "final_kicks")),
+    "final_kicks": ("a final state's best kick scores (Sec. 6.4.3); with (a), which takes "
+                    "every kick that scores first", ("final_goals", "final_kicks")),
+    "final_kicks_without_a": ("the same without (a): the final-state test alone",
+                              ("final_goals_without_a", "final_kicks_without_a")),
     "map_kicks": ("a kick puts the ball in P_kick's cell, never meeting a wall (Eq. 6.17)",
                   ("map_kicks_clear", "map_kicks")),
     "teleports": ("a ball-out code reads the teleported state (Sec. 6.4.4)", None),
@@ -103,8 +105,11 @@ def predicted_steps(costs, index) -> np.ndarray:
     return out
 
 
-def _event_counts(trials: sim.ScoringTrials, collided: sim.ScoringTrials) -> dict:
+def _event_counts(trials: sim.ScoringTrials, collided: sim.ScoringTrials,
+                  without_a: sim.ScoringTrials) -> dict:
     ev = {k: int(trials.event(k).sum()) for k in sim.EVENTS}
+    ev["final_kicks_without_a"] = int(without_a.event("final_kicks").sum())
+    ev["final_goals_without_a"] = int(without_a.event("final_goals").sum())
     ev["reverse_codes"] = ev["map_swaps"] + ev["fallback_blind"]
     ev["swaps_executed"] = ev["map_swaps"] - ev["fallback_loop"]
     ev["map_kicks_clear"] = ev["map_kicks"] - ev["map_kick_rebounds"]
@@ -116,8 +121,10 @@ def _event_counts(trials: sim.ScoringTrials, collided: sim.ScoringTrials) -> dic
 
 
 def map_rows(name: str, trials: sim.ScoringTrials, collided: sim.ScoringTrials,
-             predicted: np.ndarray, kinds: np.ndarray) -> list[dict]:
-    """The consistency rows of one map: one per start kind, one per event."""
+             without_a: sim.ScoringTrials, predicted: np.ndarray,
+             kinds: np.ndarray) -> list[dict]:
+    """The consistency rows of one map: one per start kind, one per event; ``collided`` and
+    ``without_a`` are the same starts with collisions stopping a trial and without (a)."""
     rows = []
     fallbacks = trials.fallbacks()
     for kind in START_KINDS:
@@ -132,11 +139,13 @@ def map_rows(name: str, trials: sim.ScoringTrials, collided: sim.ScoringTrials,
             if finite.any() else np.nan,
             "predicted_steps": float(predicted[ok].mean()) if ok.any() else np.nan,
             "realised_steps": float(trials.steps[ok].mean()) if ok.any() else np.nan,
+            "predicted_steps_all": float(predicted[finite & np.isfinite(predicted)].mean())
+            if (finite & np.isfinite(predicted)).any() else np.nan,
             "gap_mean": float(gap.mean()) if ok.any() else np.nan,
             "gap_median": float(np.median(gap)) if ok.any() else np.nan,
             "fallback_share": float(fallbacks[sel].sum() / max(trials.steps[sel].sum(), 1)),
         })
-    ev = _event_counts(trials, collided)
+    ev = _event_counts(trials, collided, without_a)
     decisions = max(int(trials.steps.sum()), 1)
     for event, (reading, share) in EVENT_ROWS.items():
         rows.append({
@@ -180,7 +189,8 @@ def consistency(tables_path, vi5_path, csv_path, n_trials: int, seed: int, max_d
         trials = sim.run(mode, grid, starts, **maps, **common)
         collided = sim.run(mode, grid, starts, collisions=True, **maps, **common) \
             if mode != "5d_one" else trials
-        rows += map_rows(name, trials, collided, predicted, kinds)
+        without_a = sim.run(mode, grid, starts, shot_decision=False, **maps, **common)
+        rows += map_rows(name, trials, collided, without_a, predicted, kinds)
         log.info("%s: success %.3f, gap %.1f steps", name, trials.success_rate,
                  rows[-len(EVENT_ROWS) - len(START_KINDS)]["gap_mean"])
     df = pd.DataFrame(rows)
