@@ -77,3 +77,24 @@ def test_hash_changes_with_the_code(package_copy):
     assert "vqmdp.samap" in codehash.module_closure("vqmdp.sim.puddle")
     codehash.code_hash.cache_clear()
     assert codehash.code_hash("vqmdp.sim.puddle") not in (before, after)
+
+
+def test_source_hash_covers_exactly_the_named_files(package_copy):
+    names = ("vqmdp.tasks.scoring_sweep", "vqmdp.experiments.scoring_vi")
+    h = hashlib.sha256()
+    for name in sorted(names):
+        rel = name.split(".")[1:]
+        h.update(name.encode())
+        h.update(package_copy.joinpath(*rel).with_suffix(".py").read_bytes())
+    before = codehash.source_hash(*names)
+    assert before == h.hexdigest()[:16] == codehash.source_hash(*reversed(names))
+    # an edit to a module they import (the simulator, through experiments.scoring) does not
+    # count; an edit to a named file does
+    sim = package_copy / "sim" / "scoring.py"
+    sim.write_text(sim.read_text() + "\n# x\n")
+    assert codehash.source_hash(*names) == before
+    sweep = package_copy / "tasks" / "scoring_sweep.py"
+    sweep.write_text(sweep.read_text() + "\n# x\n")
+    assert codehash.source_hash(*names) != before
+    with pytest.raises(ValueError, match="no module 'vqmdp.nope'"):
+        codehash.source_hash("vqmdp.nope")

@@ -160,3 +160,16 @@ def test_inspect_shows_where_the_run_stands(tables, tmp_path, capsys):
     assert "kind: scoring_vi8_work" in out and "sweeps finished: 2" in out
     assert f"sweep 3 in progress: 0 of {run.op.n_slabs} slabs done" in out
     assert f"delta {run.history[1]['delta_steps']:>8.2f} steps" in out
+
+
+def test_tables_rebuilt_with_the_same_content_have_the_same_identity(tables, tmp_path):
+    """A rebuild (Snakemake reruns the tables job after an edit elsewhere) keeps the sweeps'
+    checkpoint: the identity is the parameters and the arrays, not when or how fast."""
+    again = tmp_path / "tables.zarr"
+    es.build_tables("coarse", again, tmp_path / "t.csv", tmp_path / "s.csv", 4000, 2000, 0.01,
+                    0, 100)
+    assert sv.tables_identity(again) == sv.tables_identity(tables)
+    other = tmp_path / "other.zarr"
+    es.build_tables("coarse", other, tmp_path / "t.csv", tmp_path / "s.csv", 4000, 2000, 0.01,
+                    0, 100, reverse_test="literal")
+    assert sv.tables_identity(other) != sv.tables_identity(tables)

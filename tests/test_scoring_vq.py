@@ -336,6 +336,11 @@ def test_consistency_table_on_the_coarse_grid(coarse, split_run, tmp_path):
     assert row["realised_steps"] == pytest.approx(trials.steps[ok].mean())
     assert row["gap_mean"] == pytest.approx((trials.steps[ok] - predicted[ok]).mean())
     assert row["fallback_share"] == pytest.approx(trials.fallbacks().sum() / trials.steps.sum())
+    inside = np.isfinite(predicted) & (predicted <= 30)      # half the 60-decision cap
+    assert row["n_inside"] == inside.sum()
+    if (inside & trials.success).any():
+        ok = inside & trials.success
+        assert row["gap_mean_inside"] == pytest.approx((trials.steps[ok] - predicted[ok]).mean())
     # the kinds partition the starts
     kinds = df[(df["map"] == "8d") & (df["section"] == "start") & (df["item"] != "all")]
     assert kinds["n"].sum() == 300

@@ -68,3 +68,17 @@ def code_hash(*names: str) -> str:
         h.update(name.encode())
         h.update(_module_file(name).read_bytes())
     return h.hexdigest()[:16]
+
+
+def source_hash(*names: str) -> str:
+    """SHA-256 (first 16 hex digits) over the source of exactly the modules ``names``, not of
+    what they import: for a job of days whose checkpoint must survive edits elsewhere in the
+    package (the 8-D sweeps, the Lloyd passes), named by the files that decide its values."""
+    h = hashlib.sha256()
+    for name in sorted(set(names)):
+        path = _module_file(name)
+        if path is None:
+            raise ValueError(f"no module {name!r} in {PACKAGE}")
+        h.update(name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]

@@ -121,10 +121,14 @@ def _event_counts(trials: sim.ScoringTrials, collided: sim.ScoringTrials,
 
 
 def map_rows(name: str, trials: sim.ScoringTrials, collided: sim.ScoringTrials,
-             without_a: sim.ScoringTrials, predicted: np.ndarray,
-             kinds: np.ndarray) -> list[dict]:
+             without_a: sim.ScoringTrials, predicted: np.ndarray, kinds: np.ndarray,
+             max_decisions: int) -> list[dict]:
     """The consistency rows of one map: one per start kind, one per event; ``collided`` and
-    ``without_a`` are the same starts with collisions stopping a trial and without (a)."""
+    ``without_a`` are the same starts with collisions stopping a trial and without (a).
+
+    A trial stops at ``max_decisions``, so the successful trials of starts predicted near or
+    beyond it are the lucky ones: the ``*_inside`` columns keep the starts predicted at most
+    half the cap, where the cut-off hardly biases the realised steps."""
     rows = []
     fallbacks = trials.fallbacks()
     for kind in START_KINDS:
@@ -132,6 +136,9 @@ def map_rows(name: str, trials: sim.ScoringTrials, collided: sim.ScoringTrials,
         ok = sel & trials.success & np.isfinite(predicted)
         gap = trials.steps[ok] - predicted[ok]
         finite = sel & ~np.isnan(predicted)
+        inside = finite & (predicted <= max_decisions / 2)
+        ok_inside = inside & trials.success
+        gap_inside = trials.steps[ok_inside] - predicted[ok_inside]
         rows.append({
             "map": name, "section": "start", "item": kind, "n": int(sel.sum()),
             "success_rate": float(trials.success[sel].mean()) if sel.any() else np.nan,
@@ -143,6 +150,10 @@ def map_rows(name: str, trials: sim.ScoringTrials, collided: sim.ScoringTrials,
             if (finite & np.isfinite(predicted)).any() else np.nan,
             "gap_mean": float(gap.mean()) if ok.any() else np.nan,
             "gap_median": float(np.median(gap)) if ok.any() else np.nan,
+            "n_inside": int(inside.sum()),
+            "success_rate_inside": float(trials.success[inside].mean()) if inside.any()
+            else np.nan,
+            "gap_mean_inside": float(gap_inside.mean()) if ok_inside.any() else np.nan,
             "fallback_share": float(fallbacks[sel].sum() / max(trials.steps[sel].sum(), 1)),
         })
     ev = _event_counts(trials, collided, without_a)
@@ -190,7 +201,7 @@ def consistency(tables_path, vi5_path, csv_path, n_trials: int, seed: int, max_d
         collided = sim.run(mode, grid, starts, collisions=True, **maps, **common) \
             if mode != "5d_one" else trials
         without_a = sim.run(mode, grid, starts, shot_decision=False, **maps, **common)
-        rows += map_rows(name, trials, collided, without_a, predicted, kinds)
+        rows += map_rows(name, trials, collided, without_a, predicted, kinds, max_decisions)
         log.info("%s: success %.3f, gap %.1f steps", name, trials.success_rate,
                  rows[-len(EVENT_ROWS) - len(START_KINDS)]["gap_mean"])
     df = pd.DataFrame(rows)

@@ -28,6 +28,7 @@ way the values are the same bit for bit.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import os
@@ -320,9 +321,23 @@ def dask_slab_task(work, tables_path, sweep: int, slabs) -> list[tuple[int, int,
 
 
 # ----------------------------------------------------------------------------- the job
+# attributes of a tables store that say when and how fast it was made, not what it holds
+_NOT_CONTENT = ("created", "seconds", "code_hash", "vqmdp_version")
+
+
 def tables_identity(tables_path) -> dict:
-    """What identifies a tables store's content: its attributes but the time it was made."""
-    return {k: v for k, v in store.read_attrs(tables_path).items() if k != "created"}
+    """What identifies a tables store's content: its parameters (the attributes but when,
+    how fast and by which code version it was made) and the SHA-256 of every array, so that
+    tables rebuilt with the same content (after an edit elsewhere in the package) resume
+    the same sweeps."""
+    arrays, attrs = store.read_store(tables_path)
+    digest = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        digest.update(f"{name}:{a.dtype.str}:{a.shape}".encode())
+        digest.update(a.tobytes())
+    return {**{k: v for k, v in attrs.items() if k not in _NOT_CONTENT},
+            "arrays_sha256": digest.hexdigest()}
 
 
 def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,

@@ -5,7 +5,7 @@
 import math
 import os
 
-from vqmdp.codehash import code_hash
+from vqmdp.codehash import code_hash, source_hash
 from vqmdp.config import validate_config
 
 # a task module given as a relative path is found beside the Snakefile too (snakemake -d ...)

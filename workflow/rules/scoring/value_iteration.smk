@@ -36,7 +36,10 @@ if SCORING:
             vi8=SCORING["vi8"],
             # what decides the sweeps' values (the stop only decides how many are run)
             config={k: SCORING[k] for k in ("grid", "tables")},
-            code=code_hash("vqmdp.experiments.scoring_vi"),
+            # the files whose code decides the values (not all they import): a checkpoint of
+            # days survives edits elsewhere in the package (the tables' content is its own part)
+            code=source_hash("vqmdp.experiments.scoring_vi", "vqmdp.tasks.scoring_sweep",
+                             "vqmdp.tasks.scoring", "vqmdp.mdp.factored"),
         threads: max(2, scoring_vi8_processes())
         resources:
             mem_mb=scoring_vi8_mem_mb,
