@@ -141,12 +141,6 @@ class ScoringTrials(Trials):
                 "mean_map_swaps": float(self.event("map_swaps").mean()),
                 "mean_fallbacks": float(self.fallbacks().mean())}
 
-    def event_means(self) -> dict:
-        """Mean per trial of every counter, with the fallbacks together."""
-        out = {f"mean_{k}": float(self.events[:, i].mean()) for i, k in enumerate(EVENTS)}
-        out["mean_fallbacks"] = float(self.fallbacks().mean())
-        return out
-
 
 
 def common_mean_steps(trials_list) -> list[float]:
