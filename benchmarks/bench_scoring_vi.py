@@ -89,7 +89,7 @@ def main():
     args = ap.parse_args()
     tables = ROOT / "results" / "scoring" / "tables.zarr"
     run = sv.ScoringVI(tables, args.store_dir, {"bench": "thesis", "tables":
-                                                sv.tables_identity(tables)})
+                                                sv.operator_identity(tables)})
     if run.grid.n_states != 610_829_100:
         raise SystemExit(f"{tables} is not the thesis's grid")
     first = len(run.history)

@@ -164,12 +164,15 @@ def test_inspect_shows_where_the_run_stands(tables, tmp_path, capsys):
 
 def test_tables_rebuilt_with_the_same_content_have_the_same_identity(tables, tmp_path):
     """A rebuild (Snakemake reruns the tables job after an edit elsewhere) keeps the sweeps'
-    checkpoint: the identity is the parameters and the arrays, not when or how fast."""
+    checkpoint: the identity is what the backup reads, not when or how fast it was made."""
     again = tmp_path / "tables.zarr"
     es.build_tables("coarse", again, tmp_path / "t.csv", tmp_path / "s.csv", 4000, 2000, 0.01,
                     0, 100)
-    assert sv.tables_identity(again) == sv.tables_identity(tables)
+    assert store.read_attrs(again)["created"] >= store.read_attrs(tables)["created"]
+    assert sv.operator_identity(again) == sv.operator_identity(tables)
     other = tmp_path / "other.zarr"
     es.build_tables("coarse", other, tmp_path / "t.csv", tmp_path / "s.csv", 4000, 2000, 0.01,
                     0, 100, reverse_test="literal")
-    assert sv.tables_identity(other) != sv.tables_identity(tables)
+    ident = sv.operator_identity(other)
+    assert ident["operator_sha256"] != sv.operator_identity(tables)["operator_sha256"]
+    assert ident["tables"]["reverse_test"] == "literal"

@@ -43,6 +43,7 @@ import zarr
 from .. import store
 from ..checkpoint import fingerprint
 from ..mdp.factored import COST_UNIT
+from ..tasks import scoring as ts
 from ..tasks import scoring_sweep as sw
 from .scoring import load_tables
 
@@ -321,23 +322,26 @@ def dask_slab_task(work, tables_path, sweep: int, slabs) -> list[tuple[int, int,
 
 
 # ----------------------------------------------------------------------------- the job
-# attributes of a tables store that say when and how fast it was made, not what it holds
-_NOT_CONTENT = ("created", "seconds", "code_hash", "vqmdp_version")
-
-
-def tables_identity(tables_path) -> dict:
-    """What identifies a tables store's content: its parameters (the attributes but when,
-    how fast and by which code version it was made) and the SHA-256 of every array, so that
-    tables rebuilt with the same content (after an edit elsewhere in the package) resume
-    the same sweeps."""
-    arrays, attrs = store.read_store(tables_path)
+def operator_identity(tables_path) -> dict:
+    """What decides the sweeps' values besides the kernel's own code: the arrays the backup
+    reads (``Sweep8`` as the run builds it from the tables) and the codes and units it
+    writes, hashed, with the tables' grid and parameters beside for a reader. Tables rebuilt
+    with the same content, or code elsewhere in the package refactored, leave it unchanged:
+    a run of days resumes across such edits, and no other."""
+    grid, arrays, attrs = load_tables(tables_path)
+    op = sw.Sweep8.from_arrays(grid, arrays)
     digest = hashlib.sha256()
-    for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        digest.update(f"{name}:{a.dtype.str}:{a.shape}".encode())
+    for a in op.args():
+        a = np.ascontiguousarray(a)
+        digest.update(f"{a.dtype.str}:{a.shape}".encode())
         digest.update(a.tobytes())
-    return {**{k: v for k, v in attrs.items() if k not in _NOT_CONTENT},
-            "arrays_sha256": digest.hexdigest()}
+    constants = {"n_joint": ts.N_JOINT, "first_joint_kick": ts.FIRST_JOINT_KICK,
+                 "codes": [ts.FINAL_CODE, ts.BALL_OUT_CODE, ts.REVERSE_CODE],
+                 "step_units": sw.STEP_UNITS, "saturated": int(sw.SATURATED)}
+    params = {k: attrs[k] for k in ("grid_name", "robot_samples", "ball_samples", "cutoff",
+                                    "seed", "zeta", "reverse_test") if k in attrs}
+    return {"grid": attrs["grid"], "tables": params, "constants": constants,
+            "operator_sha256": digest.hexdigest()}
 
 
 def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,

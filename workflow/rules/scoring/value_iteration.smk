@@ -36,12 +36,10 @@ if SCORING:
             vi8=SCORING["vi8"],
             # what decides the sweeps' values (the stop only decides how many are run)
             config={k: SCORING[k] for k in ("grid", "tables")},
-            # the files whose code decides the values (not all they import): a checkpoint of
-            # days survives edits elsewhere in the package (the tables' content is its own
-            # part; of mdp.factored the kernel takes SATURATED and allowed_blocks, whose
-            # meaning the sweep tests pin down, not the going-to-ball kernels beside them)
-            code=source_hash("vqmdp.experiments.scoring_vi", "vqmdp.tasks.scoring_sweep",
-                             "vqmdp.tasks.scoring"),
+            # the kernel's own code, not all it imports: with the operator's arrays (the
+            # job's "tables" part) it decides the values, so a run of days resumes across
+            # edits elsewhere in the package (experiments.scoring_vi.operator_identity)
+            code=source_hash("vqmdp.experiments.scoring_vi", "vqmdp.tasks.scoring_sweep"),
         threads: max(2, scoring_vi8_processes())
         resources:
             mem_mb=scoring_vi8_mem_mb,
