@@ -104,6 +104,13 @@ ball:                              # going to ball, thesis Sec. 6.2: made on dem
   in_all: true
   grid: thesis                     # Table 6.1 (765,450 states); 'coarse' for tests
   final_rule: union                # Eq. 6.5 as printed; 'intersection' is the NOTES.md reading
+  off_field: {states: leave, test: corners, zero_distortion: true}   # the ball off the field: NOTES.md
+  off_field_readings:              # on demand: snakemake ball_off_field (side by side)
+    - {states: leave, test: corners}
+    - {states: forbid, test: corners}
+    - {states: forbid, test: centre}
+    - {states: teleport, test: corners}
+  thesis_map: {blocking: w1-1-3-9-15, n_codewords: 8, n_trials: 5000}   # Sec. 6.2.6's VQ map
   tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0}
   initial_values: zero             # Fig. 2.5 from V = 0; 'saturated' starts at 655.35 steps
   max_sweeps: 3000

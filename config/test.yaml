@@ -82,6 +82,13 @@ ball:                              # the coarse grid (6,300 states): the whole c
   in_all: false
   grid: coarse
   final_rule: union
+  off_field: {states: leave, test: corners, zero_distortion: true}   # the ball off the field: NOTES.md
+  off_field_readings:              # on demand: snakemake ball_off_field (side by side)
+    - {states: leave, test: corners}
+    - {states: forbid, test: corners}
+    - {states: forbid, test: centre}
+    - {states: teleport, test: corners}
+  thesis_map: {blocking: w1-1-4-3-5, n_codewords: 8, n_trials: 300}   # Sec. 6.2.6's VQ map
   tables: {robot_samples: 4000, ball_samples: 2000, cutoff: 0.01, seed: 0}
   initial_values: zero
   max_sweeps: 3000

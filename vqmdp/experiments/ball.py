@@ -57,24 +57,46 @@ def build_tables(grid_spec, path, csv_robot, csv_ball, robot_samples: int, ball_
     return tables
 
 
-def load_operator(tables_path) -> tuple[tb.BallGrid, fm.FactoredMDP]:
+def load_operator(tables_path, off_field=None) -> tuple[tb.BallGrid, fm.FactoredMDP]:
+    """The grid and Bellman operator of the tables store; ``off_field``: a ``tb.OffField``
+    (or its dict), or the path of a value-iteration store whose reading to use (default
+    "leave")."""
     arrays, attrs = store.read_store(tables_path)
     grid = tb.BallGrid.from_dict(attrs["grid"])
     names = ("robot_ptr", "robot_di", "robot_dj", "robot_k", "robot_p", "ball_ptr", "ball_h",
              "ball_l", "ball_p")
     tables = fm.FactorTables(grid.shape, *(arrays[n] for n in names))
-    return grid, fm.FactoredMDP(tables, arrays["terminal"].astype(bool))
+    terminal = arrays["terminal"].astype(bool)
+    off = off_field_of(off_field)
+    return grid, fm.FactoredMDP(tables, terminal,
+                                **tb.off_field_operator_args(grid, terminal, off))
+
+
+def off_field_of(spec) -> tb.OffField:
+    """A ``tb.OffField`` from itself, its dict, None (the default) or a value-iteration store
+    (its ``off_field`` attribute; stores from before the option read "leave")."""
+    if isinstance(spec, tb.OffField):
+        return spec
+    if spec is None or isinstance(spec, dict):
+        return tb.OffField.from_dict(spec)
+    return tb.OffField.from_dict(store.read_attrs(spec).get("off_field", {"states": "leave"}))
 
 
 # ----------------------------------------------------------------------------- DP
 def value_iterate(tables_path, path, initial: str, max_sweeps: int,
-                  checkpoint_every_seconds: float = 30.0, code: str = ""):
-    """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta and time
-    per sweep."""
-    grid, op = load_operator(tables_path)
+                  checkpoint_every_seconds: float = 30.0, code: str = "", off_field=None):
+    """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta (over
+    all states and over the states whose ball is on the field, ``deltas_on_field``) and time
+    per sweep, and the off-field reading (``off_field`` attribute)."""
+    off = off_field_of(off_field)
+    grid, op = load_operator(tables_path, off)
+    on_field = ~tb.off_field_mask(grid, off.test)
     return value_iterate_tables(op, tables_path, path, initial, max_sweeps,
                                 checkpoint_every_seconds, code,
-                                {"task": "ball", "grid": grid.to_dict()})
+                                {"task": "ball", "grid": grid.to_dict(),
+                                 "off_field": off.to_dict(),
+                                 "off_field_states": int((~on_field).sum())},
+                                delta_masks={"on_field": on_field})
 
 
 def load_policy(vi_path):
@@ -120,3 +142,40 @@ def evaluate(vi_path, json_path, n_trials: int, max_steps: int, seed: int) -> di
                  tr.mean_steps)
     Path(json_path).write_text(json.dumps(out, indent=1))
     return out
+
+
+# ----------------------------------------------------------------------------- Table 6.4's sweeps
+THESIS_SWEEPS = {"delta_below_1": 41, "delta_at_most_0.01": 160, "delta_zero": 256}
+
+
+def sweep_counts(deltas) -> dict:
+    """The first sweep with Delta < 1, with Delta <= 0.01 and with Delta = 0 (Sec. 6.2.1's
+    41, 160 and 256); None where Delta never gets there."""
+    deltas = np.asarray(deltas, dtype=np.float64)
+
+    def first(ok):
+        hit = np.flatnonzero(ok)
+        return int(hit[0]) + 1 if hit.size else None
+
+    # Delta is a multiple of 0.01 step: compare in units so 0.01 is not lost to rounding
+    units = np.rint(deltas / fm.COST_UNIT)
+    return {"delta_below_1": first(units < 100), "delta_at_most_0.01": first(units <= 1),
+            "delta_zero": first(units == 0)}
+
+
+def sweeps_table(vi_path, csv_path) -> pd.DataFrame:
+    """Sweeps to Delta < 1, <= 0.01 and = 0 over all states and over the states whose ball is
+    on the field, the thesis's counts beside (it does not say over which states)."""
+    arrays, attrs = store.read_store(vi_path)
+    rows = []
+    for states, key in (("all", "deltas"), ("ball on the field", "deltas_on_field")):
+        if key not in arrays:
+            continue
+        for threshold, n in sweep_counts(arrays[key]).items():
+            rows.append({"states": states, "threshold": threshold, "sweeps": n,
+                         "thesis_sweeps": THESIS_SWEEPS[threshold]})
+    df = pd.DataFrame(rows)
+    off = attrs.get("off_field", {"states": "leave"})
+    df["off_field_states"], df["off_field_test"] = off.get("states"), off.get("test")
+    df.to_csv(csv_path, index=False)
+    return df

@@ -30,7 +30,7 @@ from ..vq.multilayer import layered_vqmap
 from ..vq.partition import Partition, PartitionedMap
 from ..vq.pnn import pnn
 from ..vq.vqmap import VQMap
-from .ball import AXES, load_operator, load_policy
+from .ball import AXES, THESIS_SUCCESS, load_operator, load_policy, off_field_of
 
 log = logging.getLogger(__name__)
 
@@ -56,15 +56,38 @@ def table6_5(vi_path, csv_path) -> pd.DataFrame:
 
 
 # ----------------------------------------------------------------------------- VQ grid
-def distortion(grid: tb.BallGrid, op: fm.FactoredMDP, costs, policy) -> np.ndarray:
+def distortion(grid: tb.BallGrid, op: fm.FactoredMDP, costs, policy,
+               zero_off_field: str | None = None) -> np.ndarray:
     """Eq. 3.22 with V = -cost: d(s, a) = Q-cost(s, a) - Q-cost(s, pi(s)) [steps]; an action
     that is not allowed costs twice the saturation (more than any allowed action, whose cost
     is at most one step plus the saturation), and states without an allowed action, like
-    final states, have no distortion."""
+    final states, have no distortion.
+
+    ``zero_off_field`` (an off-field test, "corners" or "centre"; None: off): no distortion
+    either where the ball is off the field (``tb.off_field_mask``), as the Acrobot's hopeless
+    states. No trial ever visits such a state (the ball is on the field), but with their
+    long, slowly settling costs (NOTES.md) their distortions dwarf the others' and PNN
+    would spend codewords on them: on the thesis's grid the thesis's (1, 1, 3, 9, 15),
+    N_c = 8 map succeeds from 87 % of random cells with them and above 99 % without."""
     Q = fm.q_costs(op, costs).astype(np.float64)
     dead = ~np.isfinite(Q).any(axis=1)
     Q[~np.isfinite(Q)] = FORBIDDEN_COST
+    if zero_off_field is not None:
+        dead |= tb.off_field_mask(grid, zero_off_field)
     return state_value_distortion_from_q(-Q, policy, op.terminal, zero_where=dead)
+
+
+def map_distortion(tables_path, vi_path, zero_off_field: bool | None = None):
+    """(grid, operator, policy, distortions) of a solved map, the operator under the value
+    iteration's off-field reading, the distortion zero off the field as that reading says
+    (``zero_off_field`` True or False overrides it)."""
+    off = off_field_of(vi_path)
+    grid, op = load_operator(tables_path, off)
+    _, policy = load_policy(vi_path)
+    zero = off.zero_distortion if zero_off_field is None else zero_off_field
+    d = distortion(grid, op, store.read_array(vi_path, "costs"), policy,
+                   off.test if zero else None)
+    return grid, op, policy, d
 
 
 def compress_blocking(tables_path, vi_path, widths, csv_path, labels_path, n_parts: int,
@@ -72,11 +95,8 @@ def compress_blocking(tables_path, vi_path, widths, csv_path, labels_path, n_par
                       stops=N_C_STOPS) -> pd.DataFrame:
     """PNN per partition for one blocking; every VQ map at ``stops`` evaluated against the
     uncompressed map from the same starts (Steps 1-3, Sec. 6.2.4)."""
-    grid, op = load_operator(tables_path)
-    _, policy = load_policy(vi_path)
-    costs = store.read_array(vi_path, "costs")
+    grid, op, policy, d = map_distortion(tables_path, vi_path)
     M = len(tb.ACTIONS)
-    d = distortion(grid, op, costs, policy)
     starts = sim.random_starts(grid, n_trials, start_distribution, seed, op.terminal)
     base = sim.run(policy, grid, starts, max_steps, terminal=op.terminal)
     t0 = time.perf_counter()
@@ -135,11 +155,10 @@ def partitioned_map(part, per_part, n_codewords: int, n_actions: int) -> Partiti
                                  for blk, cl in per_part])
 
 
-def vq_map(tables_path, vi_path, widths, n_codewords: int, n_parts: int):
+def vq_map(tables_path, vi_path, widths, n_codewords: int, n_parts: int,
+           zero_off_field: bool | None = None):
     """One partitioned VQ map, rebuilt by PNN (for figures and the chosen map)."""
-    grid, op = load_operator(tables_path)
-    _, policy = load_policy(vi_path)
-    d = distortion(grid, op, store.read_array(vi_path, "costs"), policy)
+    grid, op, policy, d = map_distortion(tables_path, vi_path, zero_off_field)
     part = Partition.even(grid.shape, 2, n_parts)
     sub = []
     for j in range(n_parts):
@@ -215,6 +234,7 @@ def chosen(grid_df, tables_path, vi_path, n_parts: int, path, min_success: float
            "size_bits": int(vq.size_bits), "compression_ratio": float(best["compression_ratio"]),
            "failure_rate_percent": float(best["failure_rate_percent"]),
            "dlvq_size_bits": int(dlvq_bits), "dlvq_over_vq": dlvq_bits / vq.size_bits,
+           "off_field": off_field_of(vi_path).to_dict(),
            "thesis": {"blocking": "w1-1-3-9-15", "n_codewords": 8, "compression_ratio": 0.015,
                       "dlvq_over_vq": 0.87}}
     Path(path).write_text(json.dumps(out, indent=1))
@@ -224,7 +244,7 @@ def chosen(grid_df, tables_path, vi_path, n_parts: int, path, min_success: float
 def table6_9(tables_path, vi_path, chosen_path, n_parts: int, path, n_trials: int,
              max_steps: int, seed: int, noise: dict) -> pd.DataFrame:
     """Conditions I-III in simulation, noisy sensing, uncompressed against the chosen map."""
-    grid, op = load_operator(tables_path)
+    grid, op = load_operator(tables_path, vi_path)
     _, policy = load_policy(vi_path)
     ch = json.loads(Path(chosen_path).read_text())
     vq = vq_map(tables_path, vi_path, parse_blocking(ch["blocking"]), ch["n_codewords"], n_parts)
@@ -301,3 +321,104 @@ def vq_figures(tables_path, vi_path, labels_path, n_parts: int, fig6_16_png, fig
     ball_plots.fig6_12(grid, vq.to_policy(), fig6_17_png,
                        title=f"VQ map {blocking_name(widths)}, N_c = {n_codewords_map}, "
                              "ball at (0, -1200) mm")
+
+
+# ----------------------------------------------------------------------------- the thesis's map
+THESIS_MAP = {"blocking": "w1-1-3-9-15", "n_codewords": 8, "success_rate": 0.99}
+
+
+def evaluation_rows(maps: dict, grid, terminal, n_trials: int, max_steps: int, seed: int,
+                    base: dict | None = None) -> list[dict]:
+    """Per map and start distribution (``sim.START_DISTRIBUTIONS``, the same starts for every
+    map): success rate with its 95 % Wilson interval, and the mean steps of the successes with
+    a 95 % normal interval."""
+    from .loc import wilson  # loc imports this module
+
+    rows = []
+    for k, dist in enumerate(sim.START_DISTRIBUTIONS):
+        starts = sim.random_starts(grid, n_trials, dist, seed + k, terminal)
+        for name, pol in maps.items():
+            tr = sim.run(pol, grid, starts, max_steps, terminal=terminal)
+            lo, hi = wilson(tr.success.sum(), n_trials)
+            st = tr.steps[tr.success].astype(np.float64)
+            half = 1.959964 * st.std(ddof=1) / np.sqrt(st.size) if st.size > 1 else np.nan
+            rows.append({**(base or {}), "map": name, "starts": dist, "n_trials": n_trials,
+                         "success_rate": tr.success_rate, "success_ci_low": float(lo),
+                         "success_ci_high": float(hi), "failures": int((~tr.success).sum()),
+                         "mean_steps": tr.mean_steps, "steps_ci_low": tr.mean_steps - half,
+                         "steps_ci_high": tr.mean_steps + half})
+    return rows
+
+
+def thesis_map(tables_path, vi_path, blocking: str, n_codewords: int, n_parts: int,
+               n_trials: int, max_steps: int, seed: int, csv_path,
+               zero_off_field: bool | None = None) -> pd.DataFrame:
+    """The thesis's VQ map of Sec. 6.2.5-6.2.6 ((1, 1, 3, 9, 15), N_c = 8 per sub-map, 3
+    partitions along theta) rebuilt on our values and evaluated beside the uncompressed map:
+    ``evaluation_rows`` from cells and from the field, the thesis's "more than 99 %" beside."""
+    grid, op = load_operator(tables_path, vi_path)
+    _, policy = load_policy(vi_path)
+    vq = vq_map(tables_path, vi_path, parse_blocking(blocking), n_codewords, n_parts,
+                zero_off_field)
+    off = off_field_of(vi_path)
+    zero = off.zero_distortion if zero_off_field is None else zero_off_field
+    base = {"blocking": blocking, "n_codewords": n_codewords, "off_field_states": off.states,
+            "off_field_test": off.test, "zero_off_field_distortion": bool(zero)}
+    rows = evaluation_rows({"uncompressed": policy, "vq": vq.to_policy()}, grid, op.terminal,
+                           n_trials, max_steps, seed, base)
+    df = pd.DataFrame(rows)
+    df["size_bits"] = np.where(df["map"] == "vq", vq.size_bits, grid.n_states * 6)
+    df["compression_ratio"] = df["size_bits"] / (grid.n_states * 6)
+    df["thesis_success_rate"] = np.where(df["map"] == "vq", THESIS_MAP["success_rate"],
+                                         THESIS_SUCCESS)
+    df.to_csv(csv_path, index=False, float_format="%.6g")
+    return df
+
+
+# ----------------------------------------------------------------------------- off-field readings
+def off_field_reading(tables_path, vi_path, csv_path, blocking: str, n_codewords: int,
+                      n_parts: int, n_trials: int, max_steps: int, seed: int) -> pd.DataFrame:
+    """One reading of the ball-off-the-field states (``tb.OffField``), measured: sweeps to
+    Delta < 1, <= 0.01 and = 0 over all states and over the ball-on-field ones, saturated
+    states, the costs on and off the field, and the uncompressed map and the thesis's VQ map
+    (with the plain distortion and with it zero off the field) from cells and from the
+    field."""
+    from .ball import sweep_counts
+
+    arrays, attrs = store.read_store(vi_path)
+    grid, op = load_operator(tables_path, vi_path)
+    off = off_field_of(vi_path)
+    off_mask = tb.off_field_mask(grid, off.test)
+    live = ~op.terminal
+    steps = arrays["costs"].astype(np.float64) * fm.COST_UNIT
+    base = {"off_field_states": off.states, "off_field_test": off.test,
+            "n_off_field": int(off_mask.sum()),
+            "saturated": int((arrays["costs"] == fm.SATURATED).sum()),
+            "median_cost_on_field": float(np.median(steps[live & ~off_mask])),
+            "median_cost_off_field": float(np.median(steps[live & off_mask]))
+            if (live & off_mask).any() else np.nan,
+            "max_cost_off_field": float(steps[live & off_mask].max())
+            if (live & off_mask).any() else np.nan,
+            "vi_seconds": float(arrays["seconds"].sum())}
+    for key, name in (("deltas", "all"), ("deltas_on_field", "on_field")):
+        for threshold, n in sweep_counts(arrays[key]).items():
+            base[f"sweeps_{name}_{threshold}"] = n
+    maps = {"uncompressed": load_policy(vi_path)[1]}
+    for zero in (False, True):
+        vq = vq_map(tables_path, vi_path, parse_blocking(blocking), n_codewords, n_parts, zero)
+        maps[f"vq_{'zero' if zero else 'plain'}_off_field_distortion"] = vq.to_policy()
+    df = pd.DataFrame(evaluation_rows(maps, grid, op.terminal, n_trials, max_steps, seed,
+                                      {**base, "blocking": blocking,
+                                       "n_codewords": n_codewords}))
+    df.to_csv(csv_path, index=False, float_format="%.6g")
+    return df
+
+
+def collect_readings(csv_paths, path) -> pd.DataFrame:
+    from .ball import THESIS_SWEEPS
+
+    df = pd.concat([pd.read_csv(p) for p in csv_paths], ignore_index=True)
+    for threshold, n in THESIS_SWEEPS.items():
+        df[f"thesis_sweeps_{threshold}"] = n
+    df.to_csv(path, index=False, float_format="%.6g")
+    return df

@@ -152,7 +152,7 @@ def errors(cfg: dict, errors_csv, kidnap_csv, figure_png) -> tuple[pd.DataFrame,
 def _maps(tables_path, vi_path, chosen_path, n_parts, vq_choice="chosen"):
     """The uncompressed map and the VQ map: ``chosen.json``'s (``vq_choice`` "chosen") or the
     one a {blocking, n_codewords} names (the thesis's: w1-1-3-9-15, N_c = 8)."""
-    grid, op = load_operator(tables_path)
+    grid, op = load_operator(tables_path, vi_path)  # under the map's off-field reading
     _, policy = load_policy(vi_path)
     if vq_choice == "chosen":
         ch = json.loads(Path(chosen_path).read_text())

@@ -135,7 +135,8 @@ INITIAL_VALUES = ("zero", "saturated")
 class FactoredMDP:
     """The factored Bellman operator: tables plus the final-state mask, and optionally the
     virtual "teleport" states of the scoring task (Sec. 6.4.4): ``teleport[s] = h' >= 0``
-    makes state (i, j, k, h, l) take the value of (i, j, k, h', l) at no cost (-1: none).
+    makes state (i, j, k, h, l) take the value of (i, j, k, h', l) at no cost (-1: none);
+    ``forbidden[s]`` makes every action that may enter s not allowed (R = -inf, as leaving S).
 
     The goalkeeper's options (module docstring): ``invisible`` adds the ball-invisible block
     (then ``n_states`` counts it and ``terminal``, ``terminal_cost`` cover it); costs are in
@@ -144,6 +145,7 @@ class FactoredMDP:
     tables: FactorTables
     terminal: np.ndarray  # (N,) bool
     teleport: np.ndarray | None = None  # (prod(shape),) int8
+    forbidden: np.ndarray | None = None  # (prod(shape),) bool: states no action may enter
     terminal_cost: np.ndarray | None = None  # (N,) uint16, the fixed costs of final states
     out_cost: int = -1
     invisible: bool = False
@@ -165,6 +167,10 @@ class FactoredMDP:
             raise ValueError(f"teleport must have {self.n_grid} entries")
         if np.any(self.teleport >= self.shape[3]):
             raise ValueError("teleport targets must be r intervals of the grid")
+        self.forbidden = (np.zeros(0, dtype=np.bool_) if self.forbidden is None
+                          else np.ascontiguousarray(self.forbidden, dtype=np.bool_))
+        if self.forbidden.size and self.forbidden.shape != (self.n_grid,):
+            raise ValueError(f"forbidden must have {self.n_grid} entries")
         self.terminal_cost = _costs(self.terminal_cost, self.n_states, "terminal_cost")
         self.invisible_cost = _costs(self.invisible_cost, n_poses, "invisible_cost")
         self.n_actions = t.n_actions
@@ -255,13 +261,16 @@ def _store(C, s, new, ascending):
 @numba.njit(cache=True)
 def _backup(C, s, s_block, blk, i, j, k, h, l, visible, terminal, shape, n_grid, rptr, roff,
             rblk, rdi, rdj, rp, bptr, bend, boff, bp, bout, blost, ball_ok, di_min, di_max,
-            dj_min, dj_max, step_units, out_cost, lost_cost, invisible_cost, saturated, Q, hint,
-            q_bound, fill_q, ascending):
+            dj_min, dj_max, step_units, out_cost, lost_cost, invisible_cost, forbidden, saturated,
+            Q, hint, q_bound, fill_q, ascending):
     """Back up one state over every action (or fill its row of Q when ``fill_q``): the state
     of pose block ``blk`` (index of (i, j, k, 0, 0): ``s_block``) and ball cell (h, l), or
-    that block's ball-invisible state when not ``visible``. Returns the change of its cost."""
+    that block's ball-invisible state when not ``visible``. Returns the change of its cost.
+    A non-empty ``forbidden`` (n_grid,) marks states no action may enter: an action with such
+    a successor costs inf."""
     nx, ny, nt, nr, nph = shape[0], shape[1], shape[2], shape[3], shape[4]
     M = (rptr.size - 1) // nt
+    check = forbidden.size > 0
     if terminal[s]:
         if fill_q:
             Q[s, :] = 0.0
@@ -292,6 +301,9 @@ def _backup(C, s, s_block, blk, i, j, k, h, l, visible, terminal, shape, n_grid,
                     base = s_block + roff[rr]
                     acc = 0.0
                     for bb in range(b0, b1):
+                        if check and forbidden[base + boff[bb]]:
+                            acc = np.inf
+                            break
                         acc += bp[bb] * C[base + boff[bb]]
                     q += rp[rr] * acc
                     if q > best and not fill_q:
@@ -310,6 +322,9 @@ def _backup(C, s, s_block, blk, i, j, k, h, l, visible, terminal, shape, n_grid,
                         base = s_block + roff[rr]
                         acc = 0.0
                         for bb in range(b0, b1):
+                            if check and forbidden[base + boff[bb]]:
+                                acc = np.inf
+                                break
                             acc += bp[bb] * C[base + boff[bb]]
                         acc += p_out * out_cost
                         if p_lost > 0.0:
@@ -339,8 +354,8 @@ def _backup(C, s, s_block, blk, i, j, k, h, l, visible, terminal, shape, n_grid,
 @numba.njit(cache=True)
 def _slab(C, terminal, teleport, shape, i, n_grid, rptr, roff, rblk, rdi, rdj, rp, bptr, bend,
           boff, bp, bout, blost, ball_ok, di_min, di_max, dj_min, dj_max, step_units, out_cost,
-          lost_cost, invisible_cost, saturated, Q, hint, nbr_ptr, nbr_off, stamp0, eval_stamp,
-          change_stamp, q_bound):
+          lost_cost, invisible_cost, forbidden, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
+          eval_stamp, change_stamp, q_bound):
     """Back up every state of the x-slab i in index order, each pose block's ball-invisible
     state (when the operator has them) after its visible states. With an empty ``Q`` the new
     costs are written in place (Gauss-Seidel) and the largest change is returned; otherwise
@@ -381,8 +396,8 @@ def _slab(C, terminal, teleport, shape, i, n_grid, rptr, roff, rblk, rdi, rdj, r
                         d = _backup(C, s, s_block, blk, i, j, k, h, l, True, terminal, shape,
                                     n_grid, rptr, roff, rblk, rdi, rdj, rp, bptr, bend, boff,
                                     bp, bout, blost, ball_ok, di_min, di_max, dj_min, dj_max,
-                                    step_units, out_cost, lost_cost, invisible_cost, saturated,
-                                    Q, hint, q_bound, fill_q, ascending)
+                                    step_units, out_cost, lost_cost, invisible_cost, forbidden,
+                                    saturated, Q, hint, q_bound, fill_q, ascending)
                     if d > 0:
                         change_stamp[blk] = stamp
                         delta = max(delta, d)
@@ -391,8 +406,8 @@ def _slab(C, terminal, teleport, shape, i, n_grid, rptr, roff, rblk, rdi, rdj, r
                 d = _backup(C, n_grid + blk, s_block, blk, i, j, k, 0, 0, False, terminal,
                             shape, n_grid, rptr, roff, rblk, rdi, rdj, rp, bptr, bend, boff, bp,
                             bout, blost, ball_ok, di_min, di_max, dj_min, dj_max, step_units,
-                            out_cost, lost_cost, invisible_cost, saturated, Q, hint, q_bound,
-                            fill_q, ascending)
+                            out_cost, lost_cost, invisible_cost, forbidden, saturated, Q, hint,
+                            q_bound, fill_q, ascending)
                 if d > 0:
                     change_stamp[blk] = stamp
                     delta = max(delta, d)
@@ -404,8 +419,8 @@ def _slab(C, terminal, teleport, shape, i, n_grid, rptr, roff, rblk, rdi, rdj, r
 @numba.njit(cache=True, parallel=True)
 def _sweep_kernel(C, terminal, teleport, shape, colours, n_grid, rptr, roff, rblk, rdi, rdj, rp,
                   bptr, bend, boff, bp, bout, blost, ball_ok, di_min, di_max, dj_min, dj_max,
-                  step_units, out_cost, lost_cost, invisible_cost, saturated, Q, hint, nbr_ptr,
-                  nbr_off, sweep_no, eval_stamp, change_stamp, q_bound):
+                  step_units, out_cost, lost_cost, invisible_cost, forbidden, saturated, Q, hint,
+                  nbr_ptr, nbr_off, sweep_no, eval_stamp, change_stamp, q_bound):
     nx = shape[0]
     per_slab = shape[1] * shape[2]
     deltas = np.zeros(nx, dtype=np.int64)
@@ -418,8 +433,8 @@ def _sweep_kernel(C, terminal, teleport, shape, colours, n_grid, rptr, roff, rbl
             deltas[i] = _slab(C, terminal, teleport, shape, i, n_grid, rptr, roff, rblk, rdi,
                               rdj, rp, bptr, bend, boff, bp, bout, blost, ball_ok, di_min,
                               di_max, dj_min, dj_max, step_units, out_cost, lost_cost,
-                              invisible_cost, saturated, Q, hint, nbr_ptr, nbr_off, stamp0,
-                              eval_stamp, change_stamp, q_bound)
+                              invisible_cost, forbidden, saturated, Q, hint, nbr_ptr, nbr_off,
+                              stamp0, eval_stamp, change_stamp, q_bound)
     return deltas.max()
 
 
@@ -433,7 +448,7 @@ def _args(op: FactoredMDP):
             t.ball_ptr, op.ball_in_end, op.ball_offset, op.ball_p, op.ball_out_p,
             op.ball_lost_p, op.ball_ok, op.di_min, op.di_max, op.dj_min, op.dj_max,
             float(round(1.0 / COST_UNIT)), float(op.out_cost), float(op.lost_cost),
-            op.invisible_cost)
+            op.invisible_cost, op.forbidden)
 
 
 def initial_costs(op: FactoredMDP, initial: str = "zero") -> np.ndarray:

@@ -540,6 +540,33 @@ $defs:
       in_all: {type: boolean, description: "Whether the default target builds the ball tables and figures."}
       grid: {enum: [thesis, coarse], description: "Table 6.1's grid or a coarse one for tests."}
       final_rule: {enum: [union, intersection], description: "Reading of S_robot_f1 (Eq. 6.5)."}
+      off_field:
+        description: "States whose ball lies off the field (Sec. 6.2 is silent; NOTES.md). Default {states: leave, test: corners, zero_distortion: true}."
+        type: object
+        additionalProperties: false
+        properties:
+          states: {enum: [leave, forbid, teleport], description: "leave: ordinary states (Sec. 6.2 as printed); forbid: no action may enter one (R = -inf); teleport: Sec. 6.4.4's virtual state (r to the outermost inner interval on the field, no reward)."}
+          test: {enum: [corners, centre], description: "Off the field at all 32 corners of the cell (Sec. 6.4.4's test) or at its centre."}
+          zero_distortion: {type: boolean, description: "The VQ maps' state-value distortion is zero on them (as the Acrobot's hopeless states)."}
+      off_field_readings:
+        description: "Readings measured side by side by the on-demand target ball_off_field (results/ball/off_field_readings.csv); each as off_field."
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [states, test]
+          properties:
+            states: {enum: [leave, forbid, teleport]}
+            test: {enum: [corners, centre]}
+      thesis_map:
+        description: "The thesis's VQ map (Sec. 6.2.6) evaluated as a target (results/ball/thesis_map.csv)."
+        type: object
+        additionalProperties: false
+        required: [blocking, n_codewords, n_trials]
+        properties:
+          blocking: {type: string, pattern: "^w\\d+-\\d+-\\d+-\\d+-\\d+$"}
+          n_codewords: {type: integer, minimum: 1}
+          n_trials: {type: integer, minimum: 1, description: "Starts from cells and from the field, each (issue: 5,000)."}
       tables:
         type: object
         additionalProperties: false

@@ -202,3 +202,68 @@ def factor_tables(grid: BallGrid, robot_samples: int = 100_000, ball_samples: in
     """Both tables (Table 6.3), the ball table's seed ``seed + 1``."""
     return robocup.factor_tables(grid.edges(), DISPLACEMENTS, robot_samples, ball_samples,
                                  cutoff, seed)
+
+
+# ----------------------------------------------------------------------------- ball off the field
+OFF_FIELD_STATES = ("leave", "forbid", "teleport")
+
+
+@dataclass(frozen=True)
+class OffField:
+    """How value iteration treats the states whose ball lies off the field (Sec. 6.2 is silent).
+
+    The state space is Table 6.1's direct product, so 171,702 of its 765,450 cells have the
+    ball off the 4,200 x 2,700 mm field at all 32 corners ("corners"; 285,316 by the centre,
+    "centre"). A robot on the field cannot reach such a ball, and Eq. 6.11's product of P_robot
+    (blind to the ball) and P_ball (blind to the pose) lets chains of them run long: their
+    costs settle about 1 % a sweep and dominate Delta (NOTES.md). ``states``:
+
+    - "leave": Sec. 6.2 as printed: they are ordinary states of S;
+    - "forbid": an action that may enter one is not allowed (R = -inf, as leaving S, Eq. 6.12);
+    - "teleport": Sec. 6.4.4's virtual state: r moves to the outermost inner interval that
+      holds a part of the field, no reward (``robocup.teleport_targets``).
+
+    ``zero_distortion``: the VQ maps' state-value distortion is zero on them, whatever
+    ``states`` (``ball_vq.distortion``). It is recorded with the value iteration, so that every
+    VQ map of one solved map is built alike."""
+
+    states: str = "leave"
+    test: str = "corners"
+    zero_distortion: bool = True
+
+    def __post_init__(self):
+        if self.states not in OFF_FIELD_STATES:
+            raise ValueError(f"off_field.states must be one of {OFF_FIELD_STATES}, "
+                             f"got {self.states!r}")
+        if self.test not in robocup.OFF_FIELD_TESTS:
+            raise ValueError(f"off_field.test must be one of {robocup.OFF_FIELD_TESTS}, "
+                             f"got {self.test!r}")
+
+    def to_dict(self) -> dict:
+        return {"states": self.states, "test": self.test,
+                "zero_distortion": bool(self.zero_distortion)}
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> OffField:
+        d = dict(d or {})
+        return cls(d.get("states", "leave"), d.get("test", "corners"),
+                   bool(d.get("zero_distortion", False)))
+
+
+def off_field_mask(grid: BallGrid, test: str = "corners") -> np.ndarray:
+    """Flat (N,) bool: the state's ball is off the field (``robocup.ball_off_field``)."""
+    return robocup.ball_off_field(grid.edges(), test).ravel()
+
+
+def off_field_operator_args(grid: BallGrid, terminal: np.ndarray, off: OffField) -> dict:
+    """The ``FactoredMDP`` keyword arguments of a reading: ``teleport`` or ``forbidden``
+    (final states are never forbidden nor teleported)."""
+    if off.states == "leave":
+        return {}
+    mask = off_field_mask(grid, off.test) & ~terminal
+    if off.states == "forbid":
+        return {"forbidden": mask}
+    # by the centre test a cell of the innermost r interval may be off the field with no
+    # inner interval to move to: it stays an ordinary state
+    target = robocup.teleport_targets(mask.reshape(grid.shape), strict=off.test == "corners")
+    return {"teleport": target.ravel()}

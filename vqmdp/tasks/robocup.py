@@ -128,6 +128,56 @@ def ball_motion(r, phi, dx, dy, dtheta):
     return np.hypot(forward, left), wrap_deg(np.degrees(np.arctan2(left, forward)) - dtheta)
 
 
+OFF_FIELD_TESTS = ("corners", "centre")
+
+
+def ball_off_field(edges, test: str = "corners") -> np.ndarray:
+    """(n_x, n_y, n_theta, n_r, n_phi) bool over a pose-ball grid's cells (``edges``: the five
+    axes' interval edges): the ball lies outside the 4,200 x 2,700 mm rectangle at all 32
+    corners of the cell ("corners", both boundary values of each axis: the scoring task's
+    ball-out test, Sec. 6.4.4, which gives its 118,788,390 exactly), or at the cell's centre
+    ("centre")."""
+    if test not in OFF_FIELD_TESTS:
+        raise ValueError(f"off-field test must be one of {OFF_FIELD_TESTS}, got {test!r}")
+    ex, ey, et, er, ep = (np.asarray(e, dtype=np.float64) for e in edges)
+    if test == "centre":
+        pick = [[0.5 * (e[:-1] + e[1:])] for e in (ex, ey, et, er, ep)]
+    else:
+        pick = [[e[:-1], e[1:]] for e in (ex, ey, et, er, ep)]
+    shape = tuple(e.size - 1 for e in (ex, ey, et, er, ep))
+    out = np.ones(shape, dtype=bool)
+    for x in pick[0]:
+        for y in pick[1]:
+            for t in pick[2]:
+                for r in pick[3]:
+                    for p in pick[4]:
+                        a = np.radians(t[:, None] + p[None, :])            # (nt, nph)
+                        bx = (x[:, None, None, None, None]
+                              + r[None, None, None, :, None] * np.cos(a)[None, None, :, None, :])
+                        by = (y[None, :, None, None, None]
+                              + r[None, None, None, :, None] * np.sin(a)[None, None, :, None, :])
+                        out &= ((bx < FIELD_X[0]) | (bx > FIELD_X[1]) | (by < FIELD_Y[0])
+                                | (by > FIELD_Y[1]))
+    return out
+
+
+def teleport_targets(ball_out: np.ndarray, strict: bool = True) -> np.ndarray:
+    """(n_x, n_y, n_theta, n_r, n_phi) int8: for a ball-out cell the r interval its virtual
+    transition moves to (Sec. 6.4.4: "an inner interval, which contains a part of the field";
+    the outermost inner one not ball-out), -1 elsewhere. A ball-out cell without such an
+    interval is an error when ``strict``, else it keeps -1 (stays an ordinary state)."""
+    nr = ball_out.shape[3]
+    target = np.full(ball_out.shape, -1, dtype=np.int8)
+    inside_below = np.full(ball_out.shape[:3] + (ball_out.shape[4],), -1, dtype=np.int8)
+    for h in range(nr):
+        here = ball_out[:, :, :, h, :]
+        target[:, :, :, h, :] = np.where(here, inside_below, -1)
+        inside_below = np.where(here, inside_below, np.int8(h))
+    if strict and np.any(ball_out & (target < 0)):
+        raise ValueError("a ball-out cell has no inner interval inside the field")
+    return target
+
+
 @numba.njit(cache=True)
 def ball_field_position(x, y, theta, r, phi):
     t = np.radians(theta + phi)

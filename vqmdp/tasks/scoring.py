@@ -53,6 +53,7 @@ import numpy as np
 
 from ..mdp.factored import FactorTables
 from .ball import thesis_r_edges
+from . import robocup
 from .robocup import (FIELD_X, FIELD_Y, GOAL_WIDTH, ActionTable, interval, pose_table,
                       relative_ball_table)
 
@@ -344,43 +345,10 @@ def final_mask5(grid: ScoringGrid, final_poses: np.ndarray) -> np.ndarray:
 def ball_out_cells(grid: ScoringGrid) -> np.ndarray:
     """(n_x, n_y, n_theta, n_r, n_phi) bool: the ball is outside the 4,200 x 2,700 mm
     rectangle at all 32 corners of the cell (module docstring)."""
-    ex, ey, et, er, ep = grid.edges5()
-    nx, ny, nt, nr, nph = grid.shape5
-    out = np.ones(grid.shape5, dtype=bool)
-    X = [ex[:-1], ex[1:]]
-    Y = [ey[:-1], ey[1:]]
-    T = [et[:-1], et[1:]]
-    R = [er[:-1], er[1:]]
-    P = [ep[:-1], ep[1:]]
-    for x in X:
-        for y in Y:
-            for r in R:
-                for t in T:
-                    for p in P:
-                        a = np.radians(t[:, None] + p[None, :])            # (nt, nph)
-                        bx = (x[:, None, None, None, None]
-                              + r[None, None, None, :, None] * np.cos(a)[None, None, :, None, :])
-                        by = (y[None, :, None, None, None]
-                              + r[None, None, None, :, None] * np.sin(a)[None, None, :, None, :])
-                        outside = ((bx < FIELD_X[0]) | (bx > FIELD_X[1]) | (by < FIELD_Y[0])
-                                   | (by > FIELD_Y[1]))
-                        out &= outside
-    return out
+    return robocup.ball_off_field(grid.edges5(), "corners")
 
 
-def teleport_targets(ball_out: np.ndarray) -> np.ndarray:
-    """(n_x, n_y, n_theta, n_r, n_phi) int8: for a ball-out cell the r interval its virtual
-    transition moves to (the outermost inner one not ball-out), -1 elsewhere."""
-    nr = ball_out.shape[3]
-    target = np.full(ball_out.shape, -1, dtype=np.int8)
-    inside_below = np.full(ball_out.shape[:3] + (ball_out.shape[4],), -1, dtype=np.int8)
-    for h in range(nr):
-        here = ball_out[:, :, :, h, :]
-        target[:, :, :, h, :] = np.where(here, inside_below, -1)
-        inside_below = np.where(here, inside_below, np.int8(h))
-    if np.any(ball_out & (target < 0)):
-        raise ValueError("a ball-out cell has no inner interval inside the field")
-    return target
+teleport_targets = robocup.teleport_targets
 
 
 # ----------------------------------------------------------------------------- factor tables
