@@ -88,7 +88,7 @@ ball:                              # the coarse grid (6,300 states): the whole c
     - {states: forbid, test: corners}
     - {states: forbid, test: centre}
     - {states: teleport, test: corners}
-  thesis_map: {blocking: w1-1-4-3-5, n_codewords: 8, n_trials: 300}   # Sec. 6.2.6's VQ map
+  thesis_map: {blocking: w1-1-2-3-5, n_codewords: 8, n_trials: 300}   # Sec. 6.2.6's VQ map
   tables: {robot_samples: 4000, ball_samples: 2000, cutoff: 0.01, seed: 0}
   initial_values: zero
   max_sweeps: 3000

@@ -46,7 +46,8 @@ def test_value_iteration_store(chain):
     df = eb.fig6_10(d / "vi.zarr", d / "fig6_10.csv", d / "fig6_10_times.csv")
     assert len(df) == deltas.size
     # the result table holds no wall-clock column; the times table holds them, sweep by sweep
-    assert list(pd.read_csv(d / "fig6_10.csv").columns) == ["sweep", "delta_steps"]
+    assert list(pd.read_csv(d / "fig6_10.csv").columns) == ["sweep", "delta_steps",
+                                                           "delta_on_field_steps"]
     times = pd.read_csv(d / "fig6_10_times.csv")
     assert list(times["sweep"]) == list(df["sweep"]) and (times["seconds"] > 0).all()
     assert_allclose(times["elapsed_s"], np.cumsum(store.read_array(d / "vi.zarr", "seconds")),
@@ -92,10 +93,14 @@ def test_compress_blocking_maps_equal_their_policies(chain, tmp_path):
                               tmp_path / "l.npz", 3, 200, 100, 0, "cells")
     n_vectors = int(df["n_vectors"].iloc[0])
     assert list(df["n_codewords"]) == [c for c in ev.N_C_STOPS if c <= n_vectors]
-    # N_c = N_nu reproduces the map
+    # N_c = N_nu reproduces the map, but where the distortion is zero (the ball off the
+    # field, by default): there any action is as good
     _, policy = eb.load_policy(d / "vi.zarr")
     full = ev.vq_map(d / "tables.zarr", d / "vi.zarr", widths, n_vectors, 3)
-    assert_array_equal(full.to_policy(), policy)
+    on = ~tb.off_field_mask(grid, "corners")
+    assert_array_equal(full.to_policy()[on], policy[on])
+    plain = ev.vq_map(d / "tables.zarr", d / "vi.zarr", widths, n_vectors, 3, False)
+    assert_array_equal(plain.to_policy(), policy)
     assert (np.diff(df["changed_actions"]) <= 0).sum() >= len(df) // 2
     # size by Eq. 3.18 summed over the partitions
     M_bits, part = 6, Partition.even(grid.shape, 2, 3)
@@ -178,3 +183,101 @@ def test_ball_warmup_runs_a_compress_job_on_the_coarse_grid(tmp_path):
     seconds = compile_ball_kernels(tmp_path / "stamp.txt")
     assert seconds > 0
     assert (tmp_path / "stamp.txt").read_text().startswith("ball kernels compiled")
+
+
+# ----------------------------------------------------------------------------- ball off the field
+def test_default_reading_is_recorded_and_read_back(chain):
+    d, grid = chain
+    attrs = store.read_attrs(d / "vi.zarr")
+    assert attrs["off_field"] == {"states": "leave", "test": "corners", "zero_distortion": True}
+    assert attrs["off_field_states"] == int(tb.off_field_mask(grid, "corners").sum())
+    assert eb.off_field_of(d / "vi.zarr") == tb.OffField()
+    with pytest.raises(ValueError, match="off_field.states"):
+        tb.OffField("ignore")
+
+
+def test_delta_on_field_is_the_largest_change_there(chain):
+    """deltas_on_field equals the largest change over the ball-on-field states, recomputed
+    from plain sweeps that keep every sweep's costs."""
+    d, grid = chain
+    _, op = eb.load_operator(d / "tables.zarr", d / "vi.zarr")
+    on = ~tb.off_field_mask(grid, "corners")
+    kept = []
+    eb.fm.value_iteration(op, "zero", 3000, callback=lambda n, C, dl, sec: kept.append(C.copy()))
+    prev = [eb.fm.initial_costs(op, "zero")] + kept[:-1]
+    want = [np.abs(c.astype(int) - p.astype(int))[on].max() * 0.01 for c, p in zip(kept, prev)]
+    got = store.read_array(d / "vi.zarr", "deltas_on_field")
+    assert_allclose(got, want, atol=1e-9)
+    deltas = store.read_array(d / "vi.zarr", "deltas")
+    assert (got <= deltas + 1e-9).all() and (got < deltas).any()
+
+
+def test_sweep_counts_closed_form():
+    c = eb.sweep_counts([5.0, 1.0, 0.99, 0.02, 0.01, 0.01, 0.0])
+    assert c == {"delta_below_1": 3, "delta_at_most_0.01": 5, "delta_zero": 7}
+    assert eb.sweep_counts([3.0, 2.0])["delta_zero"] is None
+
+
+def test_sweeps_table_beside_the_thesis(chain, tmp_path):
+    d, _ = chain
+    df = eb.sweeps_table(d / "vi.zarr", tmp_path / "s.csv")
+    assert set(df["states"]) == {"all", "ball on the field"}
+    assert list(df["thesis_sweeps"][:3]) == [41, 160, 256]
+    all_, on = (df[df.states == k].set_index("threshold")["sweeps"] for k in
+                ("all", "ball on the field"))
+    assert all_["delta_zero"] == store.read_attrs(d / "vi.zarr")["sweeps"]
+    assert (on <= all_).all()
+
+
+def test_zero_off_field_distortion(chain):
+    d, grid = chain
+    _, op = eb.load_operator(d / "tables.zarr")
+    _, policy = eb.load_policy(d / "vi.zarr")
+    costs = store.read_array(d / "vi.zarr", "costs")
+    plain = ev.distortion(grid, op, costs, policy)
+    zero = ev.distortion(grid, op, costs, policy, "corners")
+    off = tb.off_field_mask(grid, "corners")
+    assert (zero[off] == 0).all() and (plain[off] > 0).any()
+    assert_array_equal(zero[~off], plain[~off])
+
+
+@pytest.mark.parametrize("states,test", [("teleport", "corners"), ("forbid", "centre")])
+def test_readings_solve_and_measure(chain, tmp_path, states, test):
+    """Teleported states hold the value of their target cell at the fixed point; forbidden
+    ones are never entered by the map from the field; each reading's row is complete."""
+    d, grid = chain
+    vi = tmp_path / "vi.zarr"
+    eb.value_iterate(d / "tables.zarr", vi, "zero", 3000, off_field={"states": states,
+                                                                       "test": test})
+    _, op = eb.load_operator(d / "tables.zarr", vi)
+    costs = store.read_array(vi, "costs")
+    if states == "teleport":
+        moved = np.flatnonzero(op.teleport >= 0)
+        h = np.unravel_index(moved, grid.shape)[3]
+        nph = grid.shape[4]
+        assert moved.size and (costs[moved] == costs[moved + (op.teleport[moved] - h) * nph]).all()
+    else:
+        Q = eb.fm.q_costs(op, costs)
+        assert op.forbidden.any() and not np.isfinite(Q[op.forbidden]).all()
+    df = ev.off_field_reading(d / "tables.zarr", vi, tmp_path / "r.csv", "w1-1-2-3-5", 8, 3,
+                              100, 100, 0)
+    assert len(df) == 6 and df["off_field_states"].eq(states).all()
+    assert df["sweeps_all_delta_zero"].iloc[0] == store.read_attrs(vi)["sweeps"]
+    assert (df["success_ci_low"] <= df["success_rate"]).all()
+    assert (df["success_rate"] <= df["success_ci_high"]).all()
+
+
+def test_thesis_map_rows(chain, tmp_path):
+    """The uncompressed rows are ball.evaluate's, start for start; intervals hold the
+    rates."""
+    d, grid = chain
+    df = ev.thesis_map(d / "tables.zarr", d / "vi.zarr", "w1-1-2-3-5", 8, 3, 200, 100, 0,
+                       tmp_path / "t.csv")
+    ref = eb.evaluate(d / "vi.zarr", tmp_path / "e.json", 200, 100, 0)
+    for dist in sim.START_DISTRIBUTIONS:
+        row = df[(df["map"] == "uncompressed") & (df["starts"] == dist)].iloc[0]
+        assert row["success_rate"] == ref[dist]["success_rate"]
+        assert_allclose(row["mean_steps"], ref[dist]["mean_steps"])
+    vq = df[df["map"] == "vq"]
+    assert len(vq) == 2 and (vq["compression_ratio"] < 1).all()
+    assert ((df["steps_ci_low"] <= df["mean_steps"]) & (df["mean_steps"] <= df["steps_ci_high"])).all()

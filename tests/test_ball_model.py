@@ -249,3 +249,85 @@ def test_walls_cut_the_corners_and_open_the_goals():
     # from it; inside the sky-blue goal; beside it; behind its back wall; the yellow goal
     assert_array_equal(robocup.inside_walls(x, y),
                        [True, False, False, True, True, False, False, True])
+
+
+# ----------------------------------------------------------------------------- ball off the field
+def _corners_off(grid, s):
+    """Brute force: the ball off the field at all 32 corners of cell s."""
+    ix = np.unravel_index(s, grid.shape)
+    edges = grid.edges()
+    out = True
+    for corner in np.ndindex(*(2,) * 5):
+        x, y, t, r, p = (e[i + c] for e, i, c in zip(edges, ix, corner))
+        bx, by = robocup.ball_field_position(x, y, t, r, p)
+        out &= not (robocup.FIELD_X[0] <= bx <= robocup.FIELD_X[1]
+                    and robocup.FIELD_Y[0] <= by <= robocup.FIELD_Y[1])
+    return out
+
+
+def test_ball_off_field_counts_and_brute_force():
+    """171,702 of the thesis grid's cells have the ball off the field at all 32 corners and
+    285,316 at the centre (the issue's probe, computed independently); the mask agrees with a
+    corner-by-corner check on random cells."""
+    thesis = b.GRIDS["thesis"]
+    corners = b.off_field_mask(thesis, "corners")
+    centre = b.off_field_mask(thesis, "centre")
+    assert corners.sum() == 171_702 and centre.sum() == 285_316
+    assert not (corners & ~centre).any()  # off at every corner: off at the centre too
+    assert not (corners & b.terminal_mask(thesis)).any()
+    rng = np.random.default_rng(0)
+    for s in np.concatenate([rng.choice(np.flatnonzero(corners), 40),
+                             rng.choice(np.flatnonzero(~corners), 40)]):
+        assert _corners_off(thesis, s) == corners[s]
+    with pytest.raises(ValueError, match="off-field test"):
+        b.off_field_mask(thesis, "middle")
+
+
+def test_teleport_targets_are_the_outermost_inner_cells():
+    off = b.off_field_mask(COARSE, "corners").reshape(COARSE.shape)
+    target = robocup.teleport_targets(off)
+    assert off.any() and ((target >= 0) == off).all()
+    for i, j, k, h, l in zip(*np.nonzero(off)):
+        t = target[i, j, k, h, l]
+        assert t < h and not off[i, j, k, t, l] and off[i, j, k, t + 1:h + 1, l].all()
+
+
+def test_forbidden_successors_are_not_allowed():
+    """An action that may enter a forbidden state costs inf; the others are as materialised."""
+    tiny = b.BallGrid(n_x=5, n_y=4, n_theta=6, r_edges=(150.0, 450.0, 1350.0, 3150.0), n_phi=5)
+    terminal = b.terminal_mask(tiny)
+    args = b.off_field_operator_args(tiny, terminal, b.OffField("forbid", "corners"))
+    forbidden = args["forbidden"]
+    op = bd.FactoredMDP(b.factor_tables(tiny, 3000, 2000, seed=5), terminal, **args)
+    plain = bd.FactoredMDP(op.tables, terminal)
+    rng = np.random.default_rng(0)
+    C = rng.integers(0, 5000, op.n_states).astype(np.uint16)
+    C[terminal] = 0
+    got = bd.q_costs(op, C) / bd.COST_UNIT
+    base = bd.q_costs(plain, C) / bd.COST_UNIT
+    t = op.tables
+    nx, ny, nt, nr, nph = op.shape
+    n_dropped = 0
+    for s in range(op.n_states):
+        if terminal[s]:
+            continue
+        i, j, k, h, l = np.unravel_index(s, op.shape)
+        for a in range(op.n_actions):
+            enters = False
+            bk = (a * nr + h) * nph + l
+            for rr in range(t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]):
+                i2, j2 = i + t.robot_di[rr], j + t.robot_dj[rr]
+                for bb in range(t.ball_ptr[bk], t.ball_ptr[bk + 1]):
+                    if 0 <= i2 < nx and 0 <= j2 < ny and t.ball_h[bb] >= 0:
+                        enters |= forbidden[np.ravel_multi_index(
+                            (i2, j2, t.robot_k[rr], t.ball_h[bb], t.ball_l[bb]), op.shape)]
+            if enters or not np.isfinite(base[s, a]):
+                n_dropped += bool(enters and np.isfinite(base[s, a]))
+                assert not np.isfinite(got[s, a])
+            else:
+                assert_allclose(got[s, a], base[s, a], rtol=1e-6)
+    assert n_dropped > 100
+    # value iteration under the reading ends on a fixed point whose allowed actions never
+    # enter a forbidden state
+    res = bd.value_iteration(op, "zero")
+    assert res.converged and bd.sweep(op, res.costs.copy()) == 0

@@ -345,6 +345,15 @@ def _check_ball(cfg: dict) -> None:
         raise ConfigError(f"config key 'ball.vq.min_elements': no blocking of grid "
                           f"{cfg['grid']!r} has between {vq['min_elements']} and "
                           f"{vq['max_elements']} elements")
+    if "thesis_map" in cfg:
+        from .tasks.ball_blockings import parse_blocking
+
+        part = list(grid.shape)
+        part[2] //= vq["n_parts"]
+        widths = parse_blocking(cfg["thesis_map"]["blocking"])
+        if any(n % w for w, n in zip(widths, part)):
+            raise ConfigError(f"config key 'ball.thesis_map.blocking': {widths} does not divide "
+                              f"the partition {tuple(part)} of grid {cfg['grid']!r}")
 
 
 def _check_scoring(cfg: dict) -> None:

@@ -73,11 +73,14 @@ def load_operator(tables_path, off_field=None) -> tuple[tb.BallGrid, fm.Factored
 
 
 def off_field_of(spec) -> tb.OffField:
-    """A ``tb.OffField`` from itself, its dict, None (the default) or a value-iteration store
-    (its ``off_field`` attribute; stores from before the option read "leave")."""
+    """A ``tb.OffField`` from itself, its dict, None (the default reading) or a
+    value-iteration store (its ``off_field`` attribute; a store from before the option: "leave"
+    with the plain distortion, as it was built)."""
     if isinstance(spec, tb.OffField):
         return spec
-    if spec is None or isinstance(spec, dict):
+    if spec is None:
+        return tb.OffField()
+    if isinstance(spec, dict):
         return tb.OffField.from_dict(spec)
     return tb.OffField.from_dict(store.read_attrs(spec).get("off_field", {"states": "leave"}))
 

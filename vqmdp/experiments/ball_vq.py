@@ -279,7 +279,10 @@ def dp_figures(vi_path, fig6_10_png, fig6_11_png, fig6_12_png, fig6_13_png, max_
 
     grid, policy = load_policy(vi_path)
     costs = store.read_array(vi_path, "costs")
-    ball_plots.fig6_10(store.read_array(vi_path, "deltas"), fig6_10_png)
+    arrays, _ = store.read_store(vi_path)
+    ball_plots.fig6_10(arrays["deltas"], fig6_10_png, on_field=arrays.get("deltas_on_field"),
+                       thesis_sweeps={"Δ < 1 (41)": 41, "Δ = 0.01 (160)": 160,
+                                      "Δ = 0 (256)": 256})
     ball_plots.fig6_11(grid, costs * fm.COST_UNIT, fig6_11_png)
     ball_plots.fig6_12(grid, policy, fig6_12_png,
                        title="State-action map, ball at (0, -1200) mm")
@@ -330,13 +333,13 @@ THESIS_MAP = {"blocking": "w1-1-3-9-15", "n_codewords": 8, "success_rate": 0.99}
 def evaluation_rows(maps: dict, grid, terminal, n_trials: int, max_steps: int, seed: int,
                     base: dict | None = None) -> list[dict]:
     """Per map and start distribution (``sim.START_DISTRIBUTIONS``, the same starts for every
-    map): success rate with its 95 % Wilson interval, and the mean steps of the successes with
-    a 95 % normal interval."""
+    map, and the starts of ``ball.evaluate``): success rate with its 95 % Wilson interval, and
+    the mean steps of the successes with a 95 % normal interval."""
     from .loc import wilson  # loc imports this module
 
     rows = []
-    for k, dist in enumerate(sim.START_DISTRIBUTIONS):
-        starts = sim.random_starts(grid, n_trials, dist, seed + k, terminal)
+    for dist in sim.START_DISTRIBUTIONS:
+        starts = sim.random_starts(grid, n_trials, dist, seed, terminal)
         for name, pol in maps.items():
             tr = sim.run(pol, grid, starts, max_steps, terminal=terminal)
             lo, hi = wilson(tr.success.sum(), n_trials)

@@ -76,20 +76,31 @@ def field_slice_of(edges, index_of, n_states, per_state, ball_xy=(0.0, -1200.0),
     return xs, ys, values
 
 
-def fig6_10(deltas, path, title="Value iteration: {sweeps} sweeps (Fig. 6.10)"):
+def fig6_10(deltas, path, title="Value iteration: {sweeps} sweeps (Fig. 6.10)", on_field=None,
+            thesis_sweeps=None):
     """Fig. 6.10: the largest change of the cost-to-go in each sweep [steps], log scale;
-    ``title`` (with ``{sweeps}``) lets another task's figure reuse it (Fig. C.4)."""
+    ``title`` (with ``{sweeps}``) lets another task's figure reuse it (Fig. C.4).
+    ``on_field``: Delta over the states whose ball is on the field, drawn beside;
+    ``thesis_sweeps`` {label: sweep}: the thesis's counts as vertical marks."""
     deltas = np.asarray(deltas, dtype=float)
     sweeps = np.arange(1, deltas.size + 1)
     keep = deltas > 0
     fig, ax = plt.subplots(figsize=(6.5, 4.0), layout="constrained")
-    ax.semilogy(sweeps[keep], deltas[keep], "k.-", ms=3, lw=0.8, label="max |ΔC| per sweep")
+    ax.semilogy(sweeps[keep], deltas[keep], "k.-", ms=3, lw=0.8,
+                label="max |ΔC| per sweep" + (", all states" if on_field is not None else ""))
+    if on_field is not None:
+        on = np.asarray(on_field, dtype=float)
+        k = on > 0
+        ax.semilogy(sweeps[k], on[k], ".-", color="C2", ms=3, lw=0.8,
+                    label="max |ΔC|, ball on the field")
     ax.axhline(1.0, color="C3", ls="--", lw=0.8, label="1 step")
     ax.axhline(0.01, color="C0", ls=":", lw=0.8, label="0.01 step (resolution)")
+    for n, (label, sweep) in enumerate((thesis_sweeps or {}).items()):
+        ax.axvline(sweep, color="0.5", ls=(0, (1, 2 + n)), lw=0.8, label=f"thesis: {label}")
     ax.set_xlabel("sweep")
     ax.set_ylabel("max value change [steps]")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     ax.set_title(title.format(sweeps=deltas.size), fontsize=10)
     return save_figure(fig, path, dpi=120)
 

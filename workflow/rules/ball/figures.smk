@@ -12,6 +12,7 @@ if BALL:
             fig6_10_times=reported(f"{BALL_DIR}/fig6_10_times.csv", "6.2.2 The map and its evaluation"),  # wall-clock, apart from the results
             fig6_10=reported(f"{BALL_DIR}/fig6_10.png", "6.2.2 The map and its evaluation"),
             table6_4_times=reported(f"{BALL_DIR}/table6_4_times.csv", "6.2.2 The map and its evaluation"),
+            table6_4_sweeps=reported(f"{BALL_DIR}/table6_4_sweeps.csv", "6.2.2 The map and its evaluation"),
             fig6_11=reported(f"{BALL_DIR}/fig6_11.png", "6.2.2 The map and its evaluation"),
             fig6_12=reported(f"{BALL_DIR}/fig6_12.png", "6.2.2 The map and its evaluation"),
             fig6_13=reported(f"{BALL_DIR}/fig6_13.png", "6.2.2 The map and its evaluation"),

@@ -54,3 +54,67 @@ if BALL:
             benchfile("ball/table6_9")
         script:
             "../../scripts/ball_table6_9.py"
+
+    rule ball_thesis_map:
+        input:
+            tables=f"{BALL_DIR}/tables.zarr",
+            vi=f"{BALL_DIR}/vi.zarr",
+            kernels=rules.compile_ball_kernels.output,
+        output:
+            reported(f"{BALL_DIR}/thesis_map.csv", "6.2.5 High-ratio compression"),
+        params:
+            n_parts=BALL["vq"]["n_parts"],
+            thesis_map=BALL_THESIS_MAP,
+            evaluation=BALL["evaluation"],
+            code=code_hash("vqmdp.experiments.ball_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
+        log:
+            logfile("ball/thesis_map"),
+        benchmark:
+            benchfile("ball/thesis_map")
+        script:
+            "../../scripts/ball_thesis_map.py"
+
+    rule ball_off_field_reading:
+        input:
+            tables=f"{BALL_DIR}/tables.zarr",
+            vi=f"{BALL_DIR}/off_field/{{reading}}/vi.zarr",
+            kernels=rules.compile_ball_kernels.output,
+        output:
+            f"{BALL_DIR}/off_field/{{reading}}/reading.csv",
+        params:
+            n_parts=BALL["vq"]["n_parts"],
+            thesis_map=BALL_THESIS_MAP,
+            evaluation=BALL["evaluation"],
+            code=code_hash("vqmdp.experiments.ball_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
+        log:
+            logfile("ball/off_field/{reading}/reading"),
+        benchmark:
+            benchfile("ball/off_field/{reading}/reading")
+        script:
+            "../../scripts/ball_off_field_reading.py"
+
+    rule ball_off_field_readings:
+        input:
+            [f"{BALL_DIR}/off_field/{r}/reading.csv" for r in BALL_READINGS],
+        output:
+            reported(f"{BALL_DIR}/off_field_readings.csv", "6.2.2 The map and its evaluation"),
+        params:
+            code=code_hash("vqmdp.experiments.ball_vq"),
+        threads: 1
+        resources:
+            mem_mb=JOB_MB,
+            runtime=JOB_MIN,
+        log:
+            logfile("ball/off_field_readings"),
+        benchmark:
+            benchfile("ball/off_field_readings")
+        script:
+            "../../scripts/ball_off_field_readings.py"
