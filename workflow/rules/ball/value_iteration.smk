@@ -41,4 +41,4 @@ if BALL:
         benchmark:
             benchfile(f"ball/off_field/{{reading}}/value_iteration")
         script:
-            "../../scripts/ball_value_iteration.py"
+            "../../scripts/ball_off_field_value_iteration.py"
