@@ -46,8 +46,8 @@ def test_value_iteration_store(chain):
     df = eb.fig6_10(d / "vi.zarr", d / "fig6_10.csv", d / "fig6_10_times.csv")
     assert len(df) == deltas.size
     # the result table holds no wall-clock column; the times table holds them, sweep by sweep
-    assert list(pd.read_csv(d / "fig6_10.csv").columns) == ["sweep", "delta_steps",
-                                                           "delta_on_field_steps"]
+    assert list(pd.read_csv(d / "fig6_10.csv").columns) == [
+        "sweep", "delta_steps", "delta_not_off_field_steps", "delta_on_field_steps"]
     times = pd.read_csv(d / "fig6_10_times.csv")
     assert list(times["sweep"]) == list(df["sweep"]) and (times["seconds"] > 0).all()
     assert_allclose(times["elapsed_s"], np.cumsum(store.read_array(d / "vi.zarr", "seconds")),
@@ -197,19 +197,22 @@ def test_default_reading_is_recorded_and_read_back(chain):
 
 
 def test_delta_on_field_is_the_largest_change_there(chain):
-    """deltas_on_field equals the largest change over the ball-on-field states, recomputed
-    from plain sweeps that keep every sweep's costs."""
+    """deltas_on_field (not_off_field) equal the largest change over the states whose ball is
+    on the field at the centre (at some corner), recomputed from plain sweeps that keep every
+    sweep's costs."""
     d, grid = chain
     _, op = eb.load_operator(d / "tables.zarr", d / "vi.zarr")
-    on = ~tb.off_field_mask(grid, "corners")
     kept = []
     eb.fm.value_iteration(op, "zero", 3000, callback=lambda n, C, dl, sec: kept.append(C.copy()))
     prev = [eb.fm.initial_costs(op, "zero")] + kept[:-1]
-    want = [np.abs(c.astype(int) - p.astype(int))[on].max() * 0.01 for c, p in zip(kept, prev)]
-    got = store.read_array(d / "vi.zarr", "deltas_on_field")
-    assert_allclose(got, want, atol=1e-9)
     deltas = store.read_array(d / "vi.zarr", "deltas")
-    assert (got <= deltas + 1e-9).all() and (got < deltas).any()
+    for key, test in (("deltas_on_field", "centre"), ("deltas_not_off_field", "corners")):
+        on = ~tb.off_field_mask(grid, test)
+        want = [np.abs(c.astype(int) - p.astype(int))[on].max() * 0.01
+                for c, p in zip(kept, prev)]
+        got = store.read_array(d / "vi.zarr", key)
+        assert_allclose(got, want, atol=1e-9)
+        assert (got <= deltas + 1e-9).all() and (got < deltas).any()
 
 
 def test_sweep_counts_closed_form():
@@ -221,10 +224,11 @@ def test_sweep_counts_closed_form():
 def test_sweeps_table_beside_the_thesis(chain, tmp_path):
     d, _ = chain
     df = eb.sweeps_table(d / "vi.zarr", tmp_path / "s.csv")
-    assert set(df["states"]) == {"all", "ball on the field"}
+    assert set(df["states"]) == {"all", "ball on the field (cell centre)",
+                                 "ball on the field at some corner"}
     assert list(df["thesis_sweeps"][:3]) == [41, 160, 256]
     all_, on = (df[df.states == k].set_index("threshold")["sweeps"] for k in
-                ("all", "ball on the field"))
+                ("all", "ball on the field (cell centre)"))
     assert all_["delta_zero"] == store.read_attrs(d / "vi.zarr")["sweeps"]
     assert (on <= all_).all()
 

@@ -88,18 +88,21 @@ def off_field_of(spec) -> tb.OffField:
 # ----------------------------------------------------------------------------- DP
 def value_iterate(tables_path, path, initial: str, max_sweeps: int,
                   checkpoint_every_seconds: float = 30.0, code: str = "", off_field=None):
-    """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta (over
-    all states and over the states whose ball is on the field, ``deltas_on_field``) and time
-    per sweep, and the off-field reading (``off_field`` attribute)."""
+    """Sweeps to Delta = 0, checkpointed beside ``path``; stores costs, policy, Delta and time
+    per sweep, and the off-field reading (``off_field`` attribute). Delta is also stored over
+    the states whose ball is on the field at the cell's centre (``deltas_on_field``) and over
+    those whose ball is on the field at some corner of the cell (``deltas_not_off_field``),
+    whatever the reading."""
     off = off_field_of(off_field)
     grid, op = load_operator(tables_path, off)
-    on_field = ~tb.off_field_mask(grid, off.test)
+    on_field = ~tb.off_field_mask(grid, "centre")
+    not_off = ~tb.off_field_mask(grid, "corners")
     return value_iterate_tables(op, tables_path, path, initial, max_sweeps,
                                 checkpoint_every_seconds, code,
                                 {"task": "ball", "grid": grid.to_dict(),
                                  "off_field": off.to_dict(),
-                                 "off_field_states": int((~on_field).sum())},
-                                delta_masks={"on_field": on_field})
+                                 "off_field_states": int(tb.off_field_mask(grid, off.test).sum())},
+                                delta_masks={"on_field": on_field, "not_off_field": not_off})
 
 
 def load_policy(vi_path):
@@ -171,7 +174,8 @@ def sweeps_table(vi_path, csv_path) -> pd.DataFrame:
     on the field, the thesis's counts beside (it does not say over which states)."""
     arrays, attrs = store.read_store(vi_path)
     rows = []
-    for states, key in (("all", "deltas"), ("ball on the field", "deltas_on_field")):
+    for states, key in (("all", "deltas"), ("ball on the field (cell centre)", "deltas_on_field"),
+                        ("ball on the field at some corner", "deltas_not_off_field")):
         if key not in arrays:
             continue
         for threshold, n in sweep_counts(arrays[key]).items():

@@ -280,7 +280,11 @@ def dp_figures(vi_path, fig6_10_png, fig6_11_png, fig6_12_png, fig6_13_png, max_
     grid, policy = load_policy(vi_path)
     costs = store.read_array(vi_path, "costs")
     arrays, _ = store.read_store(vi_path)
-    ball_plots.fig6_10(arrays["deltas"], fig6_10_png, on_field=arrays.get("deltas_on_field"),
+    ball_plots.fig6_10(arrays["deltas"], fig6_10_png,
+                       on_field={k: arrays[a] for k, a in (
+                           ("ball on the field (centre)", "deltas_on_field"),
+                           ("ball on the field at a corner", "deltas_not_off_field"))
+                           if a in arrays},
                        thesis_sweeps={"Δ < 1 (41)": 41, "Δ = 0.01 (160)": 160,
                                       "Δ = 0 (256)": 256})
     ball_plots.fig6_11(grid, costs * fm.COST_UNIT, fig6_11_png)
@@ -403,7 +407,8 @@ def off_field_reading(tables_path, vi_path, csv_path, blocking: str, n_codewords
             "max_cost_off_field": float(steps[live & off_mask].max())
             if (live & off_mask).any() else np.nan,
             "vi_seconds": float(arrays["seconds"].sum())}
-    for key, name in (("deltas", "all"), ("deltas_on_field", "on_field")):
+    for key, name in (("deltas", "all"), ("deltas_on_field", "on_field"),
+                      ("deltas_not_off_field", "not_off_field")):
         for threshold, n in sweep_counts(arrays[key]).items():
             base[f"sweeps_{name}_{threshold}"] = n
     maps = {"uncompressed": load_policy(vi_path)[1]}

@@ -80,19 +80,20 @@ def fig6_10(deltas, path, title="Value iteration: {sweeps} sweeps (Fig. 6.10)", 
             thesis_sweeps=None):
     """Fig. 6.10: the largest change of the cost-to-go in each sweep [steps], log scale;
     ``title`` (with ``{sweeps}``) lets another task's figure reuse it (Fig. C.4).
-    ``on_field``: Delta over the states whose ball is on the field, drawn beside;
+    ``on_field`` {label: Delta per sweep}: Delta over subsets of the states (those whose ball
+    is on the field), drawn beside;
     ``thesis_sweeps`` {label: sweep}: the thesis's counts as vertical marks."""
     deltas = np.asarray(deltas, dtype=float)
     sweeps = np.arange(1, deltas.size + 1)
     keep = deltas > 0
     fig, ax = plt.subplots(figsize=(6.5, 4.0), layout="constrained")
     ax.semilogy(sweeps[keep], deltas[keep], "k.-", ms=3, lw=0.8,
-                label="max |ΔC| per sweep" + (", all states" if on_field is not None else ""))
-    if on_field is not None:
-        on = np.asarray(on_field, dtype=float)
+                label="max |ΔC| per sweep" + (", all states" if on_field else ""))
+    for n, (label, values) in enumerate((on_field or {}).items()):
+        on = np.asarray(values, dtype=float)
         k = on > 0
-        ax.semilogy(sweeps[k], on[k], ".-", color="C2", ms=3, lw=0.8,
-                    label="max |ΔC|, ball on the field")
+        ax.semilogy(sweeps[k], on[k], ".-", color=f"C{2 + n}", ms=3, lw=0.8,
+                    label=f"max |ΔC|, {label}")
     ax.axhline(1.0, color="C3", ls="--", lw=0.8, label="1 step")
     ax.axhline(0.01, color="C0", ls=":", lw=0.8, label="0.01 step (resolution)")
     for n, (label, sweep) in enumerate((thesis_sweeps or {}).items()):
