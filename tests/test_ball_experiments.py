@@ -285,3 +285,29 @@ def test_thesis_map_rows(chain, tmp_path):
     vq = df[df["map"] == "vq"]
     assert len(vq) == 2 and (vq["compression_ratio"] < 1).all()
     assert ((df["steps_ci_low"] <= df["mean_steps"]) & (df["mean_steps"] <= df["steps_ci_high"])).all()
+
+
+@pytest.mark.slow
+def test_thesis_grid_off_field_readings(tmp_path):
+    """Thesis scale (about 15 min on one loaded core): under the default reading (leave the
+    ball-off-the-field states, their distortion zero) Delta over the ball-on-field states falls
+    below 1 by sweep 50 (thesis 41) while Delta over all states takes 113; the thesis's VQ map
+    (1, 1, 3, 9, 15), N_c = 8, succeeds from at least 99 % of 5,000 random cells (thesis: more
+    than 99 %), and from 87 % with the plain distortion. Teleporting them (Sec. 6.4.4) ends at
+    Delta = 0 within 60 sweeps."""
+    eb.build_tables("thesis", tmp_path / "tables.zarr", tmp_path / "a.csv", tmp_path / "b.csv",
+                    100_000, 10_000, 0.01, 0)
+    vi = tmp_path / "vi.zarr"
+    eb.value_iterate(tmp_path / "tables.zarr", vi, "zero", 3000)
+    on = eb.sweep_counts(store.read_array(vi, "deltas_on_field"))
+    every = eb.sweep_counts(store.read_array(vi, "deltas"))
+    assert on["delta_below_1"] <= 50 and every["delta_below_1"] > 100
+    df = ev.off_field_reading(tmp_path / "tables.zarr", vi, tmp_path / "r.csv", "w1-1-3-9-15",
+                              8, 3, 5000, 100, 0)
+    cells = df[df["starts"] == "cells"].set_index("map")["success_rate"]
+    assert cells["vq_zero_off_field_distortion"] >= 0.99
+    assert cells["vq_plain_off_field_distortion"] < 0.95
+    tele = tmp_path / "tele.zarr"
+    eb.value_iterate(tmp_path / "tables.zarr", tele, "zero", 3000,
+                     off_field={"states": "teleport", "test": "corners"})
+    assert store.read_attrs(tele)["sweeps"] <= 60

@@ -92,7 +92,7 @@ def fig6_10(deltas, path, title="Value iteration: {sweeps} sweeps (Fig. 6.10)", 
     for n, (label, values) in enumerate((on_field or {}).items()):
         on = np.asarray(values, dtype=float)
         k = on > 0
-        ax.semilogy(sweeps[k], on[k], ".-", color=f"C{2 + n}", ms=3, lw=0.8,
+        ax.semilogy(sweeps[k], on[k], ".-", color=("C2", "C4", "C1")[n % 3], ms=3, lw=0.8,
                     label=f"max |ΔC|, {label}")
     ax.axhline(1.0, color="C3", ls="--", lw=0.8, label="1 step")
     ax.axhline(0.01, color="C0", ls=":", lw=0.8, label="0.01 step (resolution)")

@@ -37,7 +37,8 @@ if LOC:
             n_parts=BALL["vq"]["n_parts"],
             code=code_hash("vqmdp.experiments.loc", "vqmdp.loc.camera", "vqmdp.loc.model",
                            "vqmdp.loc.mcl", "vqmdp.loc.runs", "vqmdp.sim.ball",
-                           "vqmdp.sim.ball_protocol", "vqmdp.experiments.ball_vq",
+                           "vqmdp.sim.ball_protocol", "vqmdp.experiments.ball",
+                           "vqmdp.experiments.ball_vq",
                            "vqmdp.plots.loc"),
         threads: 1
         resources:
