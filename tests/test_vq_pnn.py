@@ -406,3 +406,29 @@ ROUNDING_CASES = [
 def test_rounding_cases(case):
     dist = np.array(ROUNDING_CASES[case], dtype=np.float64)
     assert_all_same(dist, list(range(1, dist.shape[0] + 1)))
+
+
+def test_free_vectors_set_aside_give_pnn_s_clustering():
+    """All-zero vectors set aside: the other vectors are partitioned as by brute-force PNN on
+    the whole table, with the same total at every N_c, and the free ones fill N_c above the
+    others' count."""
+    from vqmdp.vq.pnn import pnn_bruteforce, pnn_free_vectors_aside
+
+    rng = np.random.default_rng(4)
+    dist = rng.uniform(0.0, 1.0, (40, 6, 5))
+    # the map's action is free, element by element (Eq. 3.22)
+    dist[np.arange(40)[:, None], np.arange(6)[None], rng.integers(0, 5, (40, 6))] = 0.0
+    free = np.array([1, 7, 8, 20, 33, 39])
+    dist[free] = 0.0
+    stops = [1, 2, 3, 5, 10, 20, 34, 36, 40]
+    want = pnn_bruteforce(dist, stops)
+    got = pnn_free_vectors_aside(dist, stops)
+    others = np.setdiff1d(np.arange(40), free)
+    for c in stops:
+        assert got[c].n_codewords == c
+        assert got[c].total == pytest.approx(want[c].total, abs=1e-9)
+        if c <= others.size:
+            a, b = got[c].assignment[others], want[c].assignment[others]
+            # the same partition of the other vectors (labels may be numbered apart)
+            assert len(set(zip(a, b))) == len(set(a)) == len(set(b))
+    assert got[40].total == 0.0

@@ -5,7 +5,8 @@ the clustering and plotting code.)
 
 Readings: VQ maps are PNN clusterings (the thesis builds every N_c of a blocking from one PNN
 run, Sec. 6.2.3) of the state-value distortion, no Lloyd refinement, in three partitions along
-theta (Eq. 6.13); a compression-ratio target 1 : rho picks, per blocking, the largest VQ map no
+theta (Eq. 6.13); vectors with no distortion at all (every state's ball off the field) are set
+aside (``vq.pnn.pnn_free_vectors_aside``); a compression-ratio target 1 : rho picks, per blocking, the largest VQ map no
 larger than rho times the uncompressed map.
 """
 from __future__ import annotations
@@ -28,7 +29,7 @@ from ..vq.distortion import state_value_distortion_from_q
 from ..vq.entropy import normalised_entropy
 from ..vq.multilayer import layered_vqmap
 from ..vq.partition import Partition, PartitionedMap
-from ..vq.pnn import pnn
+from ..vq.pnn import pnn_free_vectors_aside
 from ..vq.vqmap import VQMap
 from .ball import AXES, THESIS_SUCCESS, load_operator, load_policy, off_field_of
 
@@ -142,7 +143,7 @@ def partitioned_pnn(d, policy, shape, widths, n_parts: int, stops, n_actions: in
         entropy.append(normalised_entropy(policy[states], blocking, n_actions))
         table = blocking.vectors(d[states])
         cs = [c for c in stops if c <= blocking.n_vectors]
-        clusterings = pnn(table, cs)
+        clusterings = pnn_free_vectors_aside(table, cs)
         per_part.append((blocking, clusterings))
         for c, cl in clusterings.items():
             labels[f"p{j}_n{c}"] = cl.assignment.astype(np.int32)
@@ -164,8 +165,9 @@ def vq_map(tables_path, vi_path, widths, n_codewords: int, n_parts: int,
     for j in range(n_parts):
         blocking = Blocking(part.part_shape(j), tuple(widths))
         c = min(n_codewords, blocking.n_vectors)
-        sub.append(VQMap.from_clustering(pnn(blocking.vectors(d[part.states(j)]), [c])[c],
-                                         blocking, len(tb.ACTIONS)))
+        table = blocking.vectors(d[part.states(j)])
+        sub.append(VQMap.from_clustering(pnn_free_vectors_aside(table, [c])[c], blocking,
+                                         len(tb.ACTIONS)))
     return PartitionedMap(part, sub)
 
 

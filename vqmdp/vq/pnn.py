@@ -412,3 +412,35 @@ def pnn(dist, n_codewords) -> dict[int, Clustering]:
 def pnn_bruteforce(dist, n_codewords) -> dict[int, Clustering]:
     """Fig. 3.8 as written: every pair examined at every merge. For tests and benchmarks."""
     return _run(_bruteforce_kernel, dist, n_codewords)
+
+
+def pnn_free_vectors_aside(dist, n_codewords) -> dict[int, Clustering]:
+    """``pnn`` with the free vectors set aside: a vector whose distortions are all zero (every
+    state of it unvisited, like the going-to-ball states whose ball is off the field, or
+    final) merges with any cluster at no cost and leaves its table unchanged, so it changes
+    no merge of the others, but ties at cost 0 with every cluster make ``pnn`` rescan all of
+    them at each of its merges (20 s instead of 2 s for 600 vectors of 135 elements). The
+    other vectors are clustered by ``pnn``; the free ones join the cluster of the first other
+    vector, or, for an N_c above the number of others, fill the codewords left over (the last
+    takes the rest). Same total distortion as ``pnn`` wherever its merges have no ties."""
+    dist = np.ascontiguousarray(dist, dtype=np.float64)
+    stops = sorted({int(c) for c in n_codewords})
+    if dist.ndim != 3 or not stops or stops[0] < 1 or stops[-1] > dist.shape[0]:
+        return pnn(dist, n_codewords)  # its own checks and messages
+    free = ~dist.reshape(dist.shape[0], -1).any(axis=1)
+    if not free.any():
+        return pnn(dist, stops)
+    others, aside = np.flatnonzero(~free), np.flatnonzero(free)
+    inner = pnn(dist[others], [c for c in stops if c <= others.size]) if others.size else {}
+    out = {}
+    for c in stops:
+        labels = np.empty(dist.shape[0], dtype=np.int64)
+        if c in inner:
+            labels[others] = inner[c].assignment
+            labels[aside] = inner[c].assignment[0]
+        else:
+            extra = c - others.size
+            labels[others] = np.arange(others.size)
+            labels[aside] = others.size + np.minimum(np.arange(aside.size), extra - 1)
+        out[c] = clustering_from_labels(dist, labels)
+    return out
