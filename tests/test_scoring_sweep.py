@@ -206,7 +206,7 @@ def test_the_sweep_equals_the_materialised_backup_of_every_state_on_a_tiny_grid(
     """Every state of a 2,916-state grid, every joint action's successors enumerated, from
     random values; final and ball-out states are made by hand (no cell of so coarse a grid
     passes the kicking test or the 32-corner test) so that all four kinds occur."""
-    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100)
+    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100, "literal")   # any reverse states
     final5 = np.zeros(TINY.shape5, dtype=bool)
     final5[2, :, 1, 0, 1] = True          # facing the goal from the last x cell, in the zone
     arrays["final5"] = final5.ravel()
@@ -232,7 +232,7 @@ def test_vector_distortions_are_eq_3_22_of_the_written_out_costs_on_a_tiny_grid(
     """Every vector of the tiny grid: d(s, a) = Q(s, a) - Q(s, pi(s)) in units, each Q rounded
     as the backup rounds it, not-allowed actions saturated, zero at virtual and final states
     (Sec. 6.5.1), in Eq. 6.21's vector and element order."""
-    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100)
+    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100, "literal")   # any reverse states
     final5 = np.zeros(TINY.shape5, dtype=bool)
     final5[2, :, 1, 0, 1] = True
     arrays["final5"] = final5.ravel()
