@@ -91,10 +91,46 @@ def test_stale_lock_is_removed_and_the_run_finishes(killed_workflow):
     assert rerun.lock_files(killed_workflow) == []
 
 
+CONFIG_SNAKEFILE = ('configfile: "c1.yaml"\n'
+                    'rule a:\n    output: "a.txt"\n    shell: "echo {config[word]} > a.txt"\n')
+
+
+@pytest.mark.parametrize("typed, made", [
+    (["a.txt", "--cores", "1"], "one"),                                         # target first
+    (["--cores", "1", "--configfile", "c1.yaml", "c2.yaml", "--", "a.txt"], "two"),
+    (["-n", "--cores", "1", "--configfile", "c1.yaml", "c2.yaml", "--", "a.txt"], None),
+])
+def test_every_order_a_user_types_runs_after_a_kill(killed_workflow, typed, made):
+    """The flags vqmdp adds (--unlock for the stale lock, --rerun-incomplete) are options
+    wherever the user put the target and whether or not a ``--`` ends the options."""
+    (killed_workflow / "Snakefile").write_text(CONFIG_SNAKEFILE)
+    (killed_workflow / "c1.yaml").write_text("word: one\n")
+    (killed_workflow / "c2.yaml").write_text("word: two\n")
+    done = subprocess.run([sys.executable, "-m", "vqmdp.cli", "run", *typed],
+                          cwd=killed_workflow, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert rerun.lock_files(killed_workflow) == []
+    if made is None:    # a dry run makes nothing
+        assert not (killed_workflow / "a.txt").exists()
+        assert "a.txt" in done.stdout + done.stderr
+    else:
+        assert (killed_workflow / "a.txt").read_text() == made + "\n"
+
+
+def test_added_flags_come_before_a_double_dash(tmp_path):
+    cmd = rerun.prepare(["--configfile", "a.yaml", "b.yaml", "--", "t.csv", "-d", "x"],
+                        snakemake=["false"])
+    assert cmd == ["false", "--rerun-incomplete", "--configfile", "a.yaml", "b.yaml", "--",
+                   "t.csv", "-d", "x"]
+    # after "--" a word is a target: neither a directory option nor the user's --ri
+    assert rerun.workflow_directory(["--", "-d", "x"]) == Path.cwd().resolve()
+    assert rerun.prepare(["--", "--ri"], snakemake=["false"])[1] == "--rerun-incomplete"
+
+
 def test_without_locks_nothing_is_unlocked(tmp_path):
     # no lock: the command is Snakemake with --rerun-incomplete added once, nothing run before
     cmd = rerun.prepare(["--cores", "2", "-d", str(tmp_path)], snakemake=["false"])
-    assert cmd == ["false", "--cores", "2", "-d", str(tmp_path), "--rerun-incomplete"]
+    assert cmd == ["false", "--rerun-incomplete", "--cores", "2", "-d", str(tmp_path)]
     cmd = rerun.prepare(["--ri", "-d", str(tmp_path)], snakemake=["false"])
     assert cmd.count("--rerun-incomplete") + cmd.count("--ri") == 1
 

@@ -43,10 +43,24 @@ def snakemake_command() -> list[str]:
     return [sys.executable, "-m", "snakemake"]
 
 
+def options(args) -> list[str]:
+    """The arguments before ``--``: after it Snakemake reads only targets."""
+    args = list(args)
+    return args[:args.index("--")] if "--" in args else args
+
+
+def with_flags(args, *flags) -> list[str]:
+    """``args`` with ``flags`` put first. Appended, they would land after a ``--`` and
+    Snakemake would read them as targets ("No rule to produce --rerun-incomplete"); first,
+    they are options whatever the order the user typed: a target first, ``--configfile A B
+    -- TARGET``, ``-n``."""
+    return [*flags, *args]
+
+
 def workflow_directory(args) -> Path:
     """The directory Snakemake will work in: ``-d DIR`` / ``--directory DIR`` (or ``=DIR``),
     else the current one."""
-    args = list(args)
+    args = options(args)
     for k, a in enumerate(args):
         if a in ("-d", "--directory") and k + 1 < len(args):
             return Path(args[k + 1]).resolve()
@@ -117,9 +131,10 @@ def prepare(args, snakemake=None) -> list[str]:
                        f"stale:\n{listed}\nWait for it to finish (or stop it: kill PID) and "
                        f"run this command again.")
         # no live process: the locks were left by a kill; Snakemake removes them itself
-        done = subprocess.run([*snakemake, *args, "--unlock"], capture_output=True, text=True)
+        done = subprocess.run([*snakemake, *with_flags(args, "--unlock")], capture_output=True,
+                              text=True)
         if done.returncode != 0:
             raise RuntimeError(f"snakemake --unlock failed:\n{done.stdout}{done.stderr}")
-    if not any(a in RERUN_INCOMPLETE for a in args):
-        args.append("--rerun-incomplete")
+    if not any(a in RERUN_INCOMPLETE for a in options(args)):
+        args = with_flags(args, "--rerun-incomplete")
     return [*snakemake, *args]
