@@ -179,19 +179,9 @@ gym:                               # Gymnasium classic control as tasks (vqmdp.t
         lloyd_max_iterations: 50
         vqvi: {method: monotone, max_sweeps: 20}
       evaluation: {episodes: 1000, seed: 0}
-tasks:                             # a user's own tasks (vqmdp.tasks.Task): on demand
-  in_all: false                    # snakemake --cores 2 tasks  (results/task/{name}/summary.csv)
-  defs:
-    brake:                         # the worked example (examples/user_task/)
-      module: examples/user_task/brake.py
-      params: {n_x: 24, n_v: 24, samples_per_axis: 3}
-      value_iteration: {theta: 1.0e-6, max_sweeps: 100000}
-      vq:
-        blockings: [[1, 0], [2, 4]]
-        n_codewords: [1, 2, 3, 4, 6, 8]
-        lloyd_max_iterations: 50
-        vqvi: {method: monotone, max_sweeps: 20}
-      evaluation: {episodes: 1000, seed: 0}
+# tasks: a user's own tasks (vqmdp.tasks.Task) are named by their own configs, so that this one
+# validates and runs outside a source checkout: the worked example is
+#   snakemake --cores 2 --configfile examples/user_task/config.yaml
 localisation:                      # Monte Carlo localisation (App. B) and Table 6.9 under the thesis's protocol: made on demand
   in_all: false                    # snakemake --cores 2 localisation (needs the ball task's map and chosen VQ map)
   landmarks:                       # the 2003 field (Sec. 6.1.2): corner and halfway-line poles 100 mm outside the side walls, and the goals

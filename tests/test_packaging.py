@@ -40,7 +40,7 @@ def installed(tmp_path_factory):
 
 def _run(installed, *code_lines):
     site, work = installed
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VQMDP_TASK_PATH")}
     env["PYTHONPATH"] = str(site)
     return subprocess.run([sys.executable, "-c", "\n".join(code_lines)], cwd=work, env=env,
                           capture_output=True, text=True, timeout=60)
@@ -70,3 +70,14 @@ def test_installed_package_validates_configs(installed):
     assert f"{good}: valid" in proc.stdout, out
     module, schema = proc.stdout.splitlines()[:2]
     assert Path(module).is_relative_to(site) and Path(schema).is_relative_to(site), out
+
+
+def test_the_default_config_validates_outside_the_checkout(installed):
+    """``pip install .`` and the default config copied to a new folder: valid, since it names no
+    file of the source tree (the worked example's task is named by the example's own config)."""
+    _, work = installed
+    shutil.copy(ROOT / "config.yaml", work / "config.yaml")
+    proc = _run(installed, "import sys", "from vqmdp.cli import main",
+                "sys.exit(main(['validate', 'config.yaml']))")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "config.yaml: valid" in proc.stdout
