@@ -23,11 +23,14 @@ def tables(tmp_path_factory):
 
 
 def _dense_costs(grid, t, final, teleport):
-    """Costs to go [steps] by plain Jacobi value iteration on dense transition matrices built
-    row by row from the factor tables."""
+    """Costs to go [steps] by plain Jacobi value iteration on explicit transition matrices
+    built row by row from the factor tables (one sparse matrix per action: the dense ones held
+    the same numbers and took minutes a solve)."""
+    from scipy import sparse
+
     nx, ny, nt, nr, nph = grid.shape5
     N, M = grid.n_states5, t.n_actions
-    P = np.zeros((M, N, N))
+    rows, cols, probs = [], [], []
     allowed = np.zeros((M, N), dtype=bool)
     for s in range(N):
         i, j, k, h, l = np.unravel_index(s, grid.shape5)
@@ -36,22 +39,28 @@ def _dense_costs(grid, t, final, teleport):
             r0, r1 = t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]
             if b1 == b0 or np.any(t.ball_h[b0:b1] == fm.OUT):
                 continue
-            rows = [(i + t.robot_di[r], j + t.robot_dj[r], r) for r in range(r0, r1)]
-            if not all(0 <= i2 < nx and 0 <= j2 < ny for i2, j2, _ in rows):
+            i2, j2 = i + t.robot_di[r0:r1], j + t.robot_dj[r0:r1]
+            if not np.all((0 <= i2) & (i2 < nx) & (0 <= j2) & (j2 < ny)):
                 continue
             allowed[a, s] = True
-            for i2, j2, r in rows:
-                for b in range(b0, b1):
-                    u = np.ravel_multi_index((i2, j2, t.robot_k[r], t.ball_h[b], t.ball_l[b]),
-                                             grid.shape5)
-                    P[a, s, u] += t.robot_p[r] * t.ball_p[b]
+            # every (robot, ball) outcome pair, robot outcomes slowest
+            u = np.ravel_multi_index(
+                (np.repeat(i2, b1 - b0), np.repeat(j2, b1 - b0),
+                 np.repeat(t.robot_k[r0:r1], b1 - b0), np.tile(t.ball_h[b0:b1], r1 - r0),
+                 np.tile(t.ball_l[b0:b1], r1 - r0)), grid.shape5)
+            rows.append(np.full(u.size, a * N + s))
+            cols.append(u)
+            probs.append(np.outer(t.robot_p[r0:r1], t.ball_p[b0:b1]).ravel())
+    # duplicates (two outcomes reaching one state) are summed, as += did
+    P = sparse.csr_matrix((np.concatenate(probs), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(M * N, N))
     h = np.unravel_index(np.arange(N), grid.shape5)[3]
     out = np.flatnonzero(teleport >= 0)
     target = out + (teleport[out] - h[out]) * nph
     V = np.zeros(N)
     cap = fm.SATURATED * fm.COST_UNIT
     for _ in range(100_000):
-        Q = np.where(allowed, 1.0 + P @ V, np.inf)
+        Q = np.where(allowed, 1.0 + (P @ V).reshape(M, N), np.inf)
         new = np.minimum(cap, Q.min(axis=0))
         new[out] = V[target]
         new[final] = 0.0
