@@ -3,9 +3,9 @@ power cut or the out-of-memory killer does), then the README's recipe followed l
 same ``vqmdp run`` command again) finishes the run, and every result table (CSV, and the JSON
 summaries beside them) is byte for byte that of an uninterrupted run.
 
-The fast version kills five runs of the smallest targets, each while a job of a chosen stage
-runs (value iteration, clustering, evaluation of a map or of a VQ map), at a random moment of
-that job; the slow one kills runs of the whole test config at random wall-clock moments."""
+The fast version kills a run of the smallest targets while a map is evaluated, at a random
+moment of that job (with -m slow: five runs, each while a job of a chosen stage runs: value
+iteration, clustering, evaluation of a map or of a VQ map); the slow one kills runs of the whole test config at random wall-clock moments."""
 from __future__ import annotations
 
 import importlib.util
@@ -157,8 +157,15 @@ def small_reference(tmp_path_factory):
     return tables
 
 
+# by default one kill, during a map's evaluation (the longest job of the default run's chain);
+# every stage with -m slow
+FAST_STAGE_SEEDS = (3,)
+
+
 @needs_snakemake
-@pytest.mark.parametrize("seed", range(len(STAGES)))
+@pytest.mark.parametrize("seed", [s if s in FAST_STAGE_SEEDS else
+                                  pytest.param(s, marks=pytest.mark.slow)
+                                  for s in range(len(STAGES))])
 def test_recipe_resumes_after_sigkill_during_a_stage(seed, small_reference, tmp_path):
     rule, jobs = STAGES[seed]
     rng = random.Random(seed)

@@ -111,8 +111,8 @@ POINTS = [("_write_slabs", None), ("_write_slabs", None), ("_atomic_json", "mark
           ("_atomic_json", "mark"), ("_atomic_json", "history")]
 
 
-# by default one seed of each kind of point and one random moment (CI's time); all ten with -m slow
-FAST_SEEDS = (0, 2, 4, 5)
+# by default one kill while a slab's chunks are written (CI's time); all ten with -m slow
+FAST_SEEDS = (0,)
 
 
 @needs_snakemake

@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .. import store
+from ..checkpoint import fingerprint, resumable_steps
 from ..loc import mcl
 from ..loc import model as lm
 from ..loc.camera import Camera, Landmarks
@@ -177,8 +179,12 @@ def _rows(tr_success, tr_steps, reasons, n_list, base):
 
 
 def table6_9(cfg: dict, tables_path, vi_path, chosen_path, n_parts: int, csv_path,
-             fig_png) -> pd.DataFrame:
-    """``chosen_path`` is read when ``protocol.vq_map`` is "chosen" (None otherwise)."""
+             fig_png, code: str = "") -> pd.DataFrame:
+    """``chosen_path`` is read when ``protocol.vq_map`` is "chosen" (None otherwise).
+
+    Each (condition, map, reading)'s rows are saved as they are done (a localiser's 1,000
+    trials take up to a minute), so a rerun after a kill runs only the readings still
+    missing; a checkpoint of other inputs, settings or ``code`` is discarded."""
     p = cfg["protocol"]
     grid, terminal, maps, chosen = _maps(tables_path, vi_path, chosen_path, n_parts,
                                          p["vq_map"])
@@ -187,41 +193,52 @@ def table6_9(cfg: dict, tables_path, vi_path, chosen_path, n_parts: int, csv_pat
     proto = bp.Protocol(p["contact_ahead_mm"], p["contact_half_width_mm"],
                         p["ball_visible_phi_deg"], tuple(p["true_motion"]), p["burn_in"])
     model, landmarks, camera, _ = build(cfg)
-    rows = []
-    for k, (cond, reading) in enumerate(CONDITIONS):
-        starts = sim.condition_starts(cond, n_max, p["seed"] + k, reading)
+    keys = [[k, name, j] for k in range(len(CONDITIONS)) for name in maps
+            for j in range(len(p["readings"]))]
+    starts_of = {}
+
+    def compute(key):
+        k, name, j = key
+        cond, reading = CONDITIONS[k]
+        if k not in starts_of:
+            starts_of.clear()
+            starts_of[k] = sim.condition_starts(cond, n_max, p["seed"] + k, reading)
+        starts, pol, r = starts_of[k], maps[name], p["readings"][j]
         t = THESIS_TABLE6_9[cond]
-        for name, pol in maps.items():
-            thesis = {"thesis_success_rate": t[0] if name == "uncompressed" else t[2],
-                      "thesis_mean_steps": t[1] if name == "uncompressed" else t[3]}
-            for r in p["readings"]:
-                noise = SensorNoise(p["position_mm"], p["theta_deg"], r["ball_rel"],
-                                    p["ball_phi_deg"])
-                base = {"condition": cond, "start_reading": reading, "map": name,
-                        "mode": r["mode"], "pose": r["pose"],
-                        "persistence": r.get("persistence", 0.0), "ball_error": r["ball_error"],
-                        "ball_rel": r["ball_rel"], **thesis}
-                t0 = time.perf_counter()
-                if r["mode"] == "strict":
-                    tr = sim.run(pol, grid, starts, p["max_steps"], noise=noise,
-                                 seed=p["seed"] + k, terminal=terminal)
-                    rows += _rows(tr.success, tr.steps, None, n_list, base)
-                else:
-                    loc = None
-                    if r["pose"] == "mcl":
-                        loc = (model, landmarks, camera, settings_for(cfg, r["variant"]))
-                        base["pose"] = f"mcl_{r['variant']}"
-                    tr = bp.run(pol, grid, starts, p["max_steps"], noise,
-                                r.get("persistence", 0.0), r["ball_error"], loc, proto,
-                                seed=p["seed"] + k, terminal=terminal)
-                    rows += _rows(tr.success, tr.steps, tr.reason, n_list, base)
-                log.info("%s %s %s %s: %.3f (%.1f s)", cond, reading, name, base["pose"],
-                         rows[-1]["success_rate"], time.perf_counter() - t0)
-    df = pd.DataFrame(rows)
+        thesis = {"thesis_success_rate": t[0] if name == "uncompressed" else t[2],
+                  "thesis_mean_steps": t[1] if name == "uncompressed" else t[3]}
+        noise = SensorNoise(p["position_mm"], p["theta_deg"], r["ball_rel"], p["ball_phi_deg"])
+        base = {"condition": cond, "start_reading": reading, "map": name,
+                "mode": r["mode"], "pose": r["pose"],
+                "persistence": r.get("persistence", 0.0), "ball_error": r["ball_error"],
+                "ball_rel": r["ball_rel"], **thesis}
+        t0 = time.perf_counter()
+        if r["mode"] == "strict":
+            tr = sim.run(pol, grid, starts, p["max_steps"], noise=noise,
+                         seed=p["seed"] + k, terminal=terminal)
+            rows = _rows(tr.success, tr.steps, None, n_list, base)
+        else:
+            loc = None
+            if r["pose"] == "mcl":
+                loc = (model, landmarks, camera, settings_for(cfg, r["variant"]))
+                base["pose"] = f"mcl_{r['variant']}"
+            tr = bp.run(pol, grid, starts, p["max_steps"], noise,
+                        r.get("persistence", 0.0), r["ball_error"], loc, proto,
+                        seed=p["seed"] + k, terminal=terminal)
+            rows = _rows(tr.success, tr.steps, tr.reason, n_list, base)
+        log.info("%s %s %s %s: %.3f (%.1f s)", cond, reading, name, base["pose"],
+                 rows[-1]["success_rate"], time.perf_counter() - t0)
+        return {"rows": rows}, {}
+
+    fp = fingerprint(cfg=cfg, tables=store.read_attrs(tables_path),
+                     vi=store.read_attrs(vi_path), chosen=chosen, n_parts=n_parts, code=code)
+    done, _, ckpt = resumable_steps(csv_path, fp, keys, compute)
+    df = pd.DataFrame([row for d in done for row in d["rows"]])
     df["vq_blocking"], df["vq_n_codewords"] = chosen["blocking"], chosen["n_codewords"]
     df["vq_source"] = "chosen.json" if p["vq_map"] == "chosen" else "config"
     df.to_csv(csv_path, index=False, float_format="%.6g")
     _fig6_18(grid, terminal, maps, p, proto, fig_png)
+    ckpt.clear()
     return df
 
 

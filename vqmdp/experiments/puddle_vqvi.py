@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from .. import store
+from ..checkpoint import Checkpoint, fingerprint
 from ..mdp.stored import load_mdp
 from ..sim import puddle as sim
 from ..vq.vqmap import VQMap
@@ -20,16 +21,47 @@ from .puddle_vq import horizontal_rows, load_vqmaps
 log = logging.getLogger(__name__)
 
 
-def vq_value_iterate(mdp_path, vi_path, vq_path, path, max_sweeps: int, theta: float):
-    """Both algorithms of Sec. 4.1.2 on every VQ map of a store, clustering kept."""
+def vq_value_iterate(mdp_path, vi_path, vq_path, path, max_sweeps: int, theta: float,
+                     code: str = "", checkpoint_every_seconds: float | None = 60.0):
+    """Both algorithms of Sec. 4.1.2 on every VQ map of a store, clustering kept.
+
+    Checkpointed beside ``path`` (the maps done, and the sweeps of the one in progress) at
+    most every ``checkpoint_every_seconds``, and resumed after a kill with the numbers of a
+    run never stopped; a checkpoint of other inputs, parameters or ``code`` is discarded.
+    """
     model = load_mdp(mdp_path)
     _, V, _, _ = load_solution(vi_path)
     attrs = store.read_attrs(vq_path)
-    arrays, rows = {}, []
+    ckpt = Checkpoint(path, fingerprint(mdp=store.read_attrs(mdp_path),
+                                        vi=store.read_attrs(vi_path), vq=attrs,
+                                        max_sweeps=max_sweeps, theta=theta, code=code),
+                      every_seconds=checkpoint_every_seconds)
+    saved = ckpt.load()
+    arrays, rows, current, resume, steps = {}, [], None, None, 0
+    if saved is not None:
+        saved_arrays, progress = saved
+        arrays = {k: v for k, v in saved_arrays.items() if k.startswith("codebook_")}
+        rows, current, steps = list(progress["rows"]), progress.get("current"), progress["step"]
+        resume = {k.removeprefix("current_"): v for k, v in saved_arrays.items()
+                  if k.startswith("current_")}
+        log.info("resuming with %d maps done%s", len(rows), "" if current is None else
+                 f", N_c={current[0]} {current[1]} after sweep {len(resume['residuals'])}")
+    done = {(r["n_codewords"], r["method"]) for r in rows}
     for c, vqmap in load_vqmaps(vq_path).items():
         for method in METHODS:
+            if (c, method) in done:
+                continue
+
+            def save_sweep(sweep, state, c=c, method=method):
+                nonlocal steps
+                steps += 1
+                ckpt.maybe_save(steps, lambda: {**arrays, **{f"current_{k}": v for k, v in
+                                                            state().items()}},
+                                {"rows": rows, "current": [c, method]})
+
             res = vq_value_iteration(model, vqmap, V0=V, method=method, theta=theta,
-                                     max_sweeps=max_sweeps)
+                                     max_sweeps=max_sweeps, callback=save_sweep,
+                                     resume=resume if current == [c, method] else None)
             arrays[f"codebook_{method}_{c}"] = res.vqmap.codebook.astype(np.uint8)
             rows.append({"n_codewords": c, "method": method, "sweeps": res.sweeps,
                          "converged": bool(res.converged),
@@ -39,6 +71,7 @@ def vq_value_iterate(mdp_path, vi_path, vq_path, path, max_sweeps: int, theta: f
         __name__, kind="vq_value_iteration", task="puddle", n=attrs["n"],
         measure=attrs["measure"], blocking=attrs["blocking"], n_actions=attrs["n_actions"],
         n_codewords=attrs["n_codewords"], max_sweeps=max_sweeps, theta=theta, summary=rows))
+    ckpt.clear()
     return rows
 
 

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, store
-from ..checkpoint import fingerprint
+from ..checkpoint import fingerprint, resumable_steps
 from ..grid import Grid
 from ..mdp.stored import load_mdp, save_mdp
 from ..samap import StateActionMap
@@ -184,40 +184,53 @@ def _evaluate_policy(task, mdp, policy, episodes, seed):
     return out
 
 
-def evaluate(mdp_path, vi_path, vq_paths, path, episodes: int, seed: int) -> pd.DataFrame:
-    """The random policy, the uncompressed map and every VQ map, one row each."""
+def evaluate(mdp_path, vi_path, vq_paths, path, episodes: int, seed: int,
+             code: str = "") -> pd.DataFrame:
+    """The random policy, the uncompressed map and every VQ map, one row each. Each map's
+    row is saved as it is done (a Gymnasium task's thousand episodes per map take seconds to
+    minutes), so a rerun after a kill evaluates only the maps still missing."""
     mdp = load_mdp(mdp_path)
     _, policy, _, attrs = load_solution(vi_path)
     task = load_task(attrs["spec"], attrs["task"])
     plain_bits = int(attrs["size_bits"])
-    rows = []
-    if (task.info or {}).get("gym"):
-        rows.append({"kind": "random", "size_bits": 0,
-                     **sim_gym.evaluate_random(task.info["gym"], episodes, seed)})
-    elif task.step is not None or task.simulate is not None:
-        rows.append({"kind": "random", "size_bits": 0,
-                     **sim_task.evaluate_random(task, episodes, seed)})
-    rows.append({"kind": "uncompressed", "size_bits": plain_bits, "n_states": mdp.n_states,
-                 **_evaluate_policy(task, mdp, policy, episodes, seed)})
-    log.info("uncompressed: %s", rows[-1])
-    for p in vq_paths:
-        a = store.read_attrs(p)
-        summary = {r["n_codewords"]: r for r in a["summary"]}
-        for c, vqmap in load_vqmaps(p).items():
-            s = summary[c]
-            row = {"kind": "vq", "blocking": s["blocking"], "measure": a["measure"],
-                   "n_codewords": c, "size_bits": s["size_bits"],
-                   "dlvq_size_bits": s["dlvq_size_bits"], "n_elements": s["n_elements"],
-                   "normalised_entropy": s["normalised_entropy"],
-                   **_evaluate_policy(task, mdp, vqmap.to_policy(), episodes, seed)}
-            rows.append(row)
-            log.info("%s N_c=%d: %s", s["blocking"], c, row)
+    simulated = bool((task.info or {}).get("gym")) or task.step is not None \
+        or task.simulate is not None
+    vq = {str(p): (store.read_attrs(p), load_vqmaps(p)) for p in vq_paths}
+    keys = ([["random"]] if simulated else []) + [["uncompressed"]] + [
+        ["vq", p, int(c)] for p, (_, maps) in vq.items() for c in maps]
+
+    def compute(key):
+        if key[0] == "random":
+            run = (sim_gym.evaluate_random(task.info["gym"], episodes, seed)
+                   if (task.info or {}).get("gym") else
+                   sim_task.evaluate_random(task, episodes, seed))
+            return {"kind": "random", "size_bits": 0, **run}, {}
+        if key[0] == "uncompressed":
+            row = {"kind": "uncompressed", "size_bits": plain_bits, "n_states": mdp.n_states,
+                   **_evaluate_policy(task, mdp, policy, episodes, seed)}
+            log.info("uncompressed: %s", row)
+            return row, {}
+        a, maps = vq[key[1]]
+        c = key[2]
+        s = {r["n_codewords"]: r for r in a["summary"]}[c]
+        row = {"kind": "vq", "blocking": s["blocking"], "measure": a["measure"],
+               "n_codewords": c, "size_bits": s["size_bits"],
+               "dlvq_size_bits": s["dlvq_size_bits"], "n_elements": s["n_elements"],
+               "normalised_entropy": s["normalised_entropy"],
+               **_evaluate_policy(task, mdp, maps[c].to_policy(), episodes, seed)}
+        log.info("%s N_c=%d: %s", s["blocking"], c, row)
+        return row, {}
+
+    fp = fingerprint(vi=attrs.get("created"), vq=[a.get("created") for a, _ in vq.values()],
+                     keys=keys, episodes=episodes, seed=seed, code=code)
+    rows, _, ckpt = resumable_steps(path, fp, keys, compute)
     df = pd.DataFrame(rows)
     df["compression_ratio"] = df["size_bits"] / plain_bits
     if "dlvq_size_bits" in df:
         df["dlvq_compression_ratio"] = df["dlvq_size_bits"] / plain_bits
     df.insert(0, "task", task.name)
     df.to_csv(path, index=False, float_format="%.6g")
+    ckpt.clear()
     return df
 
 

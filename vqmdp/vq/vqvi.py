@@ -209,17 +209,24 @@ def _best_codebook(mdp, vqmap, candidates, V, theta, evaluation_sweeps, max_eval
 
 def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
                        theta: float = 1e-6, max_sweeps: int = 200,
-                       evaluation_sweeps: int = 1000, max_evaluations: int = 4) -> VQVIResult:
+                       evaluation_sweeps: int = 1000, max_evaluations: int = 4,
+                       resume: dict | None = None, callback=None) -> VQVIResult:
     """Fig. 4.4 (``free``) or Fig. 4.5 (``monotone``) on ``vqmap``, clustering fixed.
 
     ``V0`` is where ``free`` starts (the uncompressed map's V*, line 1 of Fig. 4.4); without
     it, and always for ``monotone``, the VQ map's own values are computed first.
+
+    ``callback(sweep, state)`` is called after every sweep; ``state()`` gives the arrays a
+    checkpoint needs, and passing them back as ``resume`` continues after that sweep with the
+    same numbers as a run never stopped (``experiments.puddle_vqvi`` saves them).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if vqmap.n_states != mdp.n_states or vqmap.n_actions != mdp.n_actions:
         raise ValueError("the VQ map and the MDP differ in states or actions")
-    if method == "monotone" or V0 is None:
+    if resume is not None:
+        V = np.array(resume["V"], dtype=np.float64, copy=True)
+    elif method == "monotone" or V0 is None:
         V = _map_values(mdp, vqmap.to_policy(), V0, theta, evaluation_sweeps)
     else:
         V = np.array(V0, dtype=np.float64, copy=True)
@@ -243,7 +250,22 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
     # (V during the sweeps mixes old and new actions, so its sum is not any map's value)
     seen = {codebook.tobytes(): (0, codebook.copy())}
     converged = False
-    for sweep in range(1, max_sweeps + 1):
+    if resume is not None:
+        codebook = np.array(resume["codebook"], dtype=codebook.dtype, copy=True)
+        residuals, sums = [float(r) for r in resume["residuals"]], [float(x) for x in resume["sums"]]
+        seen = {cb.tobytes(): (int(sw), cb.copy()) for sw, cb in
+                zip(resume["seen_sweeps"], np.asarray(resume["seen_codebooks"], dtype=codebook.dtype))}
+        converged = bool(residuals) and residuals[-1] < theta
+
+    def state():
+        return {"V": V, "codebook": codebook, "residuals": np.array(residuals, dtype=np.float64),
+                "sums": np.array(sums, dtype=np.float64),
+                "seen_sweeps": np.array([sw for sw, _ in seen.values()], dtype=np.int64),
+                "seen_codebooks": np.stack([cb for _, cb in seen.values()])}
+
+    for sweep in range(len(residuals) + 1, max_sweeps + 1):
+        if converged:
+            break
         # H afresh each sweep, so the incremental updates do not accumulate rounding
         H = x_convolved(mdp, V) if separable else np.zeros((1, 1, 1))
         delta = _sweep(V, H, codebook, group_ptr, group_states, method == "monotone", separable,
@@ -253,9 +275,9 @@ def vq_value_iteration(mdp, vqmap: VQMap, V0=None, method: str = "monotone",
         if method == "free":
             seen.pop(codebook.tobytes(), None)        # keep the latest sweep of a repeat
             seen[codebook.tobytes()] = (sweep, codebook.copy())
-        if delta < theta:
-            converged = True
-            break
+        converged = delta < theta
+        if callback is not None:
+            callback(sweep, state)
     if method == "monotone":
         kept_sweep, kept_codebook, kept_V = len(residuals), codebook, V
     else:

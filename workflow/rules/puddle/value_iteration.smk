@@ -32,6 +32,7 @@ if VQVI:
         params:
             max_sweeps=VQVI["max_sweeps"],
             theta=VQVI["theta"],
+            checkpoint_every_seconds=VQ.get("checkpoint_every_seconds", 60),
             code=code_hash("vqmdp.experiments.puddle_vqvi"),
         threads: 2
         resources:
