@@ -26,6 +26,16 @@ def _module_file(name: str) -> Path | None:
 
 
 def _imports(name: str, path: Path) -> set[str]:
+    """The vqmdp modules ``name`` imports. A workflow asks for the closures of dozens of
+    rules, which share most modules: each file is read once per version (its path, size and
+    mtime), not once per rule (that made a Snakefile's parse 10 s of CPU)."""
+    st = path.stat()
+    return set(_imports_of_version(name, str(path), st.st_size, st.st_mtime_ns))
+
+
+@lru_cache(maxsize=None)
+def _imports_of_version(name: str, path: str, _size: int, _mtime_ns: int) -> frozenset[str]:
+    path = Path(path)
     tree = ast.parse(path.read_text(encoding="utf-8"))
     is_pkg = path.name == "__init__.py"
     package = name if is_pkg else name.rpartition(".")[0]
@@ -42,7 +52,7 @@ def _imports(name: str, path: Path) -> set[str]:
                 continue
             found.add(base)
             found.update(f"{base}.{a.name}" for a in node.names)
-    return {m for m in found if _module_file(m) is not None}
+    return frozenset(m for m in found if _module_file(m) is not None)
 
 
 def module_closure(*names: str) -> list[str]:
