@@ -152,11 +152,24 @@ def test_fixed_point_is_the_same_for_gauss_seidel_and_jacobi_sweeps(model):
     assert finite.sum() > grid.n_states // 2 and (V_gs == 0).sum() == (codes == ts.FINAL_CODE).sum()
 
 
-def test_a_zero_cost_reverse_cycle_stays_saturated_from_above_and_not_from_zero(model):
+# a 4 x 3 field, otherwise the coarse grid (32,400 states, 3 final pose cells): room for the
+# cycle below at less than half the coarse grid's sweeps
+SMALL = ts.ScoringGrid(n_x=4, n_y=3, n_theta=5, r_edges=(150.0, 250.0, 950.0, 3150.0),
+                       phi_edges=(-95.0, -35.0, 35.0, 95.0))
+
+
+@pytest.fixture(scope="module")
+def small_arrays():
+    arrays, _ = es.table_arrays(SMALL, 4000, 2000, 0.01, 0, 100)
+    assert arrays["final5"].any()
+    return arrays
+
+
+def test_a_zero_cost_reverse_cycle_stays_saturated_from_above_and_not_from_zero(small_arrays):
     """Two relative configurations whose P_rev rows lead into each other (Fig. 6.28): from
     saturated values the cycle, with no action out of it, keeps 655.35 steps; sweeps from 0
     would leave it at 0, as if it scored."""
-    grid, arrays, _ = model
+    grid, arrays = SMALL, small_arrays
     nx, ny, nt, nr, nph = grid.shape5
     # Robot1 at (2, 1, theta 2), Robot2 at (3, 1, theta 2), ball in (r 2, phi 2); swapped:
     # Robot1 (3, 1, 2), Robot2 (2, 1, 2), ball (r 2, phi 0)
