@@ -30,11 +30,14 @@ def full():
 
 
 def test_shipped_configs_pass():
-    for path in ("config.yaml", "config/test.yaml", "config/full.yaml"):
+    # a user's own task is named by its own config (examples/user_task/config.yaml), so that
+    # the default config names no file of the source tree; the test config runs the example
+    on_demand = {"config.yaml": {"gym"}, "config/test.yaml": {"gym", "tasks"},
+                 "config/full.yaml": set()}
+    for path, extra in on_demand.items():
         cfg = load_config(ROOT / path)
         assert set(cfg) == {"puddle", "acrobot", "ball", "scoring", "goalkeeper",
-                            "localisation"} | ({"gym", "tasks"} if path != "config/full.yaml"
-                                               else set())
+                            "localisation"} | extra
         assert {"vq", "baselines"} <= set(cfg["puddle"])            # the puddle world's own
         assert set(cfg["puddle"]["vq"]["maps"]) <= set(cfg["puddle"]["n"])
         assert cfg["puddle"]["figures"]["trajectory_n"] in cfg["puddle"]["n"]
