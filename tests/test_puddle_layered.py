@@ -420,3 +420,31 @@ def test_dlvq_on_hand_built_inputs(tmp_path, model10, vi10):
     assert [r["n_codewords"] for r in attrs["summary"]] == [1, 2, 3, 4]
     back = pd.read_csv(tmp_path / "dlvq.csv")
     assert_array_equal(back["dlvq_size_bits"], df["dlvq_size_bits"])
+
+
+def test_vqvi_evaluation_runs_each_distinct_map_once(tmp_path, model10, vi10, monkeypatch):
+    """Fig. 4.6's rows: each (N_c, method) map run from the starts, as sim.evaluate runs it;
+    a codebook both algorithms end on is run once (the same map, starts and seed)."""
+    res = vi10[0]
+    mdp_path, vi_path = tmp_path / "mdp.zarr", tmp_path / "vi.zarr"
+    save_mdp(mdp_path, model10)
+    store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
+                                "terminal": model10.terminal}, {"n": 10})
+    puddle_vq.distortions(mdp_path, vi_path, tmp_path / "d.zarr", "state_value", 10, 1)
+    puddle_vq.cluster(tmp_path / "d.zarr", tmp_path / "vq.zarr", [1, 2, 3, 4, 6], 20)
+    puddle_vqvi.vq_value_iterate(mdp_path, vi_path, tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
+                                 max_sweeps=20, theta=1e-6)
+    real, calls = sim.evaluate, []
+    monkeypatch.setattr(sim, "evaluate", lambda *a, **k: calls.append(1) or real(*a, **k))
+    df = puddle_vqvi.evaluate_vqvi(tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
+                                   tmp_path / "ev.csv", starts_per_axis=40, seed=3, max_steps=300)
+    before = puddle_vq.load_vqmaps(tmp_path / "vq.zarr")
+    codebooks = {(c, m): store.read_array(tmp_path / "vqvi.zarr", f"codebook_{m}_{c}")
+                 for c in before for m in METHODS}
+    assert len(calls) == len({(c, cb.tobytes()) for (c, _), cb in codebooks.items()})
+    assert len(df) == 2 * len(before)
+    for _, row in df.iterrows():
+        c, m = int(row["n_codewords"]), row["method"]
+        vqmap = VQMap(before[c].omega, codebooks[(c, m)], before[c].blocking, 4)
+        ev = real(vqmap.to_policy(), 10, sim.start_points(40), seed=3, max_steps=300).summary()
+        assert row["minus_J_steps"] == ev["minus_J_steps"] and row["capped_runs"] == ev["capped_runs"]

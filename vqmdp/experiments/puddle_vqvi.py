@@ -83,11 +83,17 @@ def evaluate_vqvi(vq_path, vqvi_path, path, starts_per_axis: int, seed: int,
     starts = sim.start_points(starts_per_axis)
     before = load_vqmaps(vq_path)
     summary = {(r["n_codewords"], r["method"]): r for r in attrs["summary"]}
-    rows = []
+    rows, runs = [], {}
     for (c, method), info in summary.items():
         vqmap = VQMap(before[c].omega, store.read_array(vqvi_path, f"codebook_{method}_{c}"),
                       before[c].blocking, before[c].n_actions)
-        ev = sim.evaluate(vqmap.to_policy(), n, starts, seed=seed, max_steps=max_steps).summary()
+        # both algorithms often end on the same codebook (at n = 20: N_c = 4, 5, 6); the same
+        # map from the same starts and seed runs the same, so it is run once
+        key = (c, vqmap.codebook.tobytes())
+        if key not in runs:
+            runs[key] = sim.evaluate(vqmap.to_policy(), n, starts, seed=seed,
+                                     max_steps=max_steps).summary()
+        ev = runs[key]
         rows.append({"N": n * n, "n_codewords": c, "method": method, "size_bits": vqmap.size_bits,
                      "sweeps": info["sweeps"], "converged": info["converged"],
                      "minus_J_steps": ev["minus_J_steps"], "minus_J_stderr": ev["minus_J_stderr"],
