@@ -1,5 +1,5 @@
 # Default experiment: the puddle world of thesis ch. 2-4 at every N of Fig. 2.9-2.13.
-# About 8 minutes on 2 cores. Other configs live in config/ (config/chapter4.yaml: the rest of ch. 4).
+# Its measured time: README, Quick start. Other configs live in config/ (config/chapter4.yaml: the rest of ch. 4).
 puddle:
   n: [10, 20, 40, 100, 200, 400]      # cells per axis: N = n^2
   transitions:
