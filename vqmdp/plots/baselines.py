@@ -198,6 +198,7 @@ PEER_STYLE = {
     "dlvq_map": ("s", "C2", "DLVQ maps"),
     "binary_tree": ("x", "C3", "binary trees (Sec. 3.6.2)"),
     "decision_tree": ("+", "C4", "CART trees, VIPER weights"),
+    "kdtree": ("*", "C1", "k-d trees pruned for the distortion (ours)"),
     "kmeans_vq": ("v", "C5", "k-means one-hot VQ maps"),
     "plain_value_function": ("P", "C7", "value functions"),
     "interpolation_value_function": ("P", "C8", "interpolated value functions"),

@@ -234,9 +234,33 @@ if BASELINES:
         script:
             "../../scripts/puddle_peers.py"
 
+    rule puddle_kdtree:
+        input:
+            vi=map_store("{n}", "vi.zarr"),
+            distortion=horizontal_state_value("{n}", "distortion.zarr"),
+            kernels=rules.compile_kernels.output,
+        output:
+            store=directory(baseline_store("kdtree", "{n}", "zarr")),
+            csv=baseline_store("kdtree", "{n}", "csv"),
+        params:
+            max_leaf_nodes=PEERS["max_leaf_nodes"],
+            evaluation=PUDDLE["evaluation"],
+            code=code_hash("vqmdp.experiments.puddle_kdtree"),
+        threads: 1
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
+        log:
+            logfile("puddle/baselines/kdtree/n~{n}/kdtree"),
+        benchmark:
+            benchfile("puddle/baselines/kdtree/n~{n}/kdtree")
+        script:
+            "../../scripts/puddle_kdtree.py"
+
     rule puddle_peers_compare:
         input:
             peers=[baseline_store("peers", n, "csv") for n in PEERS["maps"]],
+            kdtree=[baseline_store("kdtree", n, "csv") for n in PEERS["maps"]],
             trees=f"{PUDDLE_DIR}/fig3_17.csv",
             value_functions=f"{PUDDLE_DIR}/fig2_18.csv",
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
@@ -248,7 +272,8 @@ if BASELINES:
             png=reported(f"{PUDDLE_DIR}/peers.png", "Beyond the thesis: peers"),
         params:
             targets=BASELINES["targets_minus_J_steps"],
-            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines"),
+            code=code_hash("vqmdp.experiments.puddle_baselines", "vqmdp.plots.baselines",
+                           "vqmdp.experiments.puddle_kdtree"),
         threads: 1
         resources:
             mem_mb=JOB_MB,
