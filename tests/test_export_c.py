@@ -349,3 +349,68 @@ def test_a_user_task_map_reads_the_same_in_c_as_the_task_reads_its_cells(tmp_pat
     np.testing.assert_array_equal(rows[inside, 0], index[inside])
     np.testing.assert_array_equal(rows[inside, 1], mirrored[inside])
     assert inside.all() and rows[:, 1].any()          # clipped: no point is outside
+
+
+# ----------------------------------------------------------------------------- k-d trees
+@pytest.fixture(scope="module")
+def puddle_trees(puddle_maps):
+    """The N = 20^2 map's k-d tree pruned for the distortion (ours, 12 leaves), its CART
+    k-d tree (VIPER weights) and the peers' CART tree of the same fit."""
+    from vqmdp import kdtree
+    from vqmdp.baselines import peers
+
+    maps, n = puddle_maps
+    model = puddle.build_model(n)
+    res = dp.value_iteration(model, theta=1e-6)
+    d = vqd.state_value_distortion(model, res.V, res.policy)
+    w = peers.regret_weights(d)
+    return {"ours": kdtree.grow(d, (n, n), res.policy).tree(12),
+            "cart": kdtree.cart(res.policy, (n, n), 4, w, max_leaf_nodes=12),
+            "peer": peers.decision_tree_policy(res.policy, n, 4, w, max_leaf_nodes=12)}, n
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+@pytest.mark.parametrize("kind", ["ours", "cart"])
+def test_puddle_kdtrees_read_the_same_in_c(tmp_path, puddle_trees, cc, kind):
+    trees, n = puddle_trees
+    t = trees[kind]
+    assert t.n_nodes > 3 and len(np.unique(t.to_policy())) > 1
+    q = ex.puddle_quantiser(n)
+    points, rows = check(tmp_path, t, q, f"kd_{kind}", compiler(cc))
+    np.testing.assert_array_equal(rows[:, 2], t.lookup(rows[:, 0]))
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+def test_the_cart_peer_exports_with_its_own_size(tmp_path, puddle_trees, cc):
+    trees, n = puddle_trees
+    peer = trees["peer"]
+    exp, actions, _ = run_export(tmp_path, peer, ex.puddle_quantiser(n), "peer", compiler(cc),
+                                 np.zeros((1, 2), dtype=np.float32))
+    np.testing.assert_array_equal(actions, peer.to_policy())                # every cell
+    assert exp.size_bits == peer.size_bits and exp.data_bytes == -(-peer.size_bits // 8)
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+def test_kdtrees_on_a_mirrored_4d_grid_and_as_slabs_read_the_same_in_c(tmp_path, acrobot_map, cc):
+    """Ours on the Acrobot's 4-D stored grid (2 axis bits), and a partitioned map whose slabs
+    are k-d trees of their own shape."""
+    from vqmdp import kdtree
+
+    g, vq = acrobot_map
+    q = ex.acrobot_quantiser(g)
+    rng = np.random.default_rng(1)
+    d = rng.random((vq.n_states, len(TORQUES)))        # a map intricate along every axis
+    policy = np.argmin(d, axis=1)
+    t = kdtree.grow(d, q.stored_shape, policy).tree(40)
+    assert t.axis_bits == 2 and len(np.unique(t.axis)) > 1
+    check(tmp_path, t, q, "kd4", compiler(cc))
+    from vqmdp.vq.partition import Partition
+
+    partition = Partition(q.stored_shape, 1, (5,))
+    slabs = []
+    for j, (lo, hi) in enumerate([(0, 5), (5, q.stored_shape[1])]):
+        sub = policy.reshape(q.stored_shape)[:, lo:hi]
+        ds = d.reshape(q.stored_shape + (len(TORQUES),))[:, lo:hi].reshape(-1, len(TORQUES))
+        slabs.append(kdtree.grow(ds, sub.shape, sub.ravel()).tree(10 + 10 * j))
+    part = PartitionedMap(partition, slabs)
+    check(tmp_path, part, q, "kdpart", compiler(cc))

@@ -32,7 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .baselines.peers import LearnedTreePolicy
 from .grid import Axis, Grid
+from .kdtree import KDTreeMap, from_learned
 from .samap import StateActionMap, bits_per_action
 from .tasks import acrobot_grid as ag
 from .tasks import puddle
@@ -144,8 +146,10 @@ def as_table(samap):
         return PlainTable(samap.actions, samap.n_actions)
     if isinstance(samap, VQMap):
         return from_vqmap(samap)
-    if isinstance(samap, (PlainTable, QuantisedTable)):
+    if isinstance(samap, (PlainTable, QuantisedTable, KDTreeMap)):
         return samap
+    if isinstance(samap, LearnedTreePolicy):      # the puddle CART peer: the same bits
+        return from_learned(samap)
     if isinstance(samap, PartitionedMap):
         return PartitionedMap(samap.partition, [as_table(s) for s in samap.submaps])
     raise TypeError(f"cannot export a {type(samap).__name__}")
@@ -157,6 +161,8 @@ def map_bits(samap) -> np.ndarray:
     if isinstance(node, PartitionedMap):
         parts = [map_bits(s) for s in node.submaps]
         return np.concatenate(parts) if parts else np.zeros(0, dtype=np.uint8)
+    if isinstance(node, KDTreeMap):
+        return node.to_bits()
     return to_bits(node)
 
 
@@ -164,6 +170,8 @@ def n_actions_of(samap) -> int:
     node = as_table(samap)
     if isinstance(node, PartitionedMap):
         return max(n_actions_of(s) for s in node.submaps)
+    if isinstance(node, KDTreeMap):
+        return node.n_actions
     return int(node.n_symbols)
 
 
@@ -248,11 +256,47 @@ class _Writer:
             body = "\n".join(lines)
             doc = (f"pi_kappa(i)(iota(i)): {part.n_parts} slabs of axis {part.axis} of "
                    f"{part.shape}")
+        elif isinstance(node, KDTreeMap):
+            body, doc = self._kdtree(node, name)
+            self.offset += node.size_bits
         else:
             raise TypeError(f"cannot export a {type(node).__name__}")
         self.functions[slot] = (f"/* {doc} */\nstatic uint32_t {name}(uint32_t i)\n{{\n"
                                 f"{body}\n}}\n")
         return name
+
+
+    def _kdtree(self, node: KDTreeMap, name: str):
+        """Descend the records from node 0 (``kdtree``): axis, cut, far and near fields."""
+        ab, tb, w, M = node.axis_bits, node.cut_bits, node.field_bits, node.n_actions
+        if max(ab, tb, w) > MAX_FIELD_BITS:
+            raise ValueError(f"a k-d tree field of {max(ab, tb, w)} bits; the reader takes at "
+                             f"most {MAX_FIELD_BITS}")
+        shape = node.shape
+        st = strides(shape)
+        T, f = self.pos_type, f"{self.prefix}_field"
+        coords = []
+        for k, (stride, n) in enumerate(zip(st, shape)):
+            c = f"i / {stride}u" if stride > 1 else "i"
+            if stride * n < node.n_states:
+                c = f"({c}) % {n}u"
+            coords.append(c)
+        if ab:
+            pick = "\n".join(f"        {'if' if k == 0 else 'else if'} (ax == {k}u) c = {cc};"
+                               for k, cc in enumerate(coords[:-1]))
+            pick = (f"        uint32_t ax = {f}(pos, {ab}u);\n{pick}\n"
+                    f"        else c = {coords[-1]};")
+        else:
+            pick = f"        c = {coords[0]};"
+        body = (f"    uint32_t node = 0u;\n    for (;;) {{\n"
+                f"        {T} pos = ({T}){self.offset}u + ({T})node * {node.record_bits}u;\n"
+                f"        uint32_t c, t, v;\n{pick}\n"
+                f"        t = {f}(pos + {ab}u, {tb}u);\n"
+                f"        v = {f}(pos + {ab + tb}u + (c >= t ? 0u : {w}u), {w}u);\n"
+                f"        if (v < {M}u) return v;\n        node = v - {M}u;\n    }}")
+        doc = (f"k-d tree of {node.n_nodes} records ({ab} + {tb} + 2 x {w} bit) over "
+               f"{shape}, from bit {self.offset}; far side (index >= cut) first")
+        return body, doc
 
 
 def _c_array(name: str, ctype: str, values, per_line: int = 12) -> str:
