@@ -121,12 +121,15 @@ def test_budget_mode_finds_a_map_that_fits_and_saves_its_front(tmp_path):
                            "--top-blockings", "4"], capture_output=True, text=True,
                           cwd=ROOT, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    summary = json.loads((out / "budget.json").read_text())
-    assert summary["best"]["size_bits"] <= 120
-    front = pd.read_csv(out / "pareto.csv")
-    assert front["size_bits"].is_monotonic_increasing
-    assert front["minus_J"].is_monotonic_decreasing
-    assert (out / "pareto.png").is_file() and (out / "chosen.zarr").is_dir()
+    summary = json.loads((out / "answer.json").read_text())
+    assert summary["chosen"]["size_bits"] <= 120
+    assert set(summary["runners_up"]) | {summary["chosen"]["kind"]} | set(summary["missing"]) \
+        == {"plain", "vq", "vq_vi", "dlvq", "partitioned", "cart", "kdtree", "kdtree_vi"}
+    fronts = pd.read_csv(out / "fronts.csv")
+    for _, front in fronts.groupby("kind"):
+        assert front["size_bits"].is_monotonic_increasing
+        assert front["minus_J"].is_monotonic_decreasing
+    assert (out / "fronts.png").is_file() and (out / "chosen.zarr").is_dir()
 
 
 needs_snakemake = pytest.mark.skipif(shutil.which("snakemake") is None,

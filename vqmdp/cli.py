@@ -133,25 +133,39 @@ def _export(args) -> int:
 
 
 def _compress(args) -> int:
-    from .experiments.budget import DEFAULT_N_CODEWORDS, compress_to_budget
+    from .experiments import mapsearch
+    from .experiments.budget import DEFAULT_N_CODEWORDS
 
     grid = ([int(c) for c in args.n_codewords.split(",")] if args.n_codewords
             else DEFAULT_N_CODEWORDS)
-    out = compress_to_budget(args.store, args.budget, args.out, n_codewords=grid,
-                             top_blockings=args.top_blockings, full=args.full,
-                             lloyd_max_iterations=args.lloyd_max_iterations,
+    kinds = mapsearch.KINDS if args.kinds == "all" else tuple(args.kinds.split(","))
+    leaves = ([int(c) for c in args.leaf_counts.split(",")] if args.leaf_counts
+              else mapsearch.DEFAULT_LEAF_COUNTS)
+    out = mapsearch.compress(args.store, args.out, budget=args.budget, max_loss=args.max_loss,
+                             target_return=args.target_return, kinds=kinds, n_codewords=grid,
+                             leaf_counts=leaves, top_blockings=args.top_blockings,
+                             full=args.full, lloyd_max_iterations=args.lloyd_max_iterations,
                              vqvi_sweeps=args.vqvi_sweeps)
-    best, cost = out["best"], out["cost"]
-    print(f"budget: {out['budget_bits']:,} bit; uncompressed map {out['plain_size_bits']:,} bit, "
-          f"-J = {out['plain_minus_J']:.4f}")
-    if best is None:
-        print("no map fits the budget")
+    print(f"uncompressed map {out['plain_size_bits']:,} bit, -J = {out['plain_minus_J']:.4f}")
+    if out["mode"] == "budget":
+        print(f"budget: {int(out['limit']):,} bit")
     else:
-        print(f"best: blocking {best['widths']}, N_c = {best['n_codewords']}, "
-              f"{best['size_bits']:,} bit as {best['form']}, -J = {best['minus_J']:.4f}")
-    print(f"cost: {cost['lloyd_runs']} Lloyd runs on {cost['blockings_searched']} of "
-          f"{cost['blockings_possible']} blockings, {cost['seconds']:.1f} s")
-    print(f"wrote {args.out}/budget.json, pareto.csv, pareto.png, tried.csv, chosen.zarr")
+        print(f"target: -J <= {out['threshold_minus_J']:.4f}")
+    best = out["chosen"]
+    if best is None:
+        print("no map of " + ", ".join(kinds) + " meets it")
+    else:
+        print(f"chosen: {best['kind']} {best['params']}, {best['size_bits']:,} bit, "
+              f"-J = {best['minus_J']:.4f}")
+        for kind, r in out["runners_up"].items():
+            print(f"  runner-up {kind}: {r['params']}, {r['size_bits']:,} bit, "
+                  f"-J = {r['minus_J']:.4f}")
+        for kind in out["missing"]:
+            print(f"  {kind}: none meets it")
+    cost = out["cost"]
+    print(f"cost: {cost['evaluations']} maps evaluated on {cost['blockings_searched']} "
+          f"blockings, {cost['seconds']:.1f} s")
+    print(f"wrote {args.out}/answer.json, fronts.csv, fronts.png, tried.csv, chosen.zarr")
     return 0 if best is not None else 1
 
 
@@ -212,19 +226,29 @@ def main(argv=None) -> int:
     p.add_argument("--n-parts", type=int, default=3,
                    help="partitions of the ball task's chosen map (ball.vq.n_parts)")
     p.set_defaults(func=_export)
-    p = sub.add_parser("compress", help="the best VQ map of a solved task under a bit budget")
+    p = sub.add_parser("compress", help="the best map of every kind under a bit budget, or "
+                                          "the smallest that meets a quality target")
     p.add_argument("store", help="a value-iteration store (vi.zarr) with its mdp.zarr beside it")
-    p.add_argument("--budget", type=int, required=True, help="the size limit [bit]")
+    mode = p.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--budget", type=int, help="the size limit [bit]")
+    mode.add_argument("--max-loss", type=float,
+                      help="the smallest map with -J at most this above the plain map's")
+    mode.add_argument("--target-return", type=float,
+                      help="the smallest map whose mean return (-(-J)) is at least this")
+    p.add_argument("--kinds", default="all",
+                   help="comma-separated map kinds, of plain, vq, vq_vi, dlvq, partitioned, "
+                        "cart, kdtree, kdtree_vi (default: all)")
+    p.add_argument("--leaf-counts", help="the trees' leaf counts, comma-separated")
     p.add_argument("--out", default="budget", help="folder for the results (default: budget)")
-    p.add_argument("--top-blockings", type=int, default=8,
+    p.add_argument("--top-blockings", type=int, default=4,
                    help="blockings searched, lowest normalised entropy (Eq. 4.4) first")
     p.add_argument("--n-codewords", help="the N_c grid, comma-separated")
     p.add_argument("--lloyd-max-iterations", type=int, default=50)
     p.add_argument("--vqvi-sweeps", type=int, default=20,
                    help="sweeps of VQ value iteration (Fig. 4.5) per map; 0: none")
     p.add_argument("--full", action="store_true",
-                   help="search every blocking and N_c (the grid search budget mode is checked "
-                        "against)")
+                   help="search every blocking and evaluate every candidate (the exhaustive "
+                        "search the default is checked against)")
     p.set_defaults(func=_compress)
     p = sub.add_parser("puddle", help="solve and evaluate one puddle-world map")
     p.add_argument("--n", type=int, default=40, help="cells per axis (N = n^2)")

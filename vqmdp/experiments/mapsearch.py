@@ -1,0 +1,336 @@
+"""Every map kind in one search: the best map under a bit budget, or the smallest map that
+meets a quality target (``vqmdp compress STORE --budget BITS | --max-loss L |
+--target-return R``).
+
+The kinds (``KINDS``), all random-access maps of the stored grid:
+
+- ``plain``: the uncompressed map (Eq. 2.2).
+- ``vq``: PNN + Lloyd VQ maps (Eq. 3.18) of the ``top_blockings`` blockings of least
+  normalised entropy (Eq. 4.4), each N_c of ``n_codewords``.
+- ``vq_vi``: each of them after VQ value iteration (Fig. 4.5, monotone; same size).
+- ``dlvq``: the VQ-VI map double-layered (Eq. 4.11; the same actions, its own size).
+- ``partitioned``: ``n_parts`` even slabs along each axis, each slab a VQ map over the best
+  blocking that divides it, one N_c for all slabs (Eq. 4.14).
+- ``cart``: the peer, CART with VIPER's regret weights (``kdtree.cart``), sized as a robot
+  stores it (``kdtree.KDTreeMap``: axis, cut and two fields a node).
+- ``kdtree``: ours, the tree of every cut the map needs pruned for the state-value
+  distortion (``kdtree.grow``), at every leaf count of ``leaf_counts``.
+- ``kdtree_vi``: the same with its leaves' actions re-chosen by VQ value iteration.
+
+Quality is -J on the model: minus the mean value of the map's own policy over the non-final
+cells (exact policy evaluation; a map that strands a cell scores inf). ``max_loss`` asks for
+-J <= -J(plain) + max_loss, ``target_return`` for mean return >= target (-J <= -target).
+
+The search builds each kind's candidates (cheap next to their evaluation), sorts them by size
+and evaluates them in that order: in quality mode each kind stops at its first map that meets
+the target, which is then exactly the smallest of that kind's candidates; in budget mode the
+``refine`` largest that fit are evaluated per kind. ``full=True`` is the exhaustive search it
+is checked against: every blocking, every candidate evaluated.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import dp, kdtree, store
+from ..samap import StateActionMap
+from ..vq import distortion as vqd
+from ..vq import multilayer
+from ..vq.blocking import Blocking
+from ..vq.lloyd import lloyd
+from ..vq.partition import Partition, PartitionedMap
+from ..vq.pnn import pnn
+from ..vq.vqmap import VQMap, vq_size_bits
+from ..vq.vqvi import vq_value_iteration
+from .budget import DEFAULT_N_CODEWORDS, load_solved, pareto_front, ranked_blockings
+
+log = logging.getLogger(__name__)
+
+KINDS = ("plain", "vq", "vq_vi", "dlvq", "partitioned", "cart", "kdtree", "kdtree_vi")
+DEFAULT_LEAF_COUNTS = tuple(sorted({int(k * 10 ** m) for m in range(5) for k in (1, 1.5, 2, 3, 5, 7)
+                                    if 2 <= k * 10 ** m <= 20000}))
+DIRECT_LIMIT = 40_000      # states up to which -J comes from a sparse solve, else from sweeps
+
+
+def minus_J(mdp, policy) -> float:
+    """-J of a map on the model (inf when a live cell never reaches a final state)."""
+    live = ~mdp.terminal
+    if mdp.n_states <= DIRECT_LIMIT:
+        V = dp.policy_evaluation(mdp, policy, method="direct", traps="inf").V
+    else:
+        r = dp.policy_evaluation(mdp, policy, theta=1e-6, max_sweeps=5000)
+        V = r.V if r.converged else np.full(mdp.n_states, -np.inf)
+    m = float(-np.mean(V[live]))
+    return m if np.isfinite(m) else float("inf")
+
+
+@dataclass
+class Candidate:
+    kind: str
+    params: str
+    size_bits: int
+    build: object            # () -> map with to_policy()
+    minus_J: float | None = None
+    map: object = None
+
+
+class _Kinds:
+    """The candidates of every kind for one solved map."""
+
+    def __init__(self, mdp, V, policy, shape, n_codewords, leaf_counts, top_blockings,
+                 n_parts, lloyd_max_iterations, vqvi_sweeps, full, max_vectors=4096):
+        self.mdp, self.V, self.policy, self.shape = mdp, V, policy, tuple(shape)
+        self.M = mdp.n_actions
+        self.d = vqd.distortion_table("state_value", mdp, V, policy)
+        self.n_codewords, self.leaf_counts = n_codewords, leaf_counts
+        self.lloyd_max_iterations, self.vqvi_sweeps = lloyd_max_iterations, vqvi_sweeps
+        ranked = ranked_blockings(policy, self.shape, self.M, max_vectors)
+        self.blockings = [Blocking(self.shape, tuple(w)) for w in
+                          (ranked["widths"] if full else ranked["widths"].head(top_blockings))]
+        self.n_parts, self.full = n_parts, full
+        self._vq = {}
+
+    def _vqmap(self, blocking, c):
+        key = (blocking.widths, c)
+        if key not in self._vq:
+            table = vqd.blocked(self.d, blocking)
+            start = pnn(table, [c])[c]
+            refined = lloyd(table, start.codebook, max_iterations=self.lloyd_max_iterations)
+            self._vq[key] = VQMap.from_clustering(refined.clustering, blocking, self.M)
+        return self._vq[key]
+
+    def _vq_vi(self, blocking, c):
+        key = ("vi", blocking.widths, c)
+        if key not in self._vq:
+            self._vq[key] = vq_value_iteration(self.mdp, self._vqmap(blocking, c), V0=self.V,
+                                               method="monotone",
+                                               max_sweeps=self.vqvi_sweeps).vqmap
+        return self._vq[key]
+
+    def plain(self):
+        m = StateActionMap(self.policy, self.M)
+        return [Candidate("plain", "", m.size_bits, lambda: m)]
+
+    def _grid(self, blocking):
+        return [int(c) for c in self.n_codewords if int(c) <= blocking.n_vectors]
+
+    def vq(self):
+        return [Candidate("vq", f"{'-'.join(map(str, b.widths))} N_c={c}",
+                          vq_size_bits(b, c, self.M),
+                          lambda b=b, c=c: self._vqmap(b, c))
+                for b in self.blockings for c in self._grid(b)]
+
+    def vq_vi(self):
+        return [Candidate("vq_vi", c.params, c.size_bits,
+                          lambda b=b, k=k: self._vq_vi(b, k))
+                for c, (b, k) in zip(self.vq(), [(b, k) for b in self.blockings
+                                                 for k in self._grid(b)])]
+
+    def dlvq(self):
+        """Sized once built (Eq. 4.11 depends on the codebook); built lazily by ``search``."""
+        return [Candidate("dlvq", c.params, -1,
+                          lambda b=b, k=k: multilayer.layered_vqmap(self._vq_vi(b, k), 2))
+                for c, (b, k) in zip(self.vq(), [(b, k) for b in self.blockings
+                                                 for k in self._grid(b)])]
+
+    def partitioned(self):
+        out = []
+        for axis in range(len(self.shape)):
+            for p in self.n_parts:
+                if self.shape[axis] % p or p < 2:
+                    continue
+                part = Partition.even(self.shape, axis, p)
+                sub = part.part_shape(0)
+                widths = next((b.widths for b in self.blockings
+                               if all(s % w == 0 for s, w in zip(sub, b.widths))
+                               and Blocking(sub, b.widths).n_vectors >= 2), None)
+                if widths is None:
+                    continue
+                nv = Blocking(sub, widths).n_vectors
+                for c in self.n_codewords:
+                    if int(c) > nv:
+                        continue
+                    out.append(Candidate(
+                        "partitioned", f"axis {axis} x{p} {'-'.join(map(str, widths))} N_c={c}",
+                        -1, lambda part=part, widths=widths, c=int(c): self._partitioned(
+                            part, widths, c)))
+        return out
+
+    def _partitioned(self, part, widths, c):
+        subs = []
+        for j in range(part.n_parts):
+            states = part.states(j)
+            b = Blocking(part.part_shape(j), widths)
+            table = vqd.blocked(self.d[states], b)
+            start = pnn(table, [c])[c]
+            refined = lloyd(table, start.codebook, max_iterations=self.lloyd_max_iterations)
+            subs.append(VQMap.from_clustering(refined.clustering, b, self.M))
+        return PartitionedMap(part, subs)
+
+    def cart(self):
+        w = kdtree.regret_weights(self.d)
+        if not np.any(w > 0):
+            w = None
+        return [Candidate("cart", f"{k} leaves", -1,
+                          lambda k=k: kdtree.cart(self.policy, self.shape, self.M, w, k))
+                for k in self.leaf_counts if k <= self.policy.size]
+
+    def _grown(self):
+        if "grown" not in self._vq:
+            self._vq["grown"] = kdtree.grow(self.d, self.shape, self.policy)
+        return self._vq["grown"]
+
+    def _leaf_counts(self):
+        g = self._grown()
+        return [k for k in self.leaf_counts if k < g.full_leaves] + [g.full_leaves]
+
+    def kdtree(self):
+        return [Candidate("kdtree", f"{k} leaves", -1, lambda k=k: self._grown().tree(k))
+                for k in self._leaf_counts()]
+
+    def kdtree_vi(self):
+        return [Candidate("kdtree_vi", f"{k} leaves", -1,
+                          lambda k=k: self._grown().value_iterated(self.mdp, k, V0=self.V,
+                                                                   max_sweeps=self.vqvi_sweeps))
+                for k in self._leaf_counts()]
+
+
+def policy_of(samap) -> np.ndarray:
+    """The action of every state of any kind of map (a DLVQ table reads by ``lookup``)."""
+    if hasattr(samap, "to_policy"):
+        return np.asarray(samap.to_policy(), dtype=np.int64)
+    return np.asarray(samap.lookup(np.arange(int(np.prod(samap.shape)))), dtype=np.int64)
+
+
+def _meets(row_minus_J, threshold):
+    return row_minus_J <= threshold + 1e-9
+
+
+def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | None = None,
+           target_return: float | None = None, kinds=KINDS, n_codewords=DEFAULT_N_CODEWORDS,
+           leaf_counts=DEFAULT_LEAF_COUNTS, top_blockings: int = 4, n_parts=(2, 4),
+           refine: int = 3, lloyd_max_iterations: int = 50, vqvi_sweeps: int = 20,
+           full: bool = False) -> dict:
+    """The answer of budget mode (``budget``) or quality mode (``max_loss`` or
+    ``target_return``); see the module's docstring."""
+    modes = [m for m in (budget, max_loss, target_return) if m is not None]
+    if len(modes) != 1:
+        raise ValueError("give exactly one of budget, max_loss, target_return")
+    unknown = set(kinds) - set(KINDS)
+    if unknown:
+        raise ValueError(f"unknown map kinds {sorted(unknown)}; known: {list(KINDS)}")
+    t0 = time.perf_counter()
+    policy = np.asarray(policy, dtype=np.int64)
+    plain_minus_J = minus_J(mdp, policy)
+    threshold = None
+    if max_loss is not None:
+        threshold = plain_minus_J + float(max_loss)
+    elif target_return is not None:
+        threshold = -float(target_return)
+    gen = _Kinds(mdp, V, policy, shape, n_codewords, leaf_counts, top_blockings, n_parts,
+                 lloyd_max_iterations, vqvi_sweeps, full)
+    rows, best = [], {}
+    evaluations = 0
+    for kind in kinds:
+        cands = getattr(gen, kind)()
+        for c in cands:                       # sizes known only once built
+            if c.size_bits < 0:
+                c.map = c.build()
+                c.size_bits = int(c.map.size_bits)
+        cands.sort(key=lambda c: (c.size_bits, c.params))
+        if budget is not None:
+            fit = [c for c in cands if c.size_bits <= budget]
+            todo = fit if full else fit[-int(refine):]
+        else:
+            todo = cands
+        for c in todo:
+            if c.map is None:
+                c.map = c.build()
+            c.minus_J = minus_J(mdp, policy_of(c.map))
+            evaluations += 1
+            rows.append({"kind": kind, "params": c.params, "size_bits": c.size_bits,
+                         "minus_J": c.minus_J})
+            if threshold is not None and _meets(c.minus_J, threshold):
+                if kind not in best or c.size_bits < best[kind].size_bits:
+                    best[kind] = c
+                if not full:
+                    break                     # the first in size order is the smallest
+            elif budget is not None:
+                if kind not in best or c.minus_J < best[kind].minus_J or (
+                        c.minus_J == best[kind].minus_J and c.size_bits < best[kind].size_bits):
+                    best[kind] = c
+        log.info("%s: %d candidates, best %s", kind, len(cands),
+                 None if kind not in best else (best[kind].size_bits, best[kind].minus_J))
+    tried = pd.DataFrame(rows, columns=["kind", "params", "size_bits", "minus_J"])
+    if threshold is not None:
+        order = sorted(best.values(), key=lambda c: (c.size_bits, c.minus_J))
+    else:
+        order = sorted(best.values(), key=lambda c: (c.minus_J, c.size_bits))
+    chosen = order[0] if order else None
+
+    def row(c):
+        return {"kind": c.kind, "params": c.params, "size_bits": int(c.size_bits),
+                "minus_J": float(c.minus_J)}
+
+    fronts = pd.concat([pareto_front(g).assign(kind=k) for k, g in tried.groupby("kind")],
+                       ignore_index=True) if len(tried) else tried
+    return {"chosen": None if chosen is None else row(chosen),
+            "map": None if chosen is None else chosen.map,
+            "runners_up": {c.kind: row(c) for c in order[1:]},
+            "missing": [k for k in kinds if k not in best],
+            "mode": ("budget" if budget is not None else
+                     "max_loss" if max_loss is not None else "target_return"),
+            "limit": budget if budget is not None else (max_loss if max_loss is not None
+                                                        else target_return),
+            "threshold_minus_J": threshold, "plain_minus_J": plain_minus_J,
+            "plain_size_bits": StateActionMap(policy, mdp.n_actions).size_bits,
+            "tried": tried, "fronts": fronts,
+            "cost": {"evaluations": evaluations, "seconds": round(time.perf_counter() - t0, 3),
+                     "blockings_searched": len(gen.blockings)}}
+
+
+def compress(vi_path, out_dir, **kwargs) -> dict:
+    """``vqmdp compress`` over every kind: answer.json, tried.csv, fronts.csv, fronts.png and
+    the chosen map's store (chosen.zarr: its bit string and how to read it)."""
+    from ..plots.mapsearch import size_quality
+
+    mdp, V, policy, shape, attrs = load_solved(vi_path)
+    res = search(mdp, V, policy, shape, **kwargs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    res["tried"].to_csv(out / "tried.csv", index=False, float_format="%.6g")
+    res["fronts"].to_csv(out / "fronts.csv", index=False, float_format="%.6g")
+    answer = {k: res[k] for k in ("mode", "limit", "threshold_minus_J", "plain_minus_J",
+                                  "plain_size_bits", "chosen", "runners_up", "missing", "cost")}
+    answer["store"] = str(vi_path)
+    if res["map"] is not None:
+        write_map(out / "chosen.zarr", res["map"], res["chosen"], attrs)
+    (out / "answer.json").write_text(json.dumps(answer, indent=1, default=float))
+    size_quality(res, out / "fronts.png", f"{attrs.get('task', '?')}: {describe(res)}")
+    return answer
+
+
+def describe(res) -> str:
+    if res["mode"] == "budget":
+        return f"best map under {int(res['limit']):,} bit"
+    if res["mode"] == "max_loss":
+        return f"smallest map with -J <= {res['threshold_minus_J']:.4g} (loss {res['limit']:g})"
+    return f"smallest map with return >= {res['limit']:g}"
+
+
+def write_map(path, samap, row, attrs) -> None:
+    """The chosen map's bits (``export.map_bits``) and its kind, for ``vqmdp export``."""
+    from ..export import map_bits
+
+    bits = map_bits(samap)
+    store.write_store(path, {"bits": np.packbits(bits), "policy": policy_of(samap).astype(
+        np.int16)}, store.provenance(__name__, kind="mapsearch_map", map_kind=row["kind"],
+                                     params=row["params"], size_bits=int(row["size_bits"]),
+                                     minus_J=float(row["minus_J"]),
+                                     **{k: attrs[k] for k in ("task", "grid", "n") if k in attrs}))
