@@ -16,6 +16,10 @@ from .puddle import load_solution
 
 log = logging.getLogger(__name__)
 
+SCREEN_FACTOR = 10       # the screen runs from (starts_per_axis / 10)^2 starts (10^4 of 10^6)
+SCREEN_STEPS = 5.0       # ... and a tree whose screened -J is within 5 steps of the map's
+                         # is run from every start (the targets lie within 5 steps)
+
 
 def _distortion(dist_path) -> tuple[int, np.ndarray]:
     """d(s, a) as (N, M) in Eq. 2.16 order from a horizontal-blocking distortion store."""
@@ -39,11 +43,17 @@ def kdtree_maps(vi_path, dist_path, path, csv_path, leaf_counts, starts_per_axis
     grown = kdtree.grow(d, (n, n), policy)
     counts = [k for k in counts if k <= grown.full_leaves] or [grown.full_leaves]
     starts = sim.start_points(starts_per_axis)
+    screen = sim.start_points(max(10, starts_per_axis // SCREEN_FACTOR))
+    plain = sim.evaluate(policy, n, starts, seed=seed, max_steps=max_steps).summary()
 
     def compute(k):
         t = grown.tree(k)
         pol = t.to_policy()
-        ev = sim.evaluate(pol, n, starts, seed=seed, max_steps=max_steps).summary()
+        # a tree far from the map (small ones that trap agents until the step cap) is run
+        # from the screen's starts only: its -J is far beyond any target either way
+        ev = sim.evaluate(pol, n, screen, seed=seed, max_steps=max_steps).summary()
+        if ev["minus_J_steps"] <= plain["minus_J_steps"] + SCREEN_STEPS:
+            ev = sim.evaluate(pol, n, starts, seed=seed, max_steps=max_steps).summary()
         log.info("N=%d^2 k-d tree of %d leaves: %d nodes, %d bit, -J %.3f", n, k, t.n_nodes,
                  t.size_bits, ev["minus_J_steps"])
         row = {"kind": "kdtree", "N": n * n, "parameter": k, "size_bits": t.size_bits,
