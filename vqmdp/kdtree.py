@@ -340,7 +340,7 @@ def _cuts(t):
     return np.where(t.children_left >= 0, np.floor(t.threshold).astype(np.int64) + 1, 1)
 
 
-def grow(distortion, shape, policy=None, weights=None) -> PrunedKDTree:
+def grow(distortion, shape, policy=None, weights=None, occupancy=None) -> PrunedKDTree:
     """Ours: the tree of every cut the map needs, pruned for the state-value distortion.
 
     The cuts: CART grown until every leaf holds one action of the map (VIPER's regret
@@ -348,7 +348,12 @@ def grow(distortion, shape, policy=None, weights=None) -> PrunedKDTree:
     The leaves: the action of least summed distortion d(s, a) = V(s) - Q(s, a) over the
     leaf's cells (Eq. 3.26). The sizes: minimal cost-complexity (weakest-link) pruning with
     that distortion as the risk -- the sub-tree that loses least value for its leaves, where
-    CART's own ``max_leaf_nodes`` keeps the first cuts by weighted Gini impurity instead."""
+    CART's own ``max_leaf_nodes`` keeps the first cuts by weighted Gini impurity instead.
+
+    ``occupancy`` (N,), when given, weights each cell's distortion by how often the task's
+    runs visit it (``occupancy``): by the performance-difference lemma the return a policy
+    loses is the sum of d(s, pi(s)) over the states its runs visit, so a cell that every run
+    crosses counts more than one no run reaches (to first order, the map's own visits)."""
     shape = tuple(int(s) for s in shape)
     d = np.asarray(distortion, dtype=np.float64)
     N, M = d.shape
@@ -358,6 +363,11 @@ def grow(distortion, shape, policy=None, weights=None) -> PrunedKDTree:
     w = regret_weights(d) if weights is None else np.asarray(weights, dtype=np.float64)
     if not np.any(w > 0):
         w = np.ones(N)
+    if occupancy is not None:
+        rho = np.asarray(occupancy, dtype=np.float64).ravel()
+        if rho.shape != (N,) or np.any(rho < 0):
+            raise ValueError(f"occupancy must be {N} non-negative values")
+        d = d * rho[:, None]
     t, X, _ = _fit_cart(policy, shape, w, None)
     left, right = t.children_left.astype(np.int64), t.children_right.astype(np.int64)
     K = left.size
@@ -408,6 +418,31 @@ def grow(distortion, shape, policy=None, weights=None) -> PrunedKDTree:
             u = parent[u]
     return PrunedKDTree(shape, M, left, right, t.feature.astype(np.int64), _cuts(t), cost,
                         state_leaf, pruned, after, full)
+
+
+def occupancy(mdp, policy, start=None, tol: float = 1e-9, max_steps: int = 20_000) -> np.ndarray:
+    """Expected visits of every state by runs of ``policy`` from ``start`` (default: uniform
+    over the non-final states), on the model: rho = start + P_pi^T rho, final states absorb.
+    Needs the MDP's rows (a ``SparseMDP``, or ``to_sparse()``)."""
+    import scipy.sparse as sp
+
+    S = mdp if hasattr(mdp, "indptr") else mdp.to_sparse()
+    N, M = S.n_states, S.n_actions
+    policy = np.asarray(policy, dtype=np.int64).ravel()
+    rows = np.arange(N) * M + policy
+    lens = S.indptr[rows + 1] - S.indptr[rows]
+    idx = np.repeat(S.indptr[rows] - np.cumsum(np.r_[0, lens[:-1]]), lens) + np.arange(lens.sum())
+    src = np.repeat(np.arange(N), lens)
+    live = ~np.asarray(S.terminal, dtype=bool)
+    PT = sp.csr_matrix((S.prob[idx] * live[src], (S.succ[idx], src)), shape=(N, N))
+    mu = live / max(live.sum(), 1) if start is None else np.asarray(start, dtype=np.float64)
+    rho, x = mu.copy(), mu.copy()
+    for _ in range(max_steps):
+        x = PT @ x
+        rho += x
+        if x.sum() < tol:
+            break
+    return rho
 
 
 # ----------------------------------------------------------------------------- the CART peer

@@ -1,5 +1,5 @@
 """The adaptive map kind on the puddle world: k-d tree maps pruned for the state-value
-distortion (``vqmdp.kdtree.grow``), at the leaf counts the CART peer uses, each run from the
+distortion weighted by the map's visits (``vqmdp.kdtree.grow``), at the leaf counts the CART peer uses, each run from the
 maps' 10^6 starts, so that ``peers_smallest.csv`` sets them beside CART, k-means and zstd."""
 from __future__ import annotations
 
@@ -31,6 +31,16 @@ def _distortion(dist_path) -> tuple[int, np.ndarray]:
     return n, d.reshape(n * n, d.shape[-1])
 
 
+def visits(policy, n: int, starts_per_axis: int, seed: int, max_steps: int) -> np.ndarray:
+    """Expected visits of each cell per run of the map from a uniform start, counted by the
+    simulator (the model's rows of a 400^2 map do not fit in memory) from its own starts:
+    (starts_per_axis / 4)^2 of them and seed + 1, so not the runs that score the trees."""
+    k = max(10, starts_per_axis // 4)
+    counts = sim.visit_counts(policy, n, sim.start_points(k), seed=seed + 1,
+                              max_steps=max_steps, cells_per_axis=n)
+    return counts / k ** 2 + 1.0 / (n * n)
+
+
 def kdtree_maps(vi_path, dist_path, path, csv_path, leaf_counts, starts_per_axis: int,
                 seed: int, max_steps: int, code: str = "") -> pd.DataFrame:
     """One full tree and its pruning sequence; the tree of each leaf count coded and run."""
@@ -40,7 +50,8 @@ def kdtree_maps(vi_path, dist_path, path, csv_path, leaf_counts, starts_per_axis
         raise ValueError(f"{dist_path} is for {dn}^2, {vi_path} for {n}^2")
     M = d.shape[1]
     counts = sorted({int(k) for k in leaf_counts})
-    grown = kdtree.grow(d, (n, n), policy)
+    grown = kdtree.grow(d, (n, n), policy, occupancy=visits(policy, n, starts_per_axis, seed,
+                                                            max_steps))
     counts = [k for k in counts if k <= grown.full_leaves] or [grown.full_leaves]
     starts = sim.start_points(starts_per_axis)
     screen = sim.start_points(max(10, starts_per_axis // SCREEN_FACTOR))
