@@ -55,6 +55,8 @@ include: "workflow/rules/scoring/compress.smk"
 include: "workflow/rules/task/common.smk"
 include: "workflow/rules/task/pipeline.smk"
 
+include: "workflow/rules/mapsearch.smk"
+
 include: "workflow/rules/summary/common.smk"
 include: "workflow/rules/summary/tables.smk"
 include: "workflow/rules/summary/figures.smk"

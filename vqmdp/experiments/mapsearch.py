@@ -14,7 +14,8 @@ The kinds (``KINDS``), all random-access maps of the stored grid:
 - ``cart``: the peer, CART with VIPER's regret weights (``kdtree.cart``), sized as a robot
   stores it (``kdtree.KDTreeMap``: axis, cut and two fields a node).
 - ``kdtree``: ours, the tree of every cut the map needs pruned for the state-value
-  distortion (``kdtree.grow``), at every leaf count of ``leaf_counts``.
+  distortion weighted by the map's visits on the model (``kdtree.grow``, ``occupancy``), at
+  every leaf count of ``leaf_counts``.
 - ``kdtree_vi``: the same with its leaves' actions re-chosen by VQ value iteration.
 
 Quality is -J on the model: minus the mean value of the map's own policy over the non-final
@@ -70,6 +71,62 @@ def minus_J(mdp, policy) -> float:
     return m if np.isfinite(m) else float("inf")
 
 
+def fanout_as_sparse(mdp):
+    """A fan-out MDP (the Acrobot's, Sec. 5.3.1) as a ``SparseMDP`` over the same states: a
+    successor that leaves the velocity range ends in the absorbing failure state worth
+    ``failure_value``, so its share k/K moves into the reward (r + k/K failure_value) and
+    into ``dropped``, the mass that leaves the grid."""
+    from ..mdp import SparseMDP
+
+    N, M, K = mdp.succ.shape
+    inside = mdp.succ >= 0
+    count = inside.sum(axis=2)
+    indptr = np.concatenate([[0], np.cumsum(count.ravel())]).astype(np.int64)
+    succ = mdp.succ[inside].astype(np.int32)
+    prob = np.full(succ.size, 1.0 / K)
+    lost = (K - count) / K
+    reward = np.asarray(mdp.reward, dtype=np.float64)[None, :] + lost * mdp.failure_value
+    return SparseMDP(N, M, indptr, succ, prob, reward, np.asarray(mdp.terminal, bool),
+                     np.asarray(mdp.terminal_value, dtype=np.float64) * np.ones(N), lost)
+
+
+def load_store(vi_path):
+    """(mdp, V, policy, grid shape, attrs) of a solved store: the puddle world's or a task's
+    (``budget.load_solved``), or the Acrobot's (its fan-out transitions as rows)."""
+    vi_path = Path(vi_path)
+    attrs = store.read_attrs(vi_path)
+    if attrs.get("task") == "acrobot":
+        from . import acrobot
+
+        grid = acrobot.grid_from(attrs["grid"])
+        mdp = fanout_as_sparse(acrobot.load_mdp(vi_path.parent / "mdp.zarr"))
+        return (mdp, store.read_array(vi_path, "V"),
+                store.read_array(vi_path, "policy").astype(np.int64), grid.shape, attrs)
+    return load_solved(vi_path)
+
+
+def simulator_check(attrs, max_time: float = 60.0):
+    """The task's own simulator for a map's policy, where the project has one for the store:
+    the Acrobot's swing-up from Sec. 5.3.4's starts (``sim.acrobot.evaluate``): a dict with
+    its ``quality`` in the units of -J: the mean time to the height over every start, a run
+    that fails or is still going at ``max_time`` counted as ``max_time`` (its least time)."""
+    if attrs.get("task") != "acrobot":
+        return None
+    from ..sim import acrobot as sim_acrobot
+    from . import acrobot
+
+    grid = acrobot.grid_from(attrs["grid"])
+
+    def run(policy):
+        ev = sim_acrobot.evaluate(grid, np.asarray(policy), max_time=max_time)
+        out = ev.summary()
+        ok = ev.status == sim_acrobot.SUCCESS
+        out["quality"] = float(np.where(ok, ev.times_s, max_time).mean())
+        return out
+
+    return run
+
+
 @dataclass
 class Candidate:
     kind: str
@@ -78,6 +135,7 @@ class Candidate:
     build: object            # () -> map with to_policy()
     minus_J: float | None = None
     map: object = None
+    simulated: dict | None = None
 
 
 class _Kinds:
@@ -183,7 +241,10 @@ class _Kinds:
 
     def _grown(self):
         if "grown" not in self._vq:
-            self._vq["grown"] = kdtree.grow(self.d, self.shape, self.policy)
+            # the visits weight the distortion where the model's rows are at hand
+            rows = hasattr(self.mdp, "indptr") or self.mdp.n_states <= DIRECT_LIMIT
+            rho = kdtree.occupancy(self.mdp, self.policy) if rows else None
+            self._vq["grown"] = kdtree.grow(self.d, self.shape, self.policy, occupancy=rho)
         return self._vq["grown"]
 
     def _leaf_counts(self):
@@ -216,9 +277,12 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
            target_return: float | None = None, kinds=KINDS, n_codewords=DEFAULT_N_CODEWORDS,
            leaf_counts=DEFAULT_LEAF_COUNTS, top_blockings: int = 4, n_parts=(2, 4),
            refine: int = 3, lloyd_max_iterations: int = 50, vqvi_sweeps: int = 20,
-           full: bool = False) -> dict:
+           full: bool = False, check=None) -> dict:
     """The answer of budget mode (``budget``) or quality mode (``max_loss`` or
-    ``target_return``); see the module's docstring."""
+    ``target_return``); see the module's docstring. ``check`` (quality mode): the task's
+    simulator (``simulator_check``); a map that meets the target on the model must then meet
+    it in the simulator too -- loss against the plain map's simulated quality, or the return
+    -- else the scan goes on to the next larger map of its kind."""
     modes = [m for m in (budget, max_loss, target_return) if m is not None]
     if len(modes) != 1:
         raise ValueError("give exactly one of budget, max_loss, target_return")
@@ -233,6 +297,11 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
         threshold = plain_minus_J + float(max_loss)
     elif target_return is not None:
         threshold = -float(target_return)
+    sim_threshold, plain_sim = None, None
+    if check is not None and threshold is not None:
+        plain_sim = check(policy)
+        sim_threshold = (plain_sim["quality"] + float(max_loss) if max_loss is not None
+                         else -float(target_return))
     gen = _Kinds(mdp, V, policy, shape, n_codewords, leaf_counts, top_blockings, n_parts,
                  lloyd_max_iterations, vqvi_sweeps, full)
     rows, best = [], {}
@@ -254,9 +323,15 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
                 c.map = c.build()
             c.minus_J = minus_J(mdp, policy_of(c.map))
             evaluations += 1
-            rows.append({"kind": kind, "params": c.params, "size_bits": c.size_bits,
-                         "minus_J": c.minus_J})
-            if threshold is not None and _meets(c.minus_J, threshold):
+            row = {"kind": kind, "params": c.params, "size_bits": c.size_bits,
+                   "minus_J": c.minus_J}
+            rows.append(row)
+            meets = threshold is not None and _meets(c.minus_J, threshold)
+            if meets and sim_threshold is not None:
+                c.simulated = check(policy_of(c.map))
+                row["simulated"] = c.simulated["quality"]
+                meets = _meets(c.simulated["quality"], sim_threshold)
+            if meets:
                 if kind not in best or c.size_bits < best[kind].size_bits:
                     best[kind] = c
                 if not full:
@@ -267,7 +342,9 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
                     best[kind] = c
         log.info("%s: %d candidates, best %s", kind, len(cands),
                  None if kind not in best else (best[kind].size_bits, best[kind].minus_J))
-    tried = pd.DataFrame(rows, columns=["kind", "params", "size_bits", "minus_J"])
+    tried = pd.DataFrame(rows)
+    if tried.empty:
+        tried = pd.DataFrame(columns=["kind", "params", "size_bits", "minus_J"])
     if threshold is not None:
         order = sorted(best.values(), key=lambda c: (c.size_bits, c.minus_J))
     else:
@@ -275,8 +352,11 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
     chosen = order[0] if order else None
 
     def row(c):
-        return {"kind": c.kind, "params": c.params, "size_bits": int(c.size_bits),
-                "minus_J": float(c.minus_J)}
+        out = {"kind": c.kind, "params": c.params, "size_bits": int(c.size_bits),
+               "minus_J": float(c.minus_J)}
+        if c.simulated is not None:
+            out["simulated"] = c.simulated
+        return out
 
     fronts = pd.concat([pareto_front(g).assign(kind=k) for k, g in tried.groupby("kind")],
                        ignore_index=True) if len(tried) else tried
@@ -289,6 +369,7 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
             "limit": budget if budget is not None else (max_loss if max_loss is not None
                                                         else target_return),
             "threshold_minus_J": threshold, "plain_minus_J": plain_minus_J,
+            "simulated_threshold": sim_threshold, "plain_simulated": plain_sim,
             "plain_size_bits": StateActionMap(policy, mdp.n_actions).size_bits,
             "tried": tried, "fronts": fronts,
             "cost": {"evaluations": evaluations, "seconds": round(time.perf_counter() - t0, 3),
@@ -300,14 +381,17 @@ def compress(vi_path, out_dir, **kwargs) -> dict:
     the chosen map's store (chosen.zarr: its bit string and how to read it)."""
     from ..plots.mapsearch import size_quality
 
-    mdp, V, policy, shape, attrs = load_solved(vi_path)
+    mdp, V, policy, shape, attrs = load_store(vi_path)
+    if "check" not in kwargs and kwargs.get("budget") is None:
+        kwargs["check"] = simulator_check(attrs)
     res = search(mdp, V, policy, shape, **kwargs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     res["tried"].to_csv(out / "tried.csv", index=False, float_format="%.6g")
     res["fronts"].to_csv(out / "fronts.csv", index=False, float_format="%.6g")
     answer = {k: res[k] for k in ("mode", "limit", "threshold_minus_J", "plain_minus_J",
-                                  "plain_size_bits", "chosen", "runners_up", "missing", "cost")}
+                                  "simulated_threshold", "plain_simulated", "plain_size_bits",
+                                  "chosen", "runners_up", "missing", "cost")}
     answer["store"] = str(vi_path)
     if res["map"] is not None:
         write_map(out / "chosen.zarr", res["map"], res["chosen"], attrs)
