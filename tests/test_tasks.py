@@ -130,6 +130,8 @@ def test_budget_mode_finds_a_map_that_fits_and_saves_its_front(tmp_path):
         assert front["size_bits"].is_monotonic_increasing
         assert front["minus_J"].is_monotonic_decreasing
     assert (out / "fronts.png").is_file() and (out / "chosen.zarr").is_dir()
+    assert (out / "c" / "chosen.c").is_file()
+    assert summary["c_export"]["data_bytes"] == -(-summary["chosen"]["size_bits"] // 8)
 
 
 needs_snakemake = pytest.mark.skipif(shutil.which("snakemake") is None,

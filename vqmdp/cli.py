@@ -165,7 +165,7 @@ def _compress(args) -> int:
     cost = out["cost"]
     print(f"cost: {cost['evaluations']} maps evaluated on {cost['blockings_searched']} "
           f"blockings, {cost['seconds']:.1f} s")
-    print(f"wrote {args.out}/answer.json, fronts.csv, fronts.png, tried.csv, chosen.zarr")
+    print(f"wrote {args.out}/answer.json, fronts.csv, fronts.png, tried.csv, chosen.zarr, c/chosen.[ch]")
     return 0 if best is not None else 1
 
 

@@ -377,8 +377,8 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
 
 
 def compress(vi_path, out_dir, **kwargs) -> dict:
-    """``vqmdp compress`` over every kind: answer.json, tried.csv, fronts.csv, fronts.png and
-    the chosen map's store (chosen.zarr: its bit string and how to read it)."""
+    """``vqmdp compress`` over every kind: answer.json, tried.csv, fronts.csv, fronts.png, the
+    chosen map's store (chosen.zarr: its bit string and policy) and its C export (c/)."""
     from ..plots.mapsearch import size_quality
 
     mdp, V, policy, shape, attrs = load_store(vi_path)
@@ -395,6 +395,7 @@ def compress(vi_path, out_dir, **kwargs) -> dict:
     answer["store"] = str(vi_path)
     if res["map"] is not None:
         write_map(out / "chosen.zarr", res["map"], res["chosen"], attrs)
+        answer["c_export"] = export_chosen(vi_path, res["map"], res["chosen"], out / "c")
     (out / "answer.json").write_text(json.dumps(answer, indent=1, default=float))
     size_quality(res, out / "fronts.png", f"{attrs.get('task', '?')}: {describe(res)}")
     return answer
@@ -406,6 +407,19 @@ def describe(res) -> str:
     if res["mode"] == "max_loss":
         return f"smallest map with -J <= {res['threshold_minus_J']:.4g} (loss {res['limit']:g})"
     return f"smallest map with return >= {res['limit']:g}"
+
+
+def export_chosen(vi_path, samap, row, out_dir) -> dict:
+    """The chosen map as C99 (``vqmdp.export``: chosen.h, chosen.c) with the store's own
+    quantiser; its data and table bytes."""
+    from .. import export
+    from .export_store import load_map
+
+    _, quantiser, description, names = load_map(vi_path)
+    exp = export.export_c(samap, quantiser, out_dir, "chosen",
+                          f"{row['kind']} {row['params']} from {description}", names)
+    return {"header": str(exp.header), "source": str(exp.source), "data_bytes": exp.data_bytes,
+            "table_bytes": exp.table_bytes}
 
 
 def write_map(path, samap, row, attrs) -> None:
