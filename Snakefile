@@ -20,6 +20,7 @@ include: "workflow/rules/puddle/value_loss.smk"
 include: "workflow/rules/puddle/blocking.smk"
 include: "workflow/rules/puddle/layered.smk"
 include: "workflow/rules/puddle/baselines.smk"
+include: "workflow/rules/puddle/mapsearch.smk"
 
 include: "workflow/rules/acrobot/common.smk"
 include: "workflow/rules/acrobot/transitions.smk"
@@ -28,6 +29,7 @@ include: "workflow/rules/acrobot/evaluate.smk"
 include: "workflow/rules/acrobot/compress.smk"
 include: "workflow/rules/acrobot/tabulate.smk"
 include: "workflow/rules/acrobot/figures.smk"
+include: "workflow/rules/acrobot/mapsearch.smk"
 
 include: "workflow/rules/ball/common.smk"
 include: "workflow/rules/ball/kernels.smk"
@@ -54,8 +56,7 @@ include: "workflow/rules/scoring/compress.smk"
 
 include: "workflow/rules/task/common.smk"
 include: "workflow/rules/task/pipeline.smk"
-
-include: "workflow/rules/mapsearch.smk"
+include: "workflow/rules/task/mapsearch.smk"
 
 include: "workflow/rules/summary/common.smk"
 include: "workflow/rules/summary/tables.smk"

@@ -432,3 +432,8 @@ def write_map(path, samap, row, attrs) -> None:
                                      params=row["params"], size_bits=int(row["size_bits"]),
                                      minus_J=float(row["minus_J"]),
                                      **{k: attrs[k] for k in ("task", "grid", "n") if k in attrs}))
+
+
+def run_job(vi_path, png_path, loss) -> dict:
+    """A workflow job: quality mode with ``loss`` into the folder of ``png_path``."""
+    return compress(vi_path, Path(png_path).parent, max_loss=float(loss))

@@ -91,3 +91,11 @@ onsuccess:
     for target in ALL_TARGETS:
         if os.path.exists(target):
             print(f"  {target}")
+
+
+# ----------------------------------------------------------------------------- map search
+def mapsearch_outputs(folder, png):
+    """The files of `vqmdp compress --max-loss` (vqmdp.experiments.mapsearch) in ``folder``."""
+    return {"answer": f"{folder}/answer.json", "fronts": f"{folder}/fronts.csv",
+            "tried": f"{folder}/tried.csv", "chosen": directory(f"{folder}/chosen.zarr"),
+            "c": directory(f"{folder}/c"), "png": png}
