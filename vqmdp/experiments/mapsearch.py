@@ -56,7 +56,10 @@ log = logging.getLogger(__name__)
 KINDS = ("plain", "vq", "vq_vi", "dlvq", "partitioned", "cart", "kdtree", "kdtree_vi")
 DEFAULT_LEAF_COUNTS = tuple(sorted({int(k * 10 ** m) for m in range(5) for k in (1, 1.5, 2, 3, 5, 7)
                                     if 2 <= k * 10 ** m <= 20000}))
-DIRECT_LIMIT = 40_000      # states up to which -J comes from a sparse solve, else from sweeps
+DIRECT_LIMIT = 5_000       # states up to which -J comes from a sparse solve (exact, finds
+                           # traps), else from sweeps (the solve took minutes on a 35k-state
+                           # Acrobot map that 281 sweeps evaluate in 3 s)
+OCCUPANCY_LIMIT = 40_000   # states up to which a separable grid is expanded into rows
 
 
 def minus_J(mdp, policy) -> float:
@@ -65,7 +68,7 @@ def minus_J(mdp, policy) -> float:
     if mdp.n_states <= DIRECT_LIMIT:
         V = dp.policy_evaluation(mdp, policy, method="direct", traps="inf").V
     else:
-        r = dp.policy_evaluation(mdp, policy, theta=1e-6, max_sweeps=5000)
+        r = dp.policy_evaluation(mdp, policy, theta=1e-6, max_sweeps=3000)
         V = r.V if r.converged else np.full(mdp.n_states, -np.inf)
     m = float(-np.mean(V[live]))
     return m if np.isfinite(m) else float("inf")
@@ -242,7 +245,7 @@ class _Kinds:
     def _grown(self):
         if "grown" not in self._vq:
             # the visits weight the distortion where the model's rows are at hand
-            rows = hasattr(self.mdp, "indptr") or self.mdp.n_states <= DIRECT_LIMIT
+            rows = hasattr(self.mdp, "indptr") or self.mdp.n_states <= OCCUPANCY_LIMIT
             rho = kdtree.occupancy(self.mdp, self.policy) if rows else None
             self._vq["grown"] = kdtree.grow(self.d, self.shape, self.policy, occupancy=rho)
         return self._vq["grown"]
