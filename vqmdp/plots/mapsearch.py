@@ -32,13 +32,15 @@ def size_quality(res, path, title):
     if c is not None:
         ax.plot([c["size_bits"]], [c["minus_J"]], "r*", ms=14, mfc="none", mew=1.5,
                 label=f"chosen: {c['kind']}, {c['size_bits']:,} bit")
-    if len(finite):
-        lo, hi = float(finite["minus_J"].min()), float(finite["minus_J"].quantile(0.8))
-        ax.set_ylim(lo - 0.05 * (hi - lo + 1e-9), hi + 0.3 * (hi - lo + 1e-9))
+    if len(finite):          # the region near the target: far worse maps run off the top
+        plain, lo = res["plain_minus_J"], float(finite["minus_J"].min())
+        target = res["threshold_minus_J"] if res["threshold_minus_J"] is not None else plain
+        top = max(target, plain) + max(4 * abs(target - plain), 0.03 * abs(plain), 1e-6)
+        ax.set_ylim(lo - 0.1 * (top - lo), top)
     ax.set_xscale("log")
     ax.set_xlabel("L [bit]")
     ax.set_ylabel("-J on the model")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=6, loc="upper left")
     ax.set_title(title, fontsize=9)
     return save_figure(fig, path)
