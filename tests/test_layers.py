@@ -18,10 +18,11 @@ LAYERS = (
     {"mdp", "checkpoint"},       # MDP kinds with their sweeps; checkpoints of long jobs
     {"dp"},                      # the front door of the sparse and separable solvers
     {"tasks", "vq"},             # models of the tasks; vector quantisation
+    {"kdtree"},                  # k-d tree maps (cuts of vq's blockings)
     {"loc"},                     # Monte Carlo localisation on the RoboCup ground
-    {"export"},                  # maps as C for robots
     {"sim"},                     # continuous simulators of the tasks
     {"baselines"},               # what VQ maps are compared with
+    {"export"},                  # maps as C for robots (the peers' trees among them)
     {"plots"},                   # figures
     {"experiments"},             # store-to-store steps of the workflow
     {"config", "rerun"},         # config checks; running the workflow after a kill

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .samap import bits_per_action, index_bits
+from .samap import bits_per_action, index_bits, read_field
 
 FAR, NEAR = 0, 1
 
@@ -116,17 +116,7 @@ class KDTreeMap:
     @property
     def n_leaves(self) -> int:
         """Leaves of the tree the DAG stands for (a shared node counted each time it is used)."""
-        M, count = self.n_actions, {}
-        stack = [0]
-        while stack:
-            i = stack[-1]
-            pending = [f - M for f in self.fields[i] if f >= M and f - M not in count]
-            if pending:
-                stack += pending
-                continue
-            stack.pop()
-            count[i] = sum(1 if f < M else count[f - M] for f in self.fields[i])
-        return int(count[0])
+        return dag_leaves(self.fields, self.n_actions)
 
     def to_bits(self) -> np.ndarray:
         K, w = self.n_nodes, self.field_bits
@@ -154,13 +144,21 @@ class KDTreeMap:
         return self.lookup(np.arange(self.n_states))
 
 
-@numba.njit(cache=True)
-def _field(buf, pos, w):
-    v = 0
-    for t in range(w):
-        p = pos + t
-        v = (v << 1) | ((buf[p >> 3] >> (7 - (p & 7))) & 1)
-    return v
+def dag_leaves(fields, n_actions: int) -> int:
+    """Leaves of the tree a coded DAG stands for: ``fields[i]`` the two children of node i,
+    an action below ``n_actions``, else node ``f - n_actions``; a shared node counts each
+    time it is used (post-order over the DAG)."""
+    M, count = n_actions, {}
+    stack = [0]
+    while stack:
+        i = stack[-1]
+        pending = [f - M for f in fields[i] if f >= M and f - M not in count]
+        if pending:
+            stack += pending
+            continue
+        stack.pop()
+        count[i] = sum(1 if f < M else count[f - M] for f in fields[i])
+    return int(count[0])
 
 
 @numba.njit(cache=True)
@@ -171,11 +169,11 @@ def _lookup(buf, shape, strides, ab, tb, w, M, states, out):
         node = 0
         while True:
             pos = node * rec
-            ax = _field(buf, pos, ab) if ab else 0
-            t = _field(buf, pos + ab, tb)
+            ax = read_field(buf, pos, ab) if ab else 0
+            t = read_field(buf, pos + ab, tb)
             coord = (s // strides[ax]) % shape[ax]
             side = 0 if coord >= t else 1
-            v = _field(buf, pos + ab + tb + side * w, w)
+            v = read_field(buf, pos + ab + tb + side * w, w)
             if v < M:
                 out[k] = v
                 break

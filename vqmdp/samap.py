@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 
@@ -104,3 +105,14 @@ class StateActionMap:
             return bits
         step = row_length * b
         return "\n".join(bits[k:k + step] for k in range(0, len(bits), step))
+
+
+@numba.njit(cache=True, inline="always")
+def read_field(buf, pos, w):
+    """The w-bit field starting at bit ``pos`` of a packed string (uint8, MSB first): what a
+    robot reads of a tree map's record."""
+    v = 0
+    for t in range(w):
+        p = pos + t
+        v = (v << 1) | ((buf[p >> 3] >> (7 - (p & 7))) & 1)
+    return v

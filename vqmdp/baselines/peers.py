@@ -27,10 +27,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..samap import StateActionMap, bits_per_action, index_bits
+from ..kdtree import dag_leaves
+from ..samap import StateActionMap, bits_per_action, index_bits, read_field
 from ..vq.blocking import Blocking
 from ..vq.vqmap import VQMap
-from .tree import read_field
 
 FAR, NEAR = 0, 1          # field order, as in ``tree``: the side x >= t / n (or y) first
 AXIS_X, AXIS_Y = 0, 1
@@ -109,17 +109,7 @@ class LearnedTreePolicy:
     @property
     def n_leaves(self) -> int:
         """Leaves of the tree the shared DAG stands for."""
-        M, count = self.n_actions, {}
-        stack = [0]
-        while stack:                  # post-order over the DAG: a shared node is counted once
-            i = stack[-1]
-            pending = [f - M for f in self.fields[i] if f >= M and f - M not in count]
-            if pending:
-                stack += pending
-                continue
-            stack.pop()
-            count[i] = sum(1 if f < M else count[f - M] for f in self.fields[i])
-        return int(count[0])
+        return dag_leaves(self.fields, self.n_actions)
 
     def _encode(self) -> np.ndarray:
         K, w, tb = self.n_nodes, self.field_bits, threshold_bits(self.n)

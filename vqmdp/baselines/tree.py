@@ -62,7 +62,8 @@ import numpy as np
 from numba import types
 from numba.typed import Dict
 
-from ..samap import bits_per_action, index_bits, pack_indices, unpack_indices
+from ..samap import (bits_per_action, index_bits, pack_indices, read_field,
+                     unpack_indices)
 
 FAR, NEAR = 0, 1          # field order of the coding (l. 1345)
 MAX_DEPTH = 62            # areas 2^-k with k <= 62 keep cell coordinates exact in float64
@@ -522,16 +523,6 @@ def _leaf_areas(fields, M, n_leaves, height, x0, x1, y0, y1, act):
 
 
 # ----------------------------------------------------------------------------- lookup
-@numba.njit(cache=True, inline="always")
-def read_field(buf, pos, w):
-    """The w-bit field starting at bit ``pos`` of the packed string, MSB first."""
-    v = 0
-    for t in range(w):
-        p = pos + t
-        v = (v << 1) | ((buf[p >> 3] >> (7 - (p & 7))) & 1)
-    return v
-
-
 @numba.njit(cache=True)
 def _lookup(buf, w, M, xs, ys, out):
     """Descend from node 0 reading fields off the bit string (l. 1346-1350)."""
