@@ -6,7 +6,8 @@ never an input that replaces computing: ``verify`` checks that a folder still ma
 manifest.
 
     python -m vqmdp.experiments.publish NAME --results results/scoring --files table6_14.csv ...
-        [--config A.yaml B.yaml] [--stops stops.md] [--vi8 results/scoring/vi8.json]
+        --dest results/published [--config A.yaml B.yaml] [--stops stops.md]
+        [--vi8 results/scoring/vi8.json] [--benchmarks results/benchmarks/scoring]
 """
 from __future__ import annotations
 
@@ -80,7 +81,7 @@ def stage_times(benchmarks: Path) -> dict:
     return out
 
 
-def publish(name: str, results, files, dest_root="results/published", configs=(),
+def publish(name: str, results, files, dest_root, configs=(),
             stops=None, vi8=None, benchmarks=None, extra=None, root=".") -> dict:
     """Copy ``files`` (names under ``results``) to ``dest_root/name/`` and write the manifest;
     ``vi8``: the 8-D value iteration's manifest (its sweeps, Delta, fingerprint and history
@@ -139,7 +140,8 @@ def main(argv=None) -> int:
     ap.add_argument("name")
     ap.add_argument("--results", required=True)
     ap.add_argument("--files", nargs="+", required=True)
-    ap.add_argument("--dest", default="results/published")
+    ap.add_argument("--dest", required=True,
+                    help="the folder of published runs, e.g. results/published")
     ap.add_argument("--config", nargs="*", default=[])
     ap.add_argument("--stops")
     ap.add_argument("--vi8")

@@ -94,8 +94,9 @@ onsuccess:
 
 
 # ----------------------------------------------------------------------------- map search
-def mapsearch_outputs(folder, png):
-    """The files of `vqmdp compress --max-loss` (vqmdp.experiments.mapsearch) in ``folder``."""
+def mapsearch_outputs(folder):
+    """The files of `vqmdp compress --max-loss` (vqmdp.experiments.mapsearch) in ``folder``
+    beside its figure (the rule's ``png``, the one its script names)."""
     return {"answer": f"{folder}/answer.json", "fronts": f"{folder}/fronts.csv",
             "tried": f"{folder}/tried.csv", "chosen": directory(f"{folder}/chosen.zarr"),
-            "c": directory(f"{folder}/c"), "png": png}
+            "c": directory(f"{folder}/c")}

@@ -3,7 +3,8 @@ from vqmdp.jobs import setup
 
 setup(snakemake)
 e = snakemake.params.evaluation
-i = snakemake.input
-scoring_consistency.consistency(i.tables, i.vi5, snakemake.output[0], e["n_trials"], e["seed"],
-                                e["max_decisions"], vi8=i.get("vi8"), vq_manifest=i.get("vq8"),
-                                half_steps_csv=i.get("half_steps"))
+maps = snakemake.params.maps
+scoring_consistency.consistency(snakemake.input.tables, snakemake.input.vi5, snakemake.output[0],
+                                e["n_trials"], e["seed"], e["max_decisions"],
+                                vi8=maps.get("vi8"), vq_manifest=maps.get("vq8"),
+                                half_steps_csv=maps.get("half_steps"))

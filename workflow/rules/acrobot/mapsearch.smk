@@ -7,9 +7,9 @@ rule acrobot_mapsearch:
     input:
         vi=acrobot_map("{map}", "vi.zarr"),
     output:
-        **mapsearch_outputs(f"{ACROBOT_DIR}/mapsearch/map~{{map}}/loss~{{loss}}",
-                            reported(f"{ACROBOT_DIR}/mapsearch/map~{{map}}/loss~{{loss}}/fronts.png",
-                                     "Beyond the thesis: the smallest map", "mapsearch")),
+        **mapsearch_outputs(f"{ACROBOT_DIR}/mapsearch/map~{{map}}/loss~{{loss}}"),
+        png=reported(f"{ACROBOT_DIR}/mapsearch/map~{{map}}/loss~{{loss}}/fronts.png",
+                     "Beyond the thesis: the smallest map", "mapsearch"),
     params:
         code=code_hash("vqmdp.experiments.mapsearch", "vqmdp.plots.mapsearch"),
     threads: 1

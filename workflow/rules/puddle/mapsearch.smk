@@ -6,9 +6,9 @@ rule puddle_mapsearch:
     input:
         vi=map_store("{n}", "vi.zarr"),
     output:
-        **mapsearch_outputs(f"{PUDDLE_DIR}/mapsearch/n~{{n}}/loss~{{loss}}",
-                            reported(f"{PUDDLE_DIR}/mapsearch/n~{{n}}/loss~{{loss}}/fronts.png",
-                                     "Beyond the thesis: the smallest map", "mapsearch")),
+        **mapsearch_outputs(f"{PUDDLE_DIR}/mapsearch/n~{{n}}/loss~{{loss}}"),
+        png=reported(f"{PUDDLE_DIR}/mapsearch/n~{{n}}/loss~{{loss}}/fronts.png",
+                     "Beyond the thesis: the smallest map", "mapsearch"),
     params:
         code=code_hash("vqmdp.experiments.mapsearch", "vqmdp.plots.mapsearch"),
     threads: 1

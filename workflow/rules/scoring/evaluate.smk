@@ -75,9 +75,8 @@ if SCORING:
     # Predicted against realised steps by the kind of the start, and the DP's modelling
     # choices met in the simulator (experiments.scoring_consistency); the 8-D map and its VQ
     # maps when the config makes them
-    def scoring_consistency_input(wildcards):
-        out = {"tables": f"{SCORING_DIR}/tables.zarr", "vi5": f"{SCORING_DIR}/vi5.zarr",
-               **SCORING_VI8_INPUT}
+    def scoring_consistency_maps(wildcards=None):
+        out = dict(SCORING_VI8_INPUT)
         if SCORING["vi8"]["in_tables"] and SCORING["vq8"]["in_scoring"]:
             run = f"{SCORING_DIR}/vq8_state_value_{SCORING['vq8']['start']}"
             out.update(vq8=f"{run}.json", half_steps=f"{run}_half_steps.csv")
@@ -85,11 +84,14 @@ if SCORING:
 
     rule scoring_consistency:
         input:
-            unpack(scoring_consistency_input),
+            unpack(scoring_consistency_maps),
+            tables=f"{SCORING_DIR}/tables.zarr",
+            vi5=f"{SCORING_DIR}/vi5.zarr",
         output:
             reported(f"{SCORING_DIR}/consistency.csv", "6.4.6-6.4.8 The 8-D map"),
         params:
             evaluation=SCORING["evaluation"],
+            maps=scoring_consistency_maps(),   # the 8-D and VQ maps' paths, or none
             code=code_hash("vqmdp.experiments.scoring_consistency"),
         threads: 2
         resources:

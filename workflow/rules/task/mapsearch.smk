@@ -6,9 +6,9 @@ rule task_mapsearch:
     input:
         vi="results/{family}/{tname}/vi.zarr",
     output:
-        **mapsearch_outputs("results/{family}/{tname}/mapsearch/loss~{loss}",
-                            task_reported("results/{family}/{tname}/mapsearch/loss~{loss}/fronts.png",
-                                          "mapsearch")),
+        **mapsearch_outputs("results/{family}/{tname}/mapsearch/loss~{loss}"),
+        png=task_reported("results/{family}/{tname}/mapsearch/loss~{loss}/fronts.png",
+                          "mapsearch"),
     params:
         code=code_hash("vqmdp.experiments.mapsearch", "vqmdp.plots.mapsearch"),
     threads: 1
