@@ -274,6 +274,13 @@ def _index8(ex, ey, et, er, ep, pose, view, r2):
                              pose[p + 1], pose[p + 2], view[2 * r2], view[2 * r2 + 1])
 
 
+@numba.njit(cache=True, inline="always")
+def _robot2_by_rule(seen, view):
+    """Sec. 6.4.1's rule: the seeing robot with the smaller r is Robot2 (ties: A); at least
+    one robot sees the ball."""
+    return 0 if seen[0] and (not seen[1] or view[0] <= view[2]) else 1
+
+
 @numba.njit(cache=True)
 def _map8_actions(actions8, teleport5, goals, joint, ex, ey, et, er, ep, pose, view, seen,
                   r2, reverse_detection, ev):
@@ -376,7 +383,7 @@ def _trial(t, mode, starts, actions8, policy5, teleport5, goals, joint, ex, ey, 
             r1set[0], r1set[1] = True, True
         elif mode == MODE_8D:
             if reverse_detection or role < 0:
-                r2 = 0 if seen[0] and (not seen[1] or view[0] <= view[2]) else 1
+                r2 = _robot2_by_rule(seen, view)
             else:
                 r2 = role
                 if not seen[r2] and seen[1 - r2]:
@@ -636,5 +643,5 @@ def _start_states(starts, ex, ey, et, er, ep, s8, s5):
                 s5[t, q] = continuous_index5(ex, ey, et, er, ep, pose[3 * q], pose[3 * q + 1],
                                              pose[3 * q + 2], view[2 * q], view[2 * q + 1])
         if seen[0] or seen[1]:
-            r2 = 0 if seen[0] and (not seen[1] or view[0] <= view[2]) else 1
+            r2 = _robot2_by_rule(seen, view)
             s8[t] = _index8(ex, ey, et, er, ep, pose, view, r2)
