@@ -29,6 +29,7 @@ puddle:
     maps: [10, 20, 40, 100, 200, 400]
     blockings: [[0, 1]]            # (w_x, w_y); 0 = the whole axis: (sqrt N, 1), Eq. 3.31
     distortions: [state_value, difference_count, control_input]
+    other_measures_starts_per_axis: 250   # Fig. 7.1's other two measures from 62,500 starts (full.yaml: 10^6)
     n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
     lloyd_max_iterations: 100
     checkpoint_every_seconds: 60

@@ -32,6 +32,7 @@ puddle:
     maps: [10, 20, 40, 100, 200, 400]
     blockings: [[0, 1], [1, 0], [10, 10]]
     distortions: [state_value, difference_count, control_input]
+    other_measures_starts_per_axis: null   # every measure's maps from 10^6 starts, as the thesis
     n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
     lloyd_max_iterations: 1000
     checkpoint_every_seconds: 60

@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from vqmdp.config import ConfigError, _check_puddle, load_config, load_schema, validate_config
+from vqmdp.config import (ConfigError, _check_puddle, load_config, load_schema, puddle_vq_evaluation,
+                          validate_config)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -45,6 +46,19 @@ def test_shipped_configs_pass():
     assert default["n"] == [10, 20, 40, 100, 200, 400]          # Fig. 2.9 - 2.13
     assert default["evaluation"]["starts_per_axis"] == 1000      # 10^6 starts, Sec. 2.3.4
     assert default["value_iteration"]["theta"] == 1e-6
+
+
+def test_only_fig7_1s_other_measures_run_from_fewer_starts(full):
+    # the default: Fig. 7.1's difference-count and control-input maps from 250^2 starts, every
+    # state-value map (Fig. 3.10, 3.11, Table 3.1) from the thesis's 10^6; full.yaml: all 10^6
+    puddle = full["puddle"]
+    assert puddle_vq_evaluation(puddle, "state_value") == puddle["evaluation"]
+    for measure in ("difference_count", "control_input"):
+        assert puddle_vq_evaluation(puddle, measure) == {**puddle["evaluation"],
+                                                         "starts_per_axis": 250}
+    thesis = load_config(ROOT / "config" / "full.yaml")["puddle"]
+    assert puddle_vq_evaluation(thesis, "control_input")["starts_per_axis"] == 1000
+    assert puddle_vq_evaluation(full["puddle"], "state_value") is not puddle["evaluation"]
 
 
 def _merged(base, overlay):
@@ -192,6 +206,7 @@ def test_n_without_goal_cells(tmp_path, base):
     ("vq.distortions", ["euclid"], "'puddle.vq.distortions.0'"),
     ("vq.n_codewords", [0, 2], "'puddle.vq.n_codewords.0'"),
     ("vq.lloyd_max_iterations", 0, "'puddle.vq.lloyd_max_iterations'"),
+    ("vq.other_measures_starts_per_axis", 0, "'puddle.vq.other_measures_starts_per_axis'"),
     ("vq.figures.fig3_10.n", 30, "'puddle.vq.figures.fig3_10.n'"),
     ("vq.figures.fig3_10.n_codewords", 11, "'puddle.vq.figures.fig3_10.n_codewords'"),
     ("vq.figures.fig3_10.blockings", [[7, 7]], "'puddle.vq.figures.fig3_10.blockings.0'"),

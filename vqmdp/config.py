@@ -164,6 +164,16 @@ def _check_puddle(cfg: dict) -> None:
                               f"{n} x {n} world and the successor outside it")
 
 
+def puddle_vq_evaluation(puddle_cfg: dict, distortion: str) -> dict:
+    """The runs of a VQ store's maps: the thesis's 10^6 starts (puddle.evaluation), except for
+    the two measures only Fig. 7.1 compares, whose maps puddle.vq.other_measures_starts_per_axis
+    may run from fewer starts: they were the main job's largest cost for the least."""
+    fewer = puddle_cfg.get("vq", {}).get("other_measures_starts_per_axis")
+    if distortion == "state_value" or fewer is None:
+        return dict(puddle_cfg["evaluation"])
+    return {**puddle_cfg["evaluation"], "starts_per_axis": int(fewer)}
+
+
 def load_config(path) -> dict:
     """Validate a config file. A task module named by a relative path is looked for in the
     working directory, then beside the config file and in its parent folder (a checkout's

@@ -146,7 +146,8 @@ def evaluate(vq_path, path, starts_per_axis: int, seed: int, max_steps: int) -> 
         rows.append({"N": n * n, "w_x": attrs["blocking"]["widths"][1],
                      "w_y": attrs["blocking"]["widths"][0], "distortion": attrs["measure"],
                      **summary[c], "minus_J_steps": ev["minus_J_steps"],
-                     "minus_J_stderr": ev["minus_J_stderr"], "capped_runs": ev["capped_runs"],
+                     "minus_J_stderr": ev["minus_J_stderr"], "n_runs": ev["n_runs"],
+                     "capped_runs": ev["capped_runs"],
                      "minus_J_steps_penalty_left": ev["minus_J_steps_penalty_left"]})
         log.info("N_c=%d: -J = %.3f, %d capped", c, ev["minus_J_steps"], ev["capped_runs"])
     df = pd.DataFrame(rows)
@@ -163,7 +164,7 @@ def collect(paths, path) -> pd.DataFrame:
 
 def uncompressed_table(fig2_13_csv) -> pd.DataFrame:
     return pd.read_csv(fig2_13_csv)[["N", "size_bits", "minus_J_steps", "minus_J_stderr",
-                                     "capped_runs"]]
+                                     "n_runs", "capped_runs"]]
 
 
 def horizontal_rows(vq: pd.DataFrame) -> pd.DataFrame:
@@ -214,11 +215,13 @@ def effective_compression(vq: pd.DataFrame, plain: pd.DataFrame, path,
 
 def distortion_comparison(vq: pd.DataFrame, plain: pd.DataFrame, path) -> pd.DataFrame:
     """Fig. 7.1: every measure on every N (horizontal blocking), with the uncompressed maps,
-    and for each N and measure the smallest map that is no worse than the uncompressed one."""
+    and for each N and measure the smallest map that is no worse than the uncompressed one.
+    n_runs says how many starts each row ran (puddle.vq.other_measures_starts_per_axis)."""
     sel = horizontal_rows(vq)
     out = pd.concat([plain.assign(distortion="uncompressed", n_codewords=np.nan), sel],
                     ignore_index=True)[["distortion", "N", "n_codewords", "size_bits",
-                                        "minus_J_steps", "minus_J_stderr", "capped_runs"]]
+                                        "minus_J_steps", "minus_J_stderr", "n_runs",
+                                        "capped_runs"]]
     out.to_csv(path, index=False, float_format="%.6g")
     return out
 

@@ -375,6 +375,11 @@ $defs:
         uniqueItems: true
         items: {type: integer, minimum: 1}
       lloyd_max_iterations: {type: integer, minimum: 1}
+      other_measures_starts_per_axis:
+        description: "Start points per axis for the VQ maps of the difference-count and control-input measures, which only Sec. 7.2's comparison (Fig. 7.1) runs; null: puddle.evaluation.starts_per_axis (the thesis's 1000)."
+        type: [integer, "null"]
+        minimum: 1
+        maximum: 10000
       vqvi:
         description: Value iteration for VQ maps (Sec. 4.1.2) on the state-value, horizontal VQ maps.
         type: object

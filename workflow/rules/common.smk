@@ -6,7 +6,7 @@ import math
 import os
 
 from vqmdp.codehash import code_hash, source_hash
-from vqmdp.config import validate_config
+from vqmdp.config import puddle_vq_evaluation, validate_config
 
 # a task module given as a relative path is found beside the Snakefile too (snakemake -d ...)
 os.environ["VQMDP_TASK_PATH"] = os.pathsep.join(

@@ -28,7 +28,7 @@ if VQ:
         output:
             f"{VQ_DIR}/{VQ_SPACE.wildcard_pattern}/evaluation.csv",
         params:
-            evaluation=PUDDLE["evaluation"],
+            evaluation=lambda w: puddle_vq_evaluation(PUDDLE, w.distortion),
             code=code_hash("vqmdp.experiments.puddle_vq"),
         threads: 2
         resources:
