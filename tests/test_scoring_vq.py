@@ -352,4 +352,23 @@ def test_consistency_table_on_the_coarse_grid(coarse, split_run, tmp_path):
     assert events.loc["map_swaps", "n"] == trials.event("map_swaps").sum()
     assert events.loc["map_walks", "as_modelled_share"] == pytest.approx(
         1 - trials.event("map_walks_lost_ball").sum() / trials.event("map_walks").sum())
+    # paired rows: the 8-D trials grouped by what they met at reverse codes, beside two robots
+    # with the 5-D map from the same starts
+    paired = df[(df["map"] == "8d") & (df["section"] == "paired")].set_index("item")
+    assert list(paired.index) == list(sc.PAIRED_GROUPS) and paired["n"].sum() == 300
+    five = sim.run("5d_two", grid, starts, policy5=store.read_array(vi5, "map"),
+                   teleport5=arrays["teleport"].reshape(grid.shape5),
+                   goal_counts=arrays["goal_counts"], max_decisions=60)
+    codes = trials.event("map_swaps") + trials.event("fallback_blind")
+    none = codes == 0
+    assert paired.loc["no_reverse_code", "n"] == none.sum()
+    if none.any():
+        assert paired.loc["no_reverse_code", "success_rate"] == trials.success[none].mean()
+        assert paired.loc["no_reverse_code", "success_rate_5d_two"] == five.success[none].mean()
+    many = trials.fallbacks() >= 5
+    assert paired.loc["fallbacks_5_plus", "n"] == many.sum()
+    two = df[(df["map"] == "5d_two") & (df["item"] == "all")].iloc[0]
+    assert two["success_rate"] == five.success_rate
+    assert set(df.loc[df["section"] == "paired", "map"]) == {"8d", "smallest_step_vq",
+                                                             "convergent_vq"}
     assert pd.read_csv(csv).shape == df.shape

@@ -10,6 +10,10 @@ gap adds the compression's loss to the model's); the 5-D map's V per robot for t
 undefined when A does not see the ball). A start's kind is its 8-D state's (final before
 ball-out before reverse, then the kick zone), the same row for every map.
 
+Paired rows (section "paired"): each 8-D-like map against two robots with the 5-D map from
+the same starts, the starts grouped by what the map's own trial met at reverse codes, so that
+what the reverse states cost is read apart from what every map of the grid shares.
+
 The modelling choices audited (the thesis's sentence, the code that reads it, the test on a
 hand-made state, the event row here):
 
@@ -167,6 +171,32 @@ def map_rows(name: str, trials: sim.ScoringTrials, collided: sim.ScoringTrials,
     return rows
 
 
+PAIRED_GROUPS = ("no_reverse_code", "reverse_codes_no_fallback", "fallbacks_1_4",
+                 "fallbacks_5_plus")
+
+
+def paired_rows(name: str, trials: sim.ScoringTrials, five_d_two: sim.ScoringTrials) -> list[dict]:
+    """An 8-D (or VQ) map against two robots with the 5-D map from the same starts, the starts
+    grouped by what the map's own trial met at reverse codes (PAIRED_GROUPS: none; codes but
+    every swap executed; 1-4 decisions with nothing to execute; 5 or more)."""
+    codes = trials.event("map_swaps") + trials.event("fallback_blind")
+    fallbacks = trials.fallbacks()
+    groups = {"no_reverse_code": codes == 0,
+              "reverse_codes_no_fallback": (codes > 0) & (fallbacks == 0),
+              "fallbacks_1_4": (fallbacks >= 1) & (fallbacks <= 4),
+              "fallbacks_5_plus": fallbacks >= 5}
+    rows = []
+    for group in PAIRED_GROUPS:
+        sel = groups[group]
+        rows.append({
+            "map": name, "section": "paired", "item": group, "n": int(sel.sum()),
+            "success_rate": float(trials.success[sel].mean()) if sel.any() else np.nan,
+            "success_rate_5d_two": float(five_d_two.success[sel].mean()) if sel.any()
+            else np.nan,
+            "per_trial": float(fallbacks[sel].mean()) if sel.any() else np.nan})
+    return rows
+
+
 def consistency(tables_path, vi5_path, csv_path, n_trials: int, seed: int, max_decisions: int,
                 vi8=None, vq_manifest=None, half_steps_csv=None) -> pd.DataFrame:
     """``consistency.csv`` on the tables' grid: the 5-D map (two robots and one), and when
@@ -195,16 +225,20 @@ def consistency(tables_path, vi5_path, csv_path, n_trials: int, seed: int, max_d
         cases.insert(0, ("8d", "8d", {"actions8": read_map(vi8)}, pred8))
         for name, actions8 in vq_maps.items():
             cases.append((name, "8d", {"actions8": actions8}, pred8))
-    rows = []
+    rows, paired = [], []
+    five_d_two = sim.run("5d_two", grid, starts, policy5=policy5, **common)
     for name, mode, maps, predicted in cases:
-        trials = sim.run(mode, grid, starts, **maps, **common)
+        trials = five_d_two if name == "5d_two" else sim.run(mode, grid, starts, **maps,
+                                                             **common)
         collided = sim.run(mode, grid, starts, collisions=True, **maps, **common) \
             if mode != "5d_one" else trials
         without_a = sim.run(mode, grid, starts, shot_decision=False, **maps, **common)
         rows += map_rows(name, trials, collided, without_a, predicted, kinds, max_decisions)
         log.info("%s: success %.3f, gap %.1f steps", name, trials.success_rate,
                  rows[-len(EVENT_ROWS) - len(START_KINDS)]["gap_mean"])
-    df = pd.DataFrame(rows)
+        if mode == "8d":
+            paired += paired_rows(name, trials, five_d_two)
+    df = pd.DataFrame(rows + paired)
     df.insert(0, "grid", attrs["grid_name"])
     df.insert(1, "reverse_test", attrs.get("reverse_test", "literal"))
     df["n_trials"] = n_trials
