@@ -18,8 +18,26 @@ from ..vq.lloyd import lloyd
 from ..vq.pnn import pnn, pnn_bruteforce
 
 
+def compile_bytecode() -> int:
+    """Write the package's bytecode once, where its folder is writable. A machine that sets
+    PYTHONDONTWRITEBYTECODE (as this project's does) otherwise compiles every module again in
+    each job's process (about 0.3 s a job); Python still reads bytecode written here. Returns
+    how many modules had none, or -1 when the folder is not writable."""
+    import compileall
+    import importlib.util
+    import os
+    package = Path(__file__).resolve().parent.parent
+    if not os.access(package, os.W_OK):
+        return -1
+    missing = sum(1 for f in package.rglob("*.py")
+                  if not Path(importlib.util.cache_from_source(str(f))).is_file())
+    compileall.compile_dir(str(package), quiet=1)
+    return missing
+
+
 def compile_kernels(path=None) -> float:
     t0 = time.perf_counter()
+    compile_bytecode()
     model = puddle.build_model(10, reward_points_per_axis=2)
     sparse = model.to_sparse()
     for mdp in (model, sparse):
