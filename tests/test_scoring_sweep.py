@@ -133,8 +133,37 @@ def test_backup_equals_the_written_out_backup_on_sampled_states(model):
         assert codes[s] == code, (s, codes[s], code)
 
 
-def test_fixed_point_is_the_same_for_gauss_seidel_and_jacobi_sweeps(model):
-    grid, arrays, op = model
+TINY = ts.ScoringGrid(n_x=3, n_y=2, n_theta=3, r_edges=(150.0, 250.0, 950.0, 3150.0),
+                      phi_edges=(-95.0, -35.0, 35.0, 95.0))
+
+
+@pytest.fixture(scope="module")
+def tiny_arrays():
+    """The tables of a 2,916-state grid; final and ball-out states are made by hand (no cell of
+    so coarse a grid passes the kicking test or the 32-corner test) so that all four kinds
+    occur. Read-only for the tests that share it."""
+    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100, "literal")   # any reverse states
+    final5 = np.zeros(TINY.shape5, dtype=bool)
+    final5[2, :, 1, 0, 1] = True          # facing the goal from the last x cell, in the zone
+    arrays["final5"] = final5.ravel()
+    teleport = np.full(TINY.shape5, -1, dtype=np.int8)
+    teleport[0, :, 0, 2, :] = 1           # at the left wall facing away, the ball far: out
+    arrays["teleport"] = teleport.ravel()
+    assert arrays["reverse"].any()
+    return arrays
+
+
+@pytest.fixture(params=["tiny", pytest.param("coarse", marks=pytest.mark.slow)])
+def grid_and_op(request, tiny_arrays):
+    """The tiny grid with its hand-made final and ball-out states (seconds), and under ``slow``
+    the coarse grid, whose tables have them of their own (a minute)."""
+    if request.param == "tiny":
+        return TINY, tiny_arrays, sw.Sweep8.from_arrays(TINY, tiny_arrays)
+    return request.getfixturevalue("model")
+
+
+def test_fixed_point_is_the_same_for_gauss_seidel_and_jacobi_sweeps(grid_and_op):
+    grid, arrays, op = grid_and_op
     V_gs, pol_gs, n_gs = _solve(op)
     V_j, pol_j, n_j = _solve(op, jacobi=True)
     # a monotone operator from above ends on its greatest fixed point either way
@@ -143,6 +172,9 @@ def test_fixed_point_is_the_same_for_gauss_seidel_and_jacobi_sweeps(model):
     values, codes = _jacobi(op, V_gs)
     assert_array_equal(values, V_gs)             # a fixed point of the operator
     assert_array_equal(codes, pol_j)
+    # every kind of state is in the fixed point: final, ball-out (teleported), reverse, moves
+    assert {ts.FINAL_CODE, ts.BALL_OUT_CODE, ts.REVERSE_CODE} <= set(codes.tolist())
+    assert (codes < ts.N_JOINT).any()
     # the written-out backup agrees at the fixed point too
     rng = np.random.default_rng(1)
     for s in rng.choice(grid.n_states, 300, replace=False):
@@ -211,22 +243,11 @@ def test_initial_values_and_neighbours(model):
                                                                 for b in (3, 4, 5)})
 
 
-TINY = ts.ScoringGrid(n_x=3, n_y=2, n_theta=3, r_edges=(150.0, 250.0, 950.0, 3150.0),
-                      phi_edges=(-95.0, -35.0, 35.0, 95.0))
-
-
-def test_the_sweep_equals_the_materialised_backup_of_every_state_on_a_tiny_grid():
+def test_the_sweep_equals_the_materialised_backup_of_every_state_on_a_tiny_grid(tiny_arrays):
     """Every state of a 2,916-state grid, every joint action's successors enumerated, from
     random values; final and ball-out states are made by hand (no cell of so coarse a grid
     passes the kicking test or the 32-corner test) so that all four kinds occur."""
-    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100, "literal")   # any reverse states
-    final5 = np.zeros(TINY.shape5, dtype=bool)
-    final5[2, :, 1, 0, 1] = True          # facing the goal from the last x cell, in the zone
-    arrays["final5"] = final5.ravel()
-    teleport = np.full(TINY.shape5, -1, dtype=np.int8)
-    teleport[0, :, 0, 2, :] = 1           # at the left wall facing away, the ball far: out
-    arrays["teleport"] = teleport.ravel()
-    assert arrays["reverse"].any()
+    arrays = tiny_arrays
     op = sw.Sweep8.from_arrays(TINY, arrays)
     rng = np.random.default_rng(4)
     C = rng.integers(0, 60000, TINY.n_states).astype(np.uint16)
@@ -241,17 +262,11 @@ def test_the_sweep_equals_the_materialised_backup_of_every_state_on_a_tiny_grid(
         (codes >= ts.FIRST_JOINT_KICK) & (codes < ts.N_JOINT)).sum() > 0
 
 
-def test_vector_distortions_are_eq_3_22_of_the_written_out_costs_on_a_tiny_grid():
+def test_vector_distortions_are_eq_3_22_of_the_written_out_costs_on_a_tiny_grid(tiny_arrays):
     """Every vector of the tiny grid: d(s, a) = Q(s, a) - Q(s, pi(s)) in units, each Q rounded
     as the backup rounds it, not-allowed actions saturated, zero at virtual and final states
     (Sec. 6.5.1), in Eq. 6.21's vector and element order."""
-    arrays, _ = es.table_arrays(TINY, 2000, 1000, 0.01, 0, 100, "literal")   # any reverse states
-    final5 = np.zeros(TINY.shape5, dtype=bool)
-    final5[2, :, 1, 0, 1] = True
-    arrays["final5"] = final5.ravel()
-    teleport = np.full(TINY.shape5, -1, dtype=np.int8)
-    teleport[0, :, 0, 2, :] = 1
-    arrays["teleport"] = teleport.ravel()
+    arrays = tiny_arrays
     op = sw.Sweep8.from_arrays(TINY, arrays)
     C = np.random.default_rng(5).integers(0, 60000, TINY.n_states).astype(np.uint16)
     _, codes = _jacobi(op, C)

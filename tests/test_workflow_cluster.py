@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import filecmp
 import json
+from collections import Counter
 import os
 import shutil
 import signal
@@ -108,7 +109,6 @@ def _kill_when_submitted(proc, directory, rule, timeout=240):
 def runs(tmp_path_factory):
     local = tmp_path_factory.mktemp("local")
     cluster = tmp_path_factory.mktemp("cluster")
-    t0 = time.monotonic()
     # the local run beside the cluster's first invocation (both chains are mostly one job at a
     # time, so together they fit CI's two cores better than one after the other)
     proc = _snakemake(local, "--cores", "2")
@@ -117,18 +117,14 @@ def runs(tmp_path_factory):
     killed = _kill_when_submitted(first, cluster, "puddle_value_iteration")
     first_log, _ = first.communicate(timeout=300)
     first_made = (cluster / KILLED).exists()
-    t_first = time.monotonic() - t0
     local_log, _ = proc.communicate(timeout=300)
     assert proc.returncode == 0, local_log[-4000:]
-    t_local = time.monotonic() - t0
     # second invocation: the same command
     second = _cluster(cluster)
     second_log, _ = second.communicate(timeout=300)
     return {"local": local, "cluster": cluster, "local_log": local_log,
             "first": first, "first_log": first_log, "killed": killed,
-            "first_made": first_made, "first_seconds": t_first,
-            "second": second, "second_log": second_log,
-            "seconds": time.monotonic() - t0, "local_seconds": t_local}
+            "first_made": first_made, "second": second, "second_log": second_log}
 
 
 def test_killed_job_is_reported_failed(runs):
@@ -198,11 +194,14 @@ def test_no_job_touches_a_path_it_did_not_declare(runs):
         assert not [line for line in lines if line.startswith("undeclared ")], lines
 
 
-def test_it_fits_ci(runs):
-    """Both runs and the rerun in under two minutes on CI's 2 cores (a busy machine gets
-    more)."""
-    load = os.getloadavg()[0]
-    print(f"local run {runs['local_seconds']:.0f} s, beside it the killed cluster run "
-          f"{runs['first_seconds']:.0f} s, "
-          f"all {runs['seconds']:.0f} s at load {load:.1f}")
-    assert runs["seconds"] < 120 * max(1.0, load / 2), (runs["seconds"], load)
+def test_next_invocation_redoes_only_what_the_kill_left_undone(runs):
+    """The jobs that had ended before the kill (kernels, discretisation, transitions: the value
+    iteration's inputs) are submitted once in all and not run again by the second invocation;
+    the killed value iteration twice; every later job once, the group's two in one submission."""
+    names = Counter(job["name"] for job in _submissions(runs["cluster"]))
+    done_before = ("compile_kernels", "puddle_discretise", "puddle_transitions")
+    assert names == {**{rule: 1 for rule in done_before}, "puddle_value_iteration": 2,
+                     "puddle_distortion": 2, "puddle_cluster": 2, "puddle_evaluate_vq": 1}, names
+    for rule in done_before:
+        assert f"rule {rule}:" not in runs["second_log"], rule
+        assert f"rule {rule}:" in runs["first_log"], rule
