@@ -106,13 +106,12 @@ def test_success_cells_against_brute_force():
         ok = ag.success_cells(g)
         w1, w2 = 2 * pi / g.n_theta1, 2 * pi / g.n_theta2
         u = np.linspace(0, 1, 81)
-        for i1, i2 in zip(*np.nonzero(np.ones_like(ok))):
-            t1, t2 = np.meshgrid((i1 + u) * w1, (i2 + u) * w2)
-            sampled = acrobot.height(t1, t2).min()
-            if ok[i1, i2]:
-                assert sampled >= acrobot.HEIGHT - 1e-12
-            else:
-                assert sampled < acrobot.HEIGHT + 1e-4
+        # 81 x 81 samples of each cell, edges included: (n_theta1, 81, n_theta2, 81)
+        t1 = ((np.arange(g.n_theta1)[:, None] + u) * w1)[:, :, None, None]
+        t2 = ((np.arange(g.n_theta2)[:, None] + u) * w2)[None, None]
+        sampled = acrobot.height(t1, t2).min(axis=(1, 3))
+        assert np.all(sampled[ok] >= acrobot.HEIGHT - 1e-12)
+        assert np.all(sampled[~ok] < acrobot.HEIGHT + 1e-4)
     normal = ag.success_cells(ag.GRIDS["normal"])
     # mirror-symmetric; five (theta1, theta2) cells in the stored half
     assert_array_equal(normal, normal[::-1, ::-1])
@@ -312,7 +311,9 @@ def test_vq_chain_on_a_tiny_grid(tmp_path):
             totals = [float(np.take_along_axis(d, maps[c].codebook[maps[c].omega][..., None],
                                                axis=2).sum()) for c in (1, 2, 4)]
             assert totals[0] >= totals[1] >= totals[2]                 # doubling never hurts
+    # every start of the thesis's set, each run for 2 s of simulated time (a failing trial runs
+    # to the limit: 20 s made this the suite's slowest unit test)
     df = vqexp.evaluate_vqmaps(tmp_path / "state_value.zarr", tmp_path / "t55.csv",
-                               tmp_path / "t56.csv", max_time=20.0)
+                               tmp_path / "t56.csv", max_time=2.0)
     assert list(df["n_codewords"]) == [1, 2, 4, 648] and (df["trials"] == 14_167).all()
     assert pd.read_csv(tmp_path / "t55.csv")["n_codewords"].astype(str).tolist()[-1] == "all d(s, a)"

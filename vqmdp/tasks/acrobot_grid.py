@@ -30,6 +30,7 @@ default stays "whole".
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from math import pi
 
 import numba
@@ -188,15 +189,22 @@ def success_cells(grid: AcrobotGrid, h: float = HEIGHT, params: AcrobotParams | 
                   ) -> np.ndarray:
     """(n_theta1, n_theta2) bool over the full angle grid: y2 >= h on the whole cell (or at its
     median angles, ``grid.final_rule == "centre"``)."""
-    params = params or AcrobotParams()
-    w1, w2 = 2 * pi / grid.n_theta1, 2 * pi / grid.n_theta2
-    if grid.final_rule == "centre":
-        c1, c2 = np.meshgrid((np.arange(grid.n_theta1) + 0.5) * w1,
-                             (np.arange(grid.n_theta2) + 0.5) * w2, indexing="ij")
+    return _success_cells(grid.n_theta1, grid.n_theta2, grid.final_rule, float(h),
+                          params or AcrobotParams()).copy()
+
+
+# the exact minimum takes ~2 ms a cell in Python; the transitions and every map's evaluation
+# ask for the same grid's cells, so each (grid, h, params) is worked out once per process
+@lru_cache(maxsize=32)
+def _success_cells(n_theta1, n_theta2, final_rule, h, params) -> np.ndarray:
+    w1, w2 = 2 * pi / n_theta1, 2 * pi / n_theta2
+    if final_rule == "centre":
+        c1, c2 = np.meshgrid((np.arange(n_theta1) + 0.5) * w1,
+                             (np.arange(n_theta2) + 0.5) * w2, indexing="ij")
         return height(c1, c2, params) >= h
-    out = np.zeros((grid.n_theta1, grid.n_theta2), dtype=bool)
-    for i1 in range(grid.n_theta1):
-        for i2 in range(grid.n_theta2):
+    out = np.zeros((n_theta1, n_theta2), dtype=bool)
+    for i1 in range(n_theta1):
+        for i2 in range(n_theta2):
             out[i1, i2] = _min_height(i1 * w1, (i1 + 1) * w1, i2 * w2, (i2 + 1) * w2, params) >= h
     return out
 
