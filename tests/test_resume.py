@@ -64,14 +64,29 @@ def _vi_call(mdp, out, **kw):
             f" checkpoint_every_sweeps=1, checkpoint_every_seconds=None)")
 
 
-def test_value_iteration_resumes_bitwise_after_sigkill(mdp_store, vi_reference, tmp_path):
-    rng = np.random.default_rng(7)
+# by default one kill right after the first checkpoint (always during the sweeps); with -m slow
+# kills at random moments after it, some of which land in a save or after the end
+ONE_KILL = pytest.param("one", id="one_kill")
+RANDOM_KILLS = pytest.param("random", id="random_kills", marks=pytest.mark.slow)
+
+
+def _delays(kind, n, scale, seed, must_resume):
+    """Seconds from the first checkpoint to each kill, and how many kills must land before the
+    end (the one kill always does)."""
+    if kind == "one":
+        return [0.0], 1
+    rng = np.random.default_rng(seed)
+    return [float(rng.uniform(0.0, scale)) for _ in range(n)], must_resume
+
+
+@pytest.mark.parametrize("kills", [ONE_KILL, RANDOM_KILLS])
+def test_value_iteration_resumes_bitwise_after_sigkill(kills, mdp_store, vi_reference, tmp_path):
+    delays, must_resume = _delays(kills, 4, 0.4, 7, must_resume=2)
     resumed = 0
-    for k in range(4):
+    for k, delay in enumerate(delays):
         out = tmp_path / f"vi{k}.zarr"
         proc = _spawn(_vi_call(mdp_store, out))
-        killed = _kill_after_checkpoint(proc, tmp_path / f".vi{k}.zarr.checkpoint",
-                                        float(rng.uniform(0.0, 0.4)))
+        killed = _kill_after_checkpoint(proc, tmp_path / f".vi{k}.zarr.checkpoint", delay)
         exp.value_iterate(mdp_store, out, **VI, checkpoint_every_sweeps=1,
                           checkpoint_every_seconds=None)
         arrays, attrs = store.read_store(out)
@@ -79,7 +94,7 @@ def test_value_iteration_resumes_bitwise_after_sigkill(mdp_store, vi_reference, 
             assert_array_equal(arrays[name], vi_reference[name], err_msg=name)
         assert not (tmp_path / f".vi{k}.zarr.checkpoint").exists()
         resumed += killed and attrs["resumed_after_sweep"] > 0
-    assert resumed >= 2, "too few kills landed during the sweeps to test resuming"
+    assert resumed >= must_resume, "too few kills landed during the sweeps to test resuming"
 
 
 def test_changed_parameter_starts_afresh(mdp_store, tmp_path):
@@ -141,19 +156,19 @@ def _cluster_call(dist, out):
             f"cluster({str(dist)!r}, {str(out)!r}, {GRID}, 10000, 1e-9)")
 
 
-def test_lloyd_resumes_bitwise_after_sigkill(distortion_store, tmp_path):
+@pytest.mark.parametrize("kills", [ONE_KILL, RANDOM_KILLS])
+def test_lloyd_resumes_bitwise_after_sigkill(kills, distortion_store, tmp_path):
     ref = tmp_path / "ref.zarr"
     t0 = time.perf_counter()
     puddle_vq.cluster(distortion_store, ref, GRID, 10000, 1e-9)
     took = time.perf_counter() - t0
     reference = store.read_store(ref)[0]
-    rng = np.random.default_rng(11)
+    delays, must_resume = _delays(kills, 3, 0.5 * took, 11, must_resume=1)
     resumed = 0
-    for k in range(3):
+    for k, delay in enumerate(delays):
         out = tmp_path / f"vq{k}.zarr"
         proc = _spawn(_cluster_call(distortion_store, out))
-        killed = _kill_after_checkpoint(proc, tmp_path / f".vq{k}.zarr.checkpoint",
-                                        float(rng.uniform(0.0, 0.5)) * took)
+        killed = _kill_after_checkpoint(proc, tmp_path / f".vq{k}.zarr.checkpoint", delay)
         had_checkpoint = (tmp_path / f".vq{k}.zarr.checkpoint" / "latest").exists()
         puddle_vq.cluster(distortion_store, out, GRID, 10000, 1e-9)
         arrays = store.read_store(out)[0]
@@ -161,7 +176,7 @@ def test_lloyd_resumes_bitwise_after_sigkill(distortion_store, tmp_path):
         for name in reference:
             assert_array_equal(arrays[name], reference[name], err_msg=name)
         resumed += killed and had_checkpoint
-    assert resumed >= 1, "no kill landed during clustering"
+    assert resumed >= must_resume, "too few kills landed during clustering"
 
 
 def test_distortion_table_resumes_block_by_block(tmp_path, monkeypatch):
