@@ -104,7 +104,8 @@ class Dying(ArraySource):
         return super().distortions(group)
 
 
-@pytest.mark.parametrize("seed", range(2))
+# three kill points (and random kills after each) by default; a second table under slow
+@pytest.mark.parametrize("seed", [0, pytest.param(1, marks=pytest.mark.slow)])
 def test_killed_anywhere_resumes_bitwise(tmp_path, seed):
     d = table(seed + 20)
     start = np.random.default_rng(seed).integers(0, d.shape[2], (6, d.shape[1]))

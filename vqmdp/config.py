@@ -4,6 +4,8 @@ Errors name the offending key as a dotted path and what is allowed, before any j
 """
 from __future__ import annotations
 
+import copy
+from functools import lru_cache
 from importlib.resources import files
 from pathlib import Path
 
@@ -37,16 +39,39 @@ def _schema_message(err: jsonschema.ValidationError) -> str:
     return f"config key {key!r}: {err.message}" + (f" ({desc})" if desc else "")
 
 
+# libyaml's safe loader where PyYAML has it (the same documents, about ten times faster to
+# read: every Snakemake start validates its config against the schema)
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def read_yaml(stream):
+    """yaml.safe_load, by libyaml where it is there."""
+    return yaml.load(stream, Loader=_SAFE_LOADER)
+
+
+@lru_cache(maxsize=8)
+def _parsed_schema(text: str) -> dict:
+    return read_yaml(text)
+
+
+def _schema_text(path=None) -> str:
+    return (DEFAULT_SCHEMA if path is None else Path(path)).read_text(encoding="utf-8")
+
+
 def load_schema(path=None) -> dict:
     """The schema at ``path``, by default the one shipped in the package."""
-    source = DEFAULT_SCHEMA if path is None else Path(path)
-    return yaml.safe_load(source.read_text(encoding="utf-8"))
+    return copy.deepcopy(_parsed_schema(_schema_text(path)))
+
+
+@lru_cache(maxsize=8)
+def _validator(text: str) -> jsonschema.Draft202012Validator:
+    # parsed once per schema text (a changed file is read again)
+    return jsonschema.Draft202012Validator(_parsed_schema(text))
 
 
 def validate_config(config: dict, schema_path=None) -> dict:
     """Raise ConfigError for the first problem found; return the config unchanged."""
-    schema = load_schema(schema_path)
-    validator = jsonschema.Draft202012Validator(schema)
+    validator = _validator(_schema_text(schema_path))
     errors = sorted(validator.iter_errors(config), key=lambda e: (len(e.absolute_path), str(e.absolute_path)))
     if errors:
         raise ConfigError(_schema_message(errors[0]))
@@ -173,7 +198,7 @@ def load_config(path) -> dict:
     from .tasks.registry import SEARCH_PATH_VARIABLE
 
     with open(path, encoding="utf-8") as fh:
-        cfg = yaml.safe_load(fh) or {}
+        cfg = read_yaml(fh) or {}
     here = Path(path).resolve().parent
     before = os.environ.get(SEARCH_PATH_VARIABLE)
     os.environ[SEARCH_PATH_VARIABLE] = os.pathsep.join(
