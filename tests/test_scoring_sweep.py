@@ -29,6 +29,16 @@ def _rows(arrays, walk, k, nt):
                arrays["robot_p"][a:b])
 
 
+def _index(grid, cells):
+    """Eq. 6.20's flat index of (x1, x2, y1, y2, theta1, theta2, r, phi), row-major, written out
+    in plain integers (the reference enumerates ~10^5 successors)."""
+    flat = 0
+    for c, n in zip(cells, grid.shape8):
+        assert 0 <= c < n, (cells, grid.shape8)
+        flat = flat * n + int(c)
+    return flat
+
+
 def reference_backup(grid, arrays, C, s):
     """T(C)(s) and its code, every joint action's successors enumerated (Eq. 6.16-6.18)."""
     nx, ny, nt, nr, nph = grid.shape5
@@ -37,7 +47,7 @@ def reference_backup(grid, arrays, C, s):
     if arrays["final5"][s5]:
         return 0, ts.FINAL_CODE
     if arrays["teleport"][s5] >= 0:
-        return int(C[ts.state_index(grid, [x1, x2, y1, y2, t1, t2, arrays["teleport"][s5], l])]), \
+        return int(C[_index(grid, [x1, x2, y1, y2, t1, t2, arrays["teleport"][s5], l])]), \
             ts.BALL_OUT_CODE
     c = np.ravel_multi_index((x1 - x2 + nx - 1, y1 - y2 + ny - 1, t1, t2, h, l),
                              grid.shape_relative)
@@ -46,7 +56,7 @@ def reference_backup(grid, arrays, C, s):
         acc = 0.0
         for cell, count in zip(arrays["rev_cell"][a:b], arrays["rev_count"][a:b]):
             hh, ll = divmod(int(cell), nph)
-            acc += count * float(C[ts.state_index(grid, [x2, x1, y2, y1, t2, t1, hh, ll])])
+            acc += count * float(C[_index(grid, [x2, x1, y2, y1, t2, t1, hh, ll])])
         return min(fm.SATURATED, int(acc / arrays["rev_total"][c] + 0.5)), ts.REVERSE_CODE
     Q = reference_action_costs(grid, arrays, C, s)
     if not np.isfinite(Q).any():
@@ -63,7 +73,7 @@ def reference_action_costs(grid, arrays, C, s):
     if grid.kick_zone()[h, l]:
         for kick, (hh, ll) in enumerate(arrays["kick_cells"]):
             Q[ts.FIRST_JOINT_KICK + kick] = 100.0 + float(
-                C[ts.state_index(grid, [x1, x2, y1, y2, t1, t2, hh, ll])])
+                C[_index(grid, [x1, x2, y1, y2, t1, t2, hh, ll])])
         return Q
     bptr = arrays["ball_ptr"]
     for a, (a1, a2) in enumerate(ts.JOINT_ACTIONS[:ts.FIRST_JOINT_KICK]):
@@ -83,7 +93,7 @@ def reference_action_costs(grid, arrays, C, s):
         for di1, dj1, k1, p1 in rows1:
             for di2, dj2, k2, p2 in rows2:
                 for hh, ll, pb in balls:
-                    q += p1 * p2 * pb * float(C[ts.state_index(
+                    q += p1 * p2 * pb * float(C[_index(
                         grid, [x1 + di1, x2 + di2, y1 + dj1, y2 + dj2, k1, k2, hh, ll])])
         Q[a] = q
     return Q
@@ -184,16 +194,19 @@ def test_fixed_point_is_the_same_for_gauss_seidel_and_jacobi_sweeps(grid_and_op)
     assert finite.sum() > grid.n_states // 2 and (V_gs == 0).sum() == (codes == ts.FINAL_CODE).sum()
 
 
-# a 4 x 3 field, otherwise the coarse grid (32,400 states, 3 final pose cells): room for the
-# cycle below at less than half the coarse grid's sweeps
-SMALL = ts.ScoringGrid(n_x=4, n_y=3, n_theta=5, r_edges=(150.0, 250.0, 950.0, 3150.0),
+# a 4 x 2 field with three headings (5,184 states): room for the cycle below. Its cells are too
+# coarse for the kicking test, so final states are made by hand (facing the goal from the last
+# x cell, the ball close ahead), as on the tiny grid: values then spread from them
+SMALL = ts.ScoringGrid(n_x=4, n_y=2, n_theta=3, r_edges=(150.0, 250.0, 950.0, 3150.0),
                        phi_edges=(-95.0, -35.0, 35.0, 95.0))
 
 
 @pytest.fixture(scope="module")
 def small_arrays():
     arrays, _ = es.table_arrays(SMALL, 4000, 2000, 0.01, 0, 100)
-    assert arrays["final5"].any()
+    final5 = np.zeros(SMALL.shape5, dtype=bool)
+    final5[3, :, 1, 0, 1] = True
+    arrays["final5"] = final5.ravel()
     return arrays
 
 
@@ -224,9 +237,11 @@ def test_a_zero_cost_reverse_cycle_stays_saturated_from_above_and_not_from_zero(
     assert codes[s_a] == codes[s_b] == ts.REVERSE_CODE
     V0, _, _ = _solve(op, start=np.zeros_like(sw.initial_values(op)))
     assert V0[s_a] == V0[s_b] == 0
-    # the rest of the map is untouched by where the cycle starts
+    # the rest of the map is untouched by where the cycle starts; values did spread from the
+    # final states (not a map saturated throughout)
     others = np.setdiff1d(np.arange(grid.n_states), [s_a, s_b])
     assert (V0[others] <= V[others]).all()
+    assert (V[others] < fm.SATURATED).sum() > grid.n_states // 2
 
 
 def test_initial_values_and_neighbours(model):
