@@ -1,6 +1,7 @@
 """vqmdp.codehash: the module closure a job imports and the hash over its source."""
 from __future__ import annotations
 
+import ast
 import hashlib
 import shutil
 
@@ -98,3 +99,34 @@ def test_source_hash_covers_exactly_the_named_files(package_copy):
     assert codehash.source_hash(*names) != before
     with pytest.raises(ValueError, match="no module 'vqmdp.nope'"):
         codehash.source_hash("vqmdp.nope")
+
+
+def test_the_line_scan_finds_what_a_full_parse_finds_in_every_module():
+    """The closure reads only the lines that may be imports; on every module of the package
+    that gives the imports of a full parse of the module."""
+    files = sorted(codehash._ROOT.rglob("*.py"))
+    assert len(files) > 50
+    for path in files:
+        rel = path.relative_to(codehash._ROOT).with_suffix("").parts
+        name = ".".join((codehash.PACKAGE,) + tuple(p for p in rel if p != "__init__"))
+        args = (name, str(path), 0, 0)
+        assert codehash._imports_of_version(*args) == codehash._imports_of_version(
+            *args, nodes=codehash._import_nodes_full), name
+
+
+def test_the_line_scan_reads_continued_and_indented_imports():
+    source = '''"""A docstring:
+from the start (of it
+import nothing here
+"""
+import os, vqmdp.dp  # a comment (with a bracket
+from .grid import (Grid,   # another )
+                   cells)
+def f():
+    from vqmdp.sim import \\
+        puddle
+    x = "import vqmdp.store"
+'''
+    full = sorted(ast.dump(n) for n in codehash._import_nodes_full(source))
+    assert sorted(ast.dump(n) for n in codehash._import_nodes(source)) == full
+    assert len(full) == 3

@@ -9,6 +9,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import importlib.util
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -33,14 +34,66 @@ def _imports(name: str, path: Path) -> set[str]:
     return set(_imports_of_version(name, str(path), st.st_size, st.st_mtime_ns))
 
 
+# where an import statement starts: a line's first word (the package's style: one statement a
+# line, no "if x: import y")
+_IMPORT_START = re.compile(r"^[ \t]*(?:import|from)[ \t]", re.M)
+
+
+def _import_statements(source: str):
+    """The text of each line that may be an import statement, with its continuation lines
+    (inside brackets or after a backslash), dedented. A Snakefile's parse asks for ~100
+    modules' imports and every job's provenance for ~20: parsing these few lines instead of
+    whole modules takes a tenth of the time. Lines that only look like one (in a docstring)
+    are dropped where they do not parse; tests/test_codehash.py checks that every module of
+    the package gives what a full parse gives."""
+    for m in _IMPORT_START.finditer(source):
+        i, depth, n = m.end(), 0, len(source)
+        while i < n:
+            ch = source[i]
+            if ch in "([{":
+                depth += 1
+            elif ch in ")]}":
+                depth -= 1
+            elif ch == "#":
+                i = source.find("\n", i)
+                i = n if i < 0 else i
+                if depth <= 0:
+                    break
+                continue
+            elif ch == "\\" and source.startswith("\n", i + 1):
+                i += 2
+                continue
+            elif ch == "\n" and depth <= 0:
+                break
+            i += 1
+        yield source[m.start():i].strip()
+
+
+def _import_nodes(source: str):
+    for text in _import_statements(source):
+        try:
+            tree = ast.parse(text)
+        except SyntaxError:
+            continue
+        for node in tree.body:
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                yield node
+
+
+def _import_nodes_full(source: str):
+    """Every import statement of a full parse (the reference of the line scan above)."""
+    return (node for node in ast.walk(ast.parse(source))
+            if isinstance(node, (ast.Import, ast.ImportFrom)))
+
+
 @lru_cache(maxsize=None)
-def _imports_of_version(name: str, path: str, _size: int, _mtime_ns: int) -> frozenset[str]:
+def _imports_of_version(name: str, path: str, _size: int, _mtime_ns: int,
+                        nodes=_import_nodes) -> frozenset[str]:
     path = Path(path)
-    tree = ast.parse(path.read_text(encoding="utf-8"))
     is_pkg = path.name == "__init__.py"
     package = name if is_pkg else name.rpartition(".")[0]
     found = set()
-    for node in ast.walk(tree):
+    for node in nodes(path.read_text(encoding="utf-8")):
         if isinstance(node, ast.Import):
             found.update(a.name for a in node.names if a.name.split(".")[0] == PACKAGE)
         elif isinstance(node, ast.ImportFrom):
