@@ -5,12 +5,24 @@ code, so that tests compare the library against a second implementation.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 from vqmdp import dp
 from vqmdp.mdp.stored import save_mdp
 from vqmdp.tasks import puddle
+
+# numba's parallel kernels run on OpenMP threads, which by default spin between parallel
+# regions. The suite calls small kernels thousands of times (a sweep each), so on a busy
+# machine the waiting thread burned two to three times the CPU of the work itself (and took
+# it from the other jobs): test_scoring_sweep's tiny-grid tests took 72 s of CPU spinning,
+# 22 s passive, at load 8. Waiting threads sleep instead; the same numbers either way. Set
+# before numba starts its thread pool (at the first parallel kernel, not at import), and
+# inherited by every Snakemake run and job process a test starts.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 
 # ----------------------------------------------------------------------------- puddle geometry
 L1 = (0.45, 0.4, 0.45, 0.8)   # x0, y0, x1, y1 (Sec. 2.3.1)
