@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from vqmdp import dp
+from vqmdp.experiments.warmup import compile_bytecode
 from vqmdp.mdp.stored import save_mdp
 from vqmdp.tasks import puddle
 
@@ -22,6 +23,9 @@ from vqmdp.tasks import puddle
 # before numba starts its thread pool (at the first parallel kernel, not at import), and
 # inherited by every Snakemake run and job process a test starts.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# the package's bytecode written once: this machine sets PYTHONDONTWRITEBYTECODE, so every
+# Snakemake run and job a test starts would compile every module again
+compile_bytecode()
 
 
 # ----------------------------------------------------------------------------- puddle geometry
