@@ -163,57 +163,88 @@ class Sweep8:
 
 
 @numba.njit(cache=True)
-def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
-          r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p,
-          r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone,
-          kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count, rev_total,
-          src):
+def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5, q_ptr, q_di,
+          q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr,
+          r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l,
+          b_p, ball_ok, kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell,
+          rev_count, rev_total):
     """Back up every state of one slab into ``cur`` (its values) and ``policy`` (its map
-    codes), reading the slab's own values from ``src``: ``cur`` itself (Gauss-Seidel inside
-    the slab) or its previous values (Jacobi). Returns (largest change, states changed)."""
+    codes), reading the slab's own values from ``src`` and ``src_t`` (the same values in the
+    Robot1-inner order of ``robot1_inner``): ``cur`` and a copy written as it goes
+    (``write_t``; Gauss-Seidel inside the slab) or its previous values (Jacobi). Returns
+    (largest change, states changed).
+
+    A Robot2 part's states read no other state of the same part but themselves (a kick into
+    the own cell, a reverse state of a diagonal slab swapped onto itself), so each part's
+    Robot1 parts are backed up together, vectorised, before any of them is written."""
     nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
     i1, i2 = slab // nx, slab % nx
     n_walk2 = (r2_ptr.size - 1) // nt
+    n_cell = nr * nph
+    p1 = ny * nt                       # Robot1 parts, q = k1 * ny + j1
     s_h, s_k2 = nph, nr * nph
     s_k1 = nt * s_k2
     s_j2 = nt * s_k1
     s_j1 = ny * s_j2
-    # E[q, a2] for the successor poses q = (Delta i1, j1', k1') of every Robot1 part
-    E = np.empty((3 * ny * nt, n_walk2))
+    E = np.empty((n_walk2, 3, p1))
+    Q = np.empty((ts.N_JOINT, p1))
+    best = np.empty(p1)
+    code = np.empty(p1, dtype=np.int64)
     max_terms = 0
     for key in range(r2_ptr.size - 1):
         max_terms = max(max_terms, r2_ptr[key + 1] - r2_ptr[key])
     rows_b = 0
     for key in range(b_ptr.size - 1):
         rows_b = max(rows_b, b_ptr[key + 1] - b_ptr[key])
-    t_di = np.empty(max_terms * rows_b, dtype=np.int64)
+    t_row = np.empty(max_terms * rows_b, dtype=np.int64)
     t_off = np.empty(max_terms * rows_b, dtype=np.int64)
     t_w = np.empty(max_terms * rows_b)
-    Q = np.empty(ts.N_JOINT)
     delta, changed = 0, 0
     for j2 in range(ny):
         for k2 in range(nt):
             for h in range(nr):
                 for l in range(nph):
                     s5 = (((i2 * ny + j2) * nt + k2) * nr + h) * nph + l
+                    part = ((j2 * nt + k2) * nr + h) * nph + l
                     base2 = j2 * s_j2 + k2 * s_k2 + h * s_h + l   # offset of Robot1 part (0, 0)
                     cell = h * nph + l
-                    plain = not final5[s5] and teleport5[s5] < 0 and not kick_zone[cell]
-                    if plain:
-                        _robot2_sums(i1, i2, j2, k2, h, l, window, row, src, shape5, r2_ptr,
-                                     r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
-                                     r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, E, t_di,
-                                     t_off, t_w)
-                    for j1 in range(ny):
-                        for k1 in range(nt):
+                    final, tele = final5[s5], teleport5[s5]
+                    if not final and tele < 0:
+                        if kick_zone[cell]:
+                            a_lo, a_hi = ts.FIRST_JOINT_KICK, ts.N_JOINT
+                            for kick_i in range(kick_cells.shape[0]):
+                                kpart = part - cell + kick_cells[kick_i, 0] * nph \
+                                    + kick_cells[kick_i, 1]
+                                for q in range(p1):
+                                    Q[a_lo + kick_i, q] = STEP_UNITS + float(
+                                        src_t[kpart * p1 + q])
+                        else:
+                            a_lo, a_hi = 0, ts.FIRST_JOINT_KICK
+                            _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5,
+                                       r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max,
+                                       r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, E,
+                                       t_row, t_off, t_w)
+                            _part_costs(Q, E, i1, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
+                                        r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max)
+                        # the lowest cost, ties to the lowest joint action, all parts at once
+                        best[:] = np.inf
+                        code[:] = 0
+                        for a in range(a_lo, a_hi):
+                            for q in range(p1):
+                                v = Q[a, q]
+                                better = v < best[q]
+                                best[q] = v if better else best[q]
+                                code[q] = a if better else code[q]
+                    for k1 in range(nt):
+                        for j1 in range(ny):
+                            q = k1 * ny + j1
                             off = base2 + j1 * s_j1 + k1 * s_k1
                             old = int(src[off])
-                            code = 0
-                            if final5[s5]:
-                                new, code = 0, ts.FINAL_CODE
-                            elif teleport5[s5] >= 0:
-                                new = int(src[off + (teleport5[s5] - h) * s_h])
-                                code = ts.BALL_OUT_CODE
+                            if final:
+                                new, c_new = 0, ts.FINAL_CODE
+                            elif tele >= 0:
+                                new = int(src_t[(part + (tele - h) * s_h) * p1 + q])
+                                c_new = ts.BALL_OUT_CODE
                             else:
                                 c = (((((i1 - i2 + nx - 1) * (2 * ny - 1) + j1 - j2 + ny - 1)
                                        * nt + k1) * nt + k2) * nr + h) * nph + l
@@ -221,24 +252,93 @@ def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr
                                     new = _reverse_value(c, i1, i2, j1, j2, k1, k2, window, row,
                                                          src, shape5, rev_ptr, rev_cell,
                                                          rev_count, rev_total)
-                                    code = ts.REVERSE_CODE
+                                    c_new = ts.REVERSE_CODE
                                 else:
-                                    _action_costs(Q, off, h, l, i1, j1, k1, kick_zone[cell],
-                                                  src, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
-                                                  r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
-                                                  r1_dj_max, kick_cells, E)
-                                    best, code = np.inf, 0
-                                    for a in range(Q.size):
-                                        if Q[a] < best:
-                                            best, code = Q[a], a
-                                    new = _units(best)
-                            policy[off] = code
+                                    new, c_new = _units(best[q]), code[q]
+                            policy[off] = c_new
                             d = abs(new - old)
                             if d > 0:
                                 changed += 1
                                 delta = max(delta, d)
                             cur[off] = new
+                            if write_t:
+                                src_t[part * p1 + q] = new
     return delta, changed
+
+
+@numba.njit(cache=True)
+def _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di, r2_dj, r2_k,
+               r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
+               E, t_row, t_off, t_w):
+    """E[a2, Delta i1 + 1, q] = sum over Robot2's rows and the ball's rows of p C(successor)
+    for Robot2 walk a2 and each Robot1 pose q = k1' ny + j1' (inf: a2 not allowed here), as
+    ``_robot2_sums`` but from the Robot1-inner values: each (Robot2 row, ball row) term adds
+    one contiguous run of ny nt values, in the same order, so E is the same bit for bit."""
+    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+    p1 = ny * nt
+    own = i1 * nx + i2
+    for a2 in range(E.shape[0]):
+        key2 = a2 * nt + k2
+        bkey = (a2 * nr + h) * nph + l
+        if not (ball_ok[bkey] and i2 + r2_di_min[key2] >= 0 and i2 + r2_di_max[key2] < nx
+                and j2 + r2_dj_min[key2] >= 0 and j2 + r2_dj_max[key2] < ny):
+            E[a2, :, :] = np.inf
+            continue
+        n_terms = 0
+        for r in range(r2_ptr[key2], r2_ptr[key2 + 1]):
+            for b in range(b_ptr[bkey], b_ptr[bkey + 1]):
+                t_row[n_terms] = r2_di[r]
+                t_off[n_terms] = ((((j2 + r2_dj[r]) * nt + r2_k[r]) * nr + b_h[b]) * nph
+                                  + b_l[b]) * p1
+                t_w[n_terms] = r2_p[r] * b_p[b]
+                n_terms += 1
+        for di1 in range(-1, 2):
+            ii = i1 + di1
+            Ed = E[a2, di1 + 1]
+            if ii < 0 or ii >= nx:
+                Ed[:] = np.inf
+                continue
+            Ed[:] = 0.0
+            for t in range(n_terms):
+                slab = ii * nx + i2 + t_row[t]
+                arr = src_t if slab == own else window_t[row[slab]]
+                w, off = t_w[t], t_off[t]
+                for q in range(p1):
+                    Ed[q] += w * arr[off + q]
+
+
+@numba.njit(cache=True)
+def _part_costs(Q, E, i1, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min,
+                r1_di_max, r1_dj_min, r1_dj_max):
+    """Q[a1 n_walk2 + a2, q] = 100 + sum over Robot1's rows of p E[a2, q(row)] at every
+    Robot1 part q = k1 ny + j1 of a Robot2 part (inf: not allowed), Robot1's rows in the
+    order of ``_action_costs``, so each cost is the same bit for bit."""
+    nx, ny, nt = shape5[0], shape5[1], shape5[2]
+    n_walk2 = E.shape[0]
+    for a1 in range((r1_ptr.size - 1) // nt):
+        for k1 in range(nt):
+            key1 = a1 * nt + k1
+            lo, hi = max(0, -r1_dj_min[key1]), min(ny, ny - r1_dj_max[key1])
+            if i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx:
+                hi = lo
+            for a2 in range(n_walk2):
+                Qa = Q[a1 * n_walk2 + a2]
+                for j1 in range(ny):
+                    Qa[k1 * ny + j1] = np.inf
+                for j1 in range(lo, hi):
+                    Qa[k1 * ny + j1] = STEP_UNITS
+            if hi <= lo:
+                continue
+            for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
+                e = q_ptr[k1] + r1_q[r]
+                d = q_di[e] + 1
+                src0 = q_k[e] * ny + q_dj[e]
+                p = r1_p[r]
+                for a2 in range(n_walk2):
+                    Qa = Q[a1 * n_walk2 + a2]
+                    Ea = E[a2, d]
+                    for j1 in range(lo, hi):
+                        Qa[k1 * ny + j1] += p * Ea[src0 + j1]
 
 
 @numba.njit(cache=True, inline="always")
@@ -350,25 +450,74 @@ def _reverse_value(c, i1, i2, j1, j2, k1, k2, window, row, src, shape5, rev_ptr,
 
 
 @numba.njit(cache=True, parallel=True)
-def _slabs(slabs, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
-           r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p,
-           r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone,
-           kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count, rev_total,
-           jacobi):
+def _slabs(slabs, window, window_t, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
+           r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k,
+           r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
+           kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count,
+           rev_total, jacobi):
     """``_slab`` for a batch of slabs at once, one thread each: ``cur[m]`` and ``policy[m]``
     belong to ``slabs[m]``; ``jacobi`` reads the own slab's previous values from the window
     (one application of the Bellman operator) instead of its newest."""
     deltas = np.zeros(slabs.size, dtype=np.int64)
     changed = np.zeros(slabs.size, dtype=np.int64)
     for m in numba.prange(slabs.size):
-        src = window[row[slabs[m]]] if jacobi else cur[m]
+        own = row[slabs[m]]
+        if jacobi:
+            src, src_t = window[own], window_t[own]
+        else:
+            src, src_t = cur[m], window_t[own].copy()
         deltas[m], changed[m] = _slab(
-            slabs[m], window, row, cur[m], policy[m], shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
-            r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k,
-            r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
-            kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count,
-            rev_total, src)
+            slabs[m], window, window_t, row, cur[m], policy[m], src, src_t, not jacobi, shape5,
+            q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
+            r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
+            r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone, kick_cells, final5, teleport5,
+            reverse, rev_ptr, rev_cell, rev_count, rev_total)
     return deltas, changed
+
+
+@numba.njit(cache=True, parallel=True)
+def _robot1_inner(window, out, shape5):
+    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+    n_cell = nr * nph
+    p1 = ny * nt
+    for m in numba.prange(window.shape[0]):
+        src, dst = window[m], out[m]
+        for j1 in range(ny):
+            for j2 in range(ny):
+                for k1 in range(nt):
+                    for k2 in range(nt):
+                        a = (((j1 * ny + j2) * nt + k1) * nt + k2) * n_cell
+                        b = (j2 * nt + k2) * n_cell * p1 + k1 * ny + j1
+                        for cell in range(n_cell):
+                            dst[b + cell * p1] = src[a + cell]
+
+
+def robot1_inner(op: Sweep8, window) -> np.ndarray:
+    """Slab values (rows of ``window``, Eq. 6.20's order j1, j2, k1, k2, r, phi) reordered
+    Robot1 part innermost, (j2, k2, r, phi, k1, j1): the order the kernel's sums over Robot2's
+    and the ball's successors read, each a contiguous run of a Robot2 part's ny nt values."""
+    window = np.ascontiguousarray(window)
+    out = np.empty_like(window)
+    _robot1_inner(window, out, np.array(op.shape5, dtype=np.int64))
+    return out
+
+
+def backup_slabs(op: Sweep8, slabs, window, row, values, jacobi: bool = False,
+                 window_t=None):
+    """Back up a batch of slabs in parallel: ``values[m]`` holds slab ``slabs[m]``'s values,
+    updated in place; the other slabs' previous values are ``window[row[s]]`` (and with
+    ``jacobi`` the own slab's too, so ``values`` gets one application of the Bellman operator
+    to the window); ``window_t`` is ``robot1_inner(op, window)`` (made here when not given:
+    a caller with many batches of one window makes it once). Returns (policy codes
+    (len(slabs), slab_size) uint8, largest change per slab [units], states changed per
+    slab)."""
+    slabs = np.ascontiguousarray(slabs, dtype=np.int64)
+    if window_t is None:
+        window_t = robot1_inner(op, window)
+    policy = np.empty((slabs.size, op.slab_size), dtype=np.uint8)
+    deltas, changed = _slabs(slabs, window, window_t, np.ascontiguousarray(row, dtype=np.int64),
+                             values, policy, *op.args(), bool(jacobi))
+    return policy, deltas, changed
 
 
 def initial_values(op: Sweep8, slabs=None) -> np.ndarray:
@@ -383,19 +532,6 @@ def initial_values(op: Sweep8, slabs=None) -> np.ndarray:
         mask = final[slab % nx][None, :, None, :, :, :]
         v[np.broadcast_to(mask, v.shape)] = 0
     return values
-
-
-def backup_slabs(op: Sweep8, slabs, window, row, values, jacobi: bool = False):
-    """Back up a batch of slabs in parallel: ``values[m]`` holds slab ``slabs[m]``'s values,
-    updated in place; the other slabs' previous values are ``window[row[s]]`` (and with
-    ``jacobi`` the own slab's too, so ``values`` gets one application of the Bellman operator
-    to the window). Returns (policy codes (len(slabs), slab_size) uint8, largest change per
-    slab [units], states changed per slab)."""
-    slabs = np.ascontiguousarray(slabs, dtype=np.int64)
-    policy = np.empty((slabs.size, op.slab_size), dtype=np.uint8)
-    deltas, changed = _slabs(slabs, window, np.ascontiguousarray(row, dtype=np.int64), values,
-                             policy, *op.args(), bool(jacobi))
-    return policy, deltas, changed
 
 
 # ----------------------------------------------------------------------------- distortions
