@@ -186,8 +186,12 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
     s_k1 = nt * s_k2
     s_j2 = nt * s_k1
     s_j1 = ny * s_j2
-    E = np.empty((n_walk2, 3, p1))
-    Q = np.empty((ts.N_JOINT, p1))
+    n_walk1 = (r1_ptr.size - 1) // nt
+    E = np.empty(3 * p1 * n_walk2)              # [Delta i1 + 1, k1', j1', a2]
+    run = np.empty(p1)
+    Q = np.empty(n_walk1 * p1 * n_walk2)        # [a1, k1, j1, a2]
+    best_w = np.empty(p1 * n_walk2)             # per (q, a2): the cheapest Robot1 walk
+    walk_w = np.empty(p1 * n_walk2, dtype=np.int64)
     best = np.empty(p1)
     code = np.empty(p1, dtype=np.int64)
     max_terms = 0
@@ -210,31 +214,25 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
                     cell = h * nph + l
                     final, tele = final5[s5], teleport5[s5]
                     if not final and tele < 0:
+                        best[:] = np.inf
+                        code[:] = 0
                         if kick_zone[cell]:
-                            a_lo, a_hi = ts.FIRST_JOINT_KICK, ts.N_JOINT
                             for kick_i in range(kick_cells.shape[0]):
                                 kpart = part - cell + kick_cells[kick_i, 0] * nph \
                                     + kick_cells[kick_i, 1]
                                 for q in range(p1):
-                                    Q[a_lo + kick_i, q] = STEP_UNITS + float(
-                                        src_t[kpart * p1 + q])
+                                    v = STEP_UNITS + float(src_t[kpart * p1 + q])
+                                    if v < best[q]:
+                                        best[q], code[q] = v, ts.FIRST_JOINT_KICK + kick_i
                         else:
-                            a_lo, a_hi = 0, ts.FIRST_JOINT_KICK
                             _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5,
                                        r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max,
                                        r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, E,
-                                       t_row, t_off, t_w)
-                            _part_costs(Q, E, i1, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
-                                        r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max)
-                        # the lowest cost, ties to the lowest joint action, all parts at once
-                        best[:] = np.inf
-                        code[:] = 0
-                        for a in range(a_lo, a_hi):
-                            for q in range(p1):
-                                v = Q[a, q]
-                                better = v < best[q]
-                                best[q] = v if better else best[q]
-                                code[q] = a if better else code[q]
+                                       run, t_row, t_off, t_w)
+                            _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k,
+                                        r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
+                                        r1_dj_max)
+                            _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, best, code)
                     for k1 in range(nt):
                         for j1 in range(ny):
                             q = k1 * ny + j1
@@ -269,20 +267,23 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
 @numba.njit(cache=True)
 def _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di, r2_dj, r2_k,
                r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
-               E, t_row, t_off, t_w):
-    """E[a2, Delta i1 + 1, q] = sum over Robot2's rows and the ball's rows of p C(successor)
-    for Robot2 walk a2 and each Robot1 pose q = k1' ny + j1' (inf: a2 not allowed here), as
-    ``_robot2_sums`` but from the Robot1-inner values: each (Robot2 row, ball row) term adds
-    one contiguous run of ny nt values, in the same order, so E is the same bit for bit."""
+               E, run, t_row, t_off, t_w):
+    """E[((Delta i1 + 1) p1 + q) n_walk2 + a2] = sum over Robot2's rows and the ball's rows of
+    p C(successor) for Robot2 walk a2 and each Robot1 pose q = k1' ny + j1' (inf: a2 not
+    allowed here), as ``_robot2_sums`` but from the Robot1-inner values: each (Robot2 row,
+    ball row) term adds one contiguous run of the p1 = ny nt values of a Robot2 part, in the
+    same order, so each sum is the same bit for bit."""
     nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
     p1 = ny * nt
+    n_walk2 = (r2_ptr.size - 1) // nt
     own = i1 * nx + i2
-    for a2 in range(E.shape[0]):
+    for a2 in range(n_walk2):
         key2 = a2 * nt + k2
         bkey = (a2 * nr + h) * nph + l
         if not (ball_ok[bkey] and i2 + r2_di_min[key2] >= 0 and i2 + r2_di_max[key2] < nx
                 and j2 + r2_dj_min[key2] >= 0 and j2 + r2_dj_max[key2] < ny):
-            E[a2, :, :] = np.inf
+            for x in range(3 * p1):
+                E[x * n_walk2 + a2] = np.inf
             continue
         n_terms = 0
         for r in range(r2_ptr[key2], r2_ptr[key2 + 1]):
@@ -294,51 +295,76 @@ def _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di
                 n_terms += 1
         for di1 in range(-1, 2):
             ii = i1 + di1
-            Ed = E[a2, di1 + 1]
+            e0 = (di1 + 1) * p1 * n_walk2 + a2
             if ii < 0 or ii >= nx:
-                Ed[:] = np.inf
+                for q in range(p1):
+                    E[e0 + q * n_walk2] = np.inf
                 continue
-            Ed[:] = 0.0
+            run[:] = 0.0
             for t in range(n_terms):
                 slab = ii * nx + i2 + t_row[t]
                 arr = src_t if slab == own else window_t[row[slab]]
-                w, off = t_w[t], t_off[t]
+                w, vals = t_w[t], arr[t_off[t]:t_off[t] + p1]
                 for q in range(p1):
-                    Ed[q] += w * arr[off + q]
+                    run[q] += w * vals[q]
+            for q in range(p1):
+                E[e0 + q * n_walk2] = run[q]
 
 
 @numba.njit(cache=True)
-def _part_costs(Q, E, i1, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min,
-                r1_di_max, r1_dj_min, r1_dj_max):
-    """Q[a1 n_walk2 + a2, q] = 100 + sum over Robot1's rows of p E[a2, q(row)] at every
-    Robot1 part q = k1 ny + j1 of a Robot2 part (inf: not allowed), Robot1's rows in the
-    order of ``_action_costs``, so each cost is the same bit for bit."""
+def _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
+                r1_di_min, r1_di_max, r1_dj_min, r1_dj_max):
+    """Q[((a1 nt + k1) ny + j1) n_walk2 + a2] = 100 + sum over Robot1's rows of
+    p E[q(row), a2], the cost of walk pair (a1, a2) at every Robot1 part (k1, j1) of a Robot2
+    part (inf: not allowed), Robot1's rows in the order of ``_action_costs``, so each cost is
+    the same bit for bit. A row adds one contiguous run of E to one of Q: its j1 and a2."""
     nx, ny, nt = shape5[0], shape5[1], shape5[2]
-    n_walk2 = E.shape[0]
+    p1 = ny * nt
     for a1 in range((r1_ptr.size - 1) // nt):
         for k1 in range(nt):
             key1 = a1 * nt + k1
             lo, hi = max(0, -r1_dj_min[key1]), min(ny, ny - r1_dj_max[key1])
             if i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx:
                 hi = lo
-            for a2 in range(n_walk2):
-                Qa = Q[a1 * n_walk2 + a2]
-                for j1 in range(ny):
-                    Qa[k1 * ny + j1] = np.inf
-                for j1 in range(lo, hi):
-                    Qa[k1 * ny + j1] = STEP_UNITS
+            q0 = (a1 * nt + k1) * ny * n_walk2
+            Q[q0:q0 + ny * n_walk2] = np.inf
             if hi <= lo:
                 continue
+            q_lo, n = q0 + lo * n_walk2, (hi - lo) * n_walk2
+            Qs = Q[q_lo:q_lo + n]           # slices: the loops below vectorise
+            Qs[:] = STEP_UNITS
             for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
                 e = q_ptr[k1] + r1_q[r]
-                d = q_di[e] + 1
-                src0 = q_k[e] * ny + q_dj[e]
+                e_lo = ((q_di[e] + 1) * p1 + q_k[e] * ny + lo + q_dj[e]) * n_walk2
+                Es = E[e_lo:e_lo + n]
                 p = r1_p[r]
-                for a2 in range(n_walk2):
-                    Qa = Q[a1 * n_walk2 + a2]
-                    Ea = E[a2, d]
-                    for j1 in range(lo, hi):
-                        Qa[k1 * ny + j1] += p * Ea[src0 + j1]
+                for x in range(n):
+                    Qs[x] += p * Es[x]
+
+
+@numba.njit(cache=True)
+def _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, best, code):
+    """best[q], code[q]: the lowest of the walk pairs' costs Q (``_part_costs``) at each
+    Robot1 part q and its joint action a1 n_walk2 + a2, ties to the lowest (as a scan of the
+    70 in order): first per (q, a2) over a1, vectorised, then per q over a2."""
+    m = best_w.size
+    best_w[:] = np.inf
+    walk_w[:] = 0
+    for a1 in range(n_walk1):
+        Qa = Q[a1 * m:(a1 + 1) * m]
+        for x in range(m):
+            v = Qa[x]
+            better = v < best_w[x]
+            best_w[x] = v if better else best_w[x]
+            walk_w[x] = a1 if better else walk_w[x]
+    for q in range(best.size):
+        b, c = np.inf, 0
+        for a2 in range(n_walk2):
+            v = best_w[q * n_walk2 + a2]
+            a = walk_w[q * n_walk2 + a2] * n_walk2 + a2
+            if v < b or (v == b and a < c):
+                b, c = v, a
+        best[q], code[q] = b, c
 
 
 @numba.njit(cache=True, inline="always")
