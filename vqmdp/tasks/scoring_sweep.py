@@ -190,10 +190,12 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
     E = np.empty(3 * p1 * n_walk2)              # [Delta i1 + 1, k1', j1', a2]
     run = np.empty(p1)
     Q = np.empty(n_walk1 * p1 * n_walk2)        # [a1, k1, j1, a2]
-    best_w = np.empty(p1 * n_walk2)             # per (q, a2): the cheapest Robot1 walk
-    walk_w = np.empty(p1 * n_walk2, dtype=np.int64)
-    best = np.empty(p1)
-    code = np.empty(p1, dtype=np.int64)
+    best_w = np.empty((2, p1 * n_walk2))        # per (q, a2): the cheapest Robot1 walk
+    walk_w = np.empty((2, p1 * n_walk2), dtype=np.int64)
+    turned_v = np.empty(p1 * n_walk2)           # the same per (a2, q)
+    turned_a = np.empty(p1 * n_walk2, dtype=np.int64)
+    best = np.empty((2, p1))                    # per q: the cheapest, its joint action (row 0)
+    code = np.empty((2, p1), dtype=np.int64)
     max_terms = 0
     for key in range(r2_ptr.size - 1):
         max_terms = max(max_terms, r2_ptr[key + 1] - r2_ptr[key])
@@ -214,16 +216,17 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
                     cell = h * nph + l
                     final, tele = final5[s5], teleport5[s5]
                     if not final and tele < 0:
-                        best[:] = np.inf
-                        code[:] = 0
                         if kick_zone[cell]:
+                            best[0, :] = np.inf
+                            code[0, :] = 0
                             for kick_i in range(kick_cells.shape[0]):
                                 kpart = part - cell + kick_cells[kick_i, 0] * nph \
                                     + kick_cells[kick_i, 1]
                                 for q in range(p1):
                                     v = STEP_UNITS + float(src_t[kpart * p1 + q])
-                                    if v < best[q]:
-                                        best[q], code[q] = v, ts.FIRST_JOINT_KICK + kick_i
+                                    if v < best[0, q]:
+                                        best[0, q] = v
+                                        code[0, q] = ts.FIRST_JOINT_KICK + kick_i
                         else:
                             _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5,
                                        r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max,
@@ -232,7 +235,8 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
                             _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k,
                                         r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
                                         r1_dj_max)
-                            _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, best, code)
+                            _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, turned_v, turned_a, best,
+                                      code)
                     for k1 in range(nt):
                         for j1 in range(ny):
                             q = k1 * ny + j1
@@ -252,7 +256,7 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
                                                          rev_count, rev_total)
                                     c_new = ts.REVERSE_CODE
                                 else:
-                                    new, c_new = _units(best[q]), code[q]
+                                    new, c_new = _units(best[0, q]), code[0, q]
                             policy[off] = c_new
                             d = abs(new - old)
                             if d > 0:
@@ -343,28 +347,45 @@ def _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q,
 
 
 @numba.njit(cache=True)
-def _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, best, code):
+def _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, turned_v, turned_a, best, code):
     """best[q], code[q]: the lowest of the walk pairs' costs Q (``_part_costs``) at each
     Robot1 part q and its joint action a1 n_walk2 + a2, ties to the lowest (as a scan of the
-    70 in order): first per (q, a2) over a1, vectorised, then per q over a2."""
-    m = best_w.size
-    best_w[:] = np.inf
-    walk_w[:] = 0
+    70 in order): first per (q, a2) over a1, then, the (q, a2) table turned to (a2, q), per
+    q over a2, both vectorised across their rows. Each step writes the other of two rows
+    (``best_w``, ``walk_w``: (2, p1 n_walk2); ``best``, ``code``: (2, p1)) whole, not a
+    masked store into its own (slow on some CPUs)."""
+    m, p1 = best_w.shape[1], best.shape[1]
+    best_w[0, :] = np.inf
+    walk_w[0, :] = 0
     for a1 in range(n_walk1):
         Qa = Q[a1 * m:(a1 + 1) * m]
+        b_in, w_in = best_w[a1 % 2], walk_w[a1 % 2]
+        b_out, w_out = best_w[1 - a1 % 2], walk_w[1 - a1 % 2]
         for x in range(m):
-            v = Qa[x]
-            better = v < best_w[x]
-            best_w[x] = v if better else best_w[x]
-            walk_w[x] = a1 if better else walk_w[x]
-    for q in range(best.size):
-        b, c = np.inf, 0
+            v, b, w = Qa[x], b_in[x], w_in[x]
+            better = v < b
+            b_out[x] = v if better else b
+            w_out[x] = a1 if better else w
+    # (q, a2) -> (a2, q), the joint action in place of the walk
+    b_in, w_in = best_w[n_walk1 % 2], walk_w[n_walk1 % 2]
+    for q in range(p1):
         for a2 in range(n_walk2):
-            v = best_w[q * n_walk2 + a2]
-            a = walk_w[q * n_walk2 + a2] * n_walk2 + a2
-            if v < b or (v == b and a < c):
-                b, c = v, a
-        best[q], code[q] = b, c
+            turned_v[a2 * p1 + q] = b_in[q * n_walk2 + a2]
+            turned_a[a2 * p1 + q] = w_in[q * n_walk2 + a2] * n_walk2 + a2
+    best[0, :] = np.inf
+    code[0, :] = 0
+    for a2 in range(n_walk2):
+        vs, as_ = turned_v[a2 * p1:(a2 + 1) * p1], turned_a[a2 * p1:(a2 + 1) * p1]
+        b_in, c_in = best[a2 % 2], code[a2 % 2]
+        b_out, c_out = best[1 - a2 % 2], code[1 - a2 % 2]
+        for q in range(p1):
+            v, a, b, c = vs[q], as_[q], b_in[q], c_in[q]
+            better = (v < b) | ((v == b) & (a < c))
+            b_out[q] = v if better else b
+            c_out[q] = a if better else c
+    if n_walk2 % 2:
+        best[0, :] = best[1]
+        code[0, :] = code[1]
 
 
 @numba.njit(cache=True, inline="always")
