@@ -194,11 +194,13 @@ class ScoringVI:
         group = _group(self.work)
         source, target = group[f"values_{(sweep - 1) % 2}"], group[f"values_{sweep % 2}"]
         window = read_slabs(source, 0, self.op.n_slabs, self.work)
+        window_t = sw.robot1_inner(self.op, window)   # once a sweep, for every batch
         row = np.arange(self.op.n_slabs)
         for slabs in _runs(todo, batch, self.chunk_slabs):
             t1 = time.perf_counter()
             values = window[slabs].copy()
-            policy, deltas, changed = sw.backup_slabs(self.op, slabs, window, row, values)
+            policy, deltas, changed = sw.backup_slabs(self.op, slabs, window, row, values,
+                                                      window_t=window_t)
             _write_slabs(group, target, self.work, sweep, slabs, values, policy, deltas,
                          changed, time.perf_counter() - t1)
             n = todo.index(int(slabs[0]))
