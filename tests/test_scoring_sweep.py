@@ -89,6 +89,91 @@ def reference_action_costs(grid, arrays, C, s):
     return Q
 
 
+def exact_action_costs(grid, op, C, s):
+    """Q(s, a) of every joint action at an ordinary state s, each sum in the kernel's order
+    (Robot1's rows outer; inside, Robot2's rows, then the ball's): the costs to the last bit,
+    as Python floats (IEEE doubles, the kernel's arithmetic)."""
+    nx, ny, nt, nr, nph = grid.shape5
+    st = [int(v) for v in grid.strides8]
+    x1, x2, y1, y2, t1, t2, h, l = (int(v) for v in ts.unravel(grid, s))
+    Q = [np.inf] * ts.N_JOINT
+    if grid.kick_zone()[h, l]:
+        for kick, (hh, ll) in enumerate(op.kick_cells):
+            Q[ts.FIRST_JOINT_KICK + kick] = 100.0 + float(C[s + (hh - h) * st[6] + (ll - l)])
+        return Q
+    n_walk2 = (op.r2_ptr.size - 1) // nt
+    for a1 in range((op.r1_ptr.size - 1) // nt):
+        rows1 = range(op.r1_ptr[a1 * nt + t1], op.r1_ptr[a1 * nt + t1 + 1])
+        poses = [(int(op.q_di[e]), int(op.q_dj[e]), int(op.q_k[e]), float(op.r1_p[r]))
+                 for r in rows1 for e in [op.q_ptr[t1] + op.r1_q[r]]]
+        if any(not (0 <= x1 + di < nx and 0 <= y1 + dj < ny) for di, dj, _, _ in poses):
+            continue
+        for a2 in range(n_walk2):
+            key2, bkey = a2 * nt + t2, (a2 * nr + h) * nph + l
+            rows2 = range(op.r2_ptr[key2], op.r2_ptr[key2 + 1])
+            balls = range(op.b_ptr[bkey], op.b_ptr[bkey + 1])
+            if not op.ball_ok[bkey] or any(
+                    not (0 <= x2 + op.r2_di[r] < nx and 0 <= y2 + op.r2_dj[r] < ny)
+                    for r in rows2):
+                continue
+            q = 100.0
+            for di, dj, k, p in poses:
+                e = 0.0
+                for r in rows2:
+                    for b in balls:
+                        succ = ((x1 + di) * st[0] + (x2 + op.r2_di[r]) * st[1] + (y1 + dj) * st[2]
+                                + (y2 + op.r2_dj[r]) * st[3] + k * st[4] + op.r2_k[r] * st[5]
+                                + op.b_h[b] * st[6] + op.b_l[b])
+                        e += float(op.r2_p[r] * op.b_p[b]) * float(C[succ])
+                q += p * e
+            Q[a1 * n_walk2 + a2] = q
+    return Q
+
+
+def test_backup_is_the_sums_in_the_kernels_order_bit_for_bit(model):
+    """The kernel's vectorised layout (``robot1_inner``, a Robot2 part's Robot1 parts at
+    once) changes no bit: each value and code equals the scalar sums in the documented order,
+    rounded as the backup rounds, on sampled states of every kind, from random values."""
+    grid, arrays, op = model
+    rng = np.random.default_rng(7)
+    C = rng.integers(0, 60000, grid.n_states).astype(np.uint16)
+    C[rng.random(C.size) < 0.05] = fm.SATURATED
+    values, codes = _jacobi(op, C)
+    kinds = np.array([ts.state_kind(s, np.array(grid.shape8), arrays["final5"],
+                                    arrays["teleport"] >= 0, arrays["reverse"])
+                      for s in range(grid.n_states)])
+    cells = ts.unravel(grid, np.arange(grid.n_states))
+    zone = grid.kick_zone()[cells[:, 6], cells[:, 7]]
+    picks = []
+    for kind in range(4):
+        for z in (False, True):
+            where = np.flatnonzero((kinds == kind) & (zone == z))
+            if where.size:
+                picks += list(rng.choice(where, min(80, where.size), replace=False))
+    picks += list(rng.choice(grid.n_states, 200, replace=False))
+    ordinary = 0
+    for s in picks:
+        v, code = reference_backup(grid, arrays, C, s)
+        if code < ts.N_JOINT:            # an action: its costs in the kernel's order
+            Q = exact_action_costs(grid, op, C, s)
+            best, code = np.inf, 0
+            for a, q in enumerate(Q):
+                if q < best:
+                    best, code = q, a
+            v = fm.SATURATED if best == np.inf else min(fm.SATURATED, int(best + 0.5))
+            ordinary += 1
+        assert (int(values[s]), int(codes[s])) == (v, code), s
+    assert ordinary > 150
+
+
+def test_robot1_inner_is_the_slab_with_robot1_innermost(model):
+    grid, arrays, op = model
+    nx, ny, nt, nr, nph = grid.shape5
+    W = np.random.default_rng(3).integers(0, 65535, (op.n_slabs, op.slab_size)).astype(np.uint16)
+    want = W.reshape(-1, ny, ny, nt, nt, nr, nph).transpose(0, 2, 4, 5, 6, 3, 1)
+    assert_array_equal(sw.robot1_inner(op, W), want.reshape(W.shape))
+
+
 def _jacobi(op, C):
     """One application of the operator to the flat values C: (values, codes)."""
     window = C.reshape(op.n_slabs, op.slab_size)
