@@ -52,6 +52,8 @@ def test_the_stored_sweeps_equal_the_in_memory_ones(tables, tmp_path):
     h = run.history
     assert [e["sweep"] for e in h] == list(range(1, 26))
     assert h[0]["delta_steps"] > 100 > h[-1]["delta_steps"] > 0
+    # slabs whose inputs did not change were carried over, and the values are the same
+    assert sum(e["slabs_skipped"] for e in h) > 0
 
 
 @pytest.mark.parametrize("fail_at", [1, 2])

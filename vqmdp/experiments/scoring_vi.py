@@ -25,6 +25,14 @@ Sweeps start from saturated values (``tasks.scoring_sweep``: zero-cost reverse c
 each slab reads the other slabs' previous values: slabs are independent within a sweep, so
 a process computes a batch of them in parallel and Dask runs one task per slab group; either
 way the values are the same bit for bit.
+
+A slab whose inputs did not change is not backed up again: when none of the slabs it reads
+(``Sweep8.neighbours``: itself, its 3 x 3 neighbourhood, the swapped slab) changed a value
+in the previous sweep, its backup would read what the previous one read and give the same
+values and codes, so they are carried over (values copied, map kept, marked ``skipped``).
+Every sweep's values are those of the full sweep, bit for bit; the tail of a run, where
+few slabs still change, costs less. The previous sweep's marks, kept until a sweep ends,
+say which slabs changed, so a resumed sweep skips the same slabs.
 """
 from __future__ import annotations
 
@@ -83,6 +91,18 @@ def _marked(work: Path, sweep: int) -> dict[int, dict]:
             for rec in json.loads(path.read_text()):
                 out[rec["slab"]] = rec
     return out
+
+
+def unchanged_inputs(op, work: Path, sweep: int) -> set[int]:
+    """The slabs of sweep ``sweep`` whose inputs are those of their previous backup: every
+    slab they read changed no value in sweep ``sweep - 1`` (none before sweep 2)."""
+    if sweep < 2:
+        return set()
+    previous = _marked(work, sweep - 1)
+    if len(previous) < op.n_slabs:
+        return set()
+    still = {s for s, rec in previous.items() if rec["changed"] == 0}
+    return {s for s in range(op.n_slabs) if still.issuperset(op.neighbours(s))}
 
 
 def _group(work: Path, mode="r+"):
@@ -166,23 +186,27 @@ class ScoringVI:
         return min(self.op.n_slabs, -(-slabs // self.chunk_slabs) * self.chunk_slabs)
 
     def sweep(self, sweep: int, batch: int | None = None, client=None,
-              slabs_per_task: int = 1) -> dict:
+              slabs_per_task: int = 1, skip_unchanged: bool = True) -> dict:
         """Finish sweep ``sweep`` (its unmarked slabs, ``batch`` at a time in this process or
-        ``slabs_per_task`` a Dask task), record it and return its entry."""
+        ``slabs_per_task`` a Dask task; with ``skip_unchanged`` those whose inputs did not
+        change carried over), record it and return its entry."""
         t0 = time.perf_counter()
         todo = self.pending(sweep)
         _marks(self.work, sweep).mkdir(parents=True, exist_ok=True)
+        skip = unchanged_inputs(self.op, self.work, sweep) if skip_unchanged else set()
         if todo:
-            log.info("sweep %d: %d of %d slabs to do", sweep, len(todo), self.op.n_slabs)
+            log.info("sweep %d: %d of %d slabs to do (%d with unchanged inputs)", sweep,
+                     len(todo), self.op.n_slabs, len(skip.intersection(todo)))
         if client is None:
-            self._sweep_here(sweep, todo, batch or self.batch_size(), t0)
+            self._sweep_here(sweep, todo, batch or self.batch_size(), t0, skip)
         else:
-            self._sweep_dask(client, sweep, todo, slabs_per_task)
+            self._sweep_dask(client, sweep, todo, slabs_per_task, skip_unchanged)
         marked = _marked(self.work, sweep)
         done = [marked[s] for s in range(self.op.n_slabs)]
         entry = {"sweep": sweep, "delta_steps": max(d["delta"] for d in done) * COST_UNIT,
                  "states_changed": int(sum(d["changed"] for d in done)),
-                 "seconds": float(sum(d["seconds"] for d in done))}
+                 "seconds": float(sum(d["seconds"] for d in done)),
+                 "slabs_skipped": int(sum(bool(d.get("skipped")) for d in done))}
         history = [h for h in self.history if h["sweep"] < sweep] + [entry]
         _atomic_json(self.work / "history.json", history)
         old = _marks(self.work, sweep - 1)
@@ -190,19 +214,20 @@ class ScoringVI:
             shutil.rmtree(old)
         return entry
 
-    def _sweep_here(self, sweep, todo, batch, t0):
+    def _sweep_here(self, sweep, todo, batch, t0, skip=frozenset()):
         group = _group(self.work)
         source, target = group[f"values_{(sweep - 1) % 2}"], group[f"values_{sweep % 2}"]
         window = read_slabs(source, 0, self.op.n_slabs, self.work)
-        window_t = sw.robot1_inner(self.op, window)   # once a sweep, for every batch
         row = np.arange(self.op.n_slabs)
+        # once a sweep, for every batch (none when every slab to do is carried over)
+        window_t = sw.robot1_inner(self.op, window) if set(todo) - set(skip) else None
         for slabs in _runs(todo, batch, self.chunk_slabs):
             t1 = time.perf_counter()
             values = window[slabs].copy()
-            policy, deltas, changed = sw.backup_slabs(self.op, slabs, window, row, values,
-                                                      window_t=window_t)
+            policy, deltas, changed, skipped = _backup_or_carry(
+                self.op, group, slabs, window, row, values, skip, window_t)
             _write_slabs(group, target, self.work, sweep, slabs, values, policy, deltas,
-                         changed, time.perf_counter() - t1)
+                         changed, time.perf_counter() - t1, skipped)
             n = todo.index(int(slabs[0]))
             done = self.op.n_slabs - len(todo) + n + len(slabs)
             elapsed = time.perf_counter() - t0
@@ -211,12 +236,12 @@ class ScoringVI:
                      self.op.n_slabs, deltas.max() * COST_UNIT, int(changed.sum()), elapsed,
                      elapsed / (n + len(slabs)) * (len(todo) - n - len(slabs)))
 
-    def _sweep_dask(self, client, sweep, todo, slabs_per_task):
+    def _sweep_dask(self, client, sweep, todo, slabs_per_task, skip_unchanged=True):
         size = -(-slabs_per_task // self.chunk_slabs) * self.chunk_slabs
         groups = [list(map(int, g)) for g in _runs(todo, size, self.chunk_slabs)]
         futures = client.map(dask_slab_task, [str(self.work)] * len(groups),
                              [str(self.tables_path)] * len(groups), [sweep] * len(groups),
-                             groups, pure=False)
+                             groups, [skip_unchanged] * len(groups), pure=False)
         for future in futures:
             for slab, delta, changed in future.result():
                 log.info("sweep %d: slab %d done on a worker (delta %.2f, %d changed)", sweep,
@@ -224,9 +249,11 @@ class ScoringVI:
 
     def run(self, stop_delta_steps: float = 0.0, max_sweeps: int = 10_000,
             batch: int | None = None,
-            client=None, slabs_per_task: int = 1, sweeps_now: int | None = None) -> bool:
+            client=None, slabs_per_task: int = 1, sweeps_now: int | None = None,
+            skip_unchanged: bool = True) -> bool:
         """Sweep until Delta <= ``stop_delta_steps`` (0: no value changes); True when done.
-        ``sweeps_now`` bounds the sweeps of this call (a session's share of a long run)."""
+        ``sweeps_now`` bounds the sweeps of this call (a session's share of a long run);
+        ``skip_unchanged=False`` backs up every slab every sweep (the same values)."""
         done_now = 0
         while True:
             history = self.history
@@ -237,7 +264,7 @@ class ScoringVI:
                 raise RuntimeError(f"values still change after {max_sweeps} sweeps")
             if sweeps_now is not None and done_now >= sweeps_now:
                 return False
-            entry = self.sweep(sweep, batch, client, slabs_per_task)
+            entry = self.sweep(sweep, batch, client, slabs_per_task, skip_unchanged)
             done_now += 1
             total = sum(h["seconds"] for h in self.history)
             log.info("sweep %d: delta %.2f steps, %d states changed, %.1f s (all sweeps "
@@ -284,22 +311,52 @@ def read_slabs(array, first: int, stop: int, path) -> np.ndarray:
                                f"{err}") from err
 
 
-def _write_slabs(group, target, work, sweep, slabs, values, policy, deltas, changed, seconds):
-    """A run of consecutive slabs' chunks in one write each, then their mark."""
+def _write_slabs(group, target, work, sweep, slabs, values, policy, deltas, changed, seconds,
+                 skipped=None):
+    """A run of consecutive slabs' chunks in one write each (the map's only where a slab
+    was backed up), then their mark."""
     a, b = int(slabs[0]), int(slabs[-1]) + 1
+    skipped = np.zeros(len(slabs), dtype=bool) if skipped is None else np.asarray(skipped)
     target[a:b] = values
-    group["map"][a:b] = policy
+    if not skipped.all():
+        group["map"][a:b] = policy
     _atomic_json(_marks(work, sweep) / f"slabs-{a:04d}-{b - 1:04d}.json",
                  [{"slab": int(s), "delta": int(d), "changed": int(c),
-                   "seconds": seconds / len(slabs)} for s, d, c in zip(slabs, deltas, changed)])
+                   "seconds": seconds / len(slabs), "skipped": bool(k)}
+                  for s, d, c, k in zip(slabs, deltas, changed, skipped)])
+
+
+def _backup_or_carry(op, group, slabs, window, row, values, skip, window_t=None):
+    """Back up the slabs of a run that are not in ``skip``; those in it keep their values
+    (``values`` holds their previous ones) and their map codes. Returns (policy, deltas,
+    changed, skipped) over the run."""
+    skipped = np.array([int(s) in skip for s in slabs])
+    deltas = np.zeros(len(slabs), dtype=np.int64)
+    changed = np.zeros(len(slabs), dtype=np.int64)
+    if skipped.any():
+        policy = group["map"][int(slabs[0]):int(slabs[-1]) + 1]
+    else:
+        policy = None
+    work = np.flatnonzero(~skipped)
+    if work.size:
+        part = values[work] if skipped.any() else values
+        pol, d, c = sw.backup_slabs(op, slabs[work], window, row, part, window_t=window_t)
+        if skipped.any():
+            values[work], policy[work] = part, pol
+        else:
+            policy = pol
+        deltas[work], changed[work] = d, c
+    return policy, deltas, changed, skipped
 
 
 _TABLES = {}   # per worker process: tables path -> operator
 
 
-def dask_slab_task(work, tables_path, sweep: int, slabs) -> list[tuple[int, int, int]]:
-    """One Dask task: back up ``slabs`` of ``sweep`` from the chunks they read, write their
-    chunks and marks. Returns (slab, largest change [units], states changed) each."""
+def dask_slab_task(work, tables_path, sweep: int, slabs,
+                   skip_unchanged: bool = True) -> list[tuple[int, int, int]]:
+    """One Dask task: back up ``slabs`` of ``sweep`` from the chunks they read (carry over
+    those whose inputs did not change), write their chunks and marks. Returns (slab, largest
+    change [units], states changed) each."""
     work = Path(work)
     if tables_path not in _TABLES:
         grid, arrays, _ = load_tables(tables_path)
@@ -317,9 +374,11 @@ def dask_slab_task(work, tables_path, sweep: int, slabs) -> list[tuple[int, int,
     row = np.full(op.n_slabs, -1, dtype=np.int64)
     row[needed] = np.arange(len(needed))
     values = window[row[slabs]].copy()
-    policy, deltas, changed = sw.backup_slabs(op, slabs, window, row, values)
+    skip = unchanged_inputs(op, work, sweep) if skip_unchanged else set()
+    policy, deltas, changed, skipped = _backup_or_carry(op, group, slabs, window, row, values,
+                                                        skip)
     _write_slabs(group, target, work, sweep, slabs, values, policy, deltas, changed,
-                 time.perf_counter() - t0)
+                 time.perf_counter() - t0, skipped)
     return [(int(s), int(d), int(c)) for s, d, c in zip(slabs, deltas, changed)]
 
 
