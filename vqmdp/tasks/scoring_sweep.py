@@ -24,7 +24,15 @@ from above, the sweeps end at the greatest fixed point, where a cycle without an
 saturated (tested on a hand-made cycle).
 
 The kernel reads the other slabs through a window: ``window[row[s]]`` is slab s's previous
-values (all slabs in one process; only the up to ten a slab needs in a distributed task).
+values (all slabs in one process; only the up to ten a slab needs in a distributed task),
+and the same values reordered Robot1 part innermost (``robot1_inner``: j2, k2, r, phi, k1,
+j1), made once a sweep, in which each (Robot2 row, ball row) term of E is one contiguous
+run of a Robot2 part's ny nt values: the sums over Robot2's and the ball's successors and
+then over Robot1's rows run vectorised across the Robot1 parts (4-5 times faster a slab on
+the thesis's grid than a state at a time, ``benchmarks/bench_scoring_sweep_kernel.py``).
+The bit-for-bit contract is the order of every sum: E over Robot2's rows, inside them the
+ball's, from 0; a cost 100 + Robot1's rows in table order; no fused multiply-add (numba
+without fastmath), so each value and code is that of the scalar sums in this order.
 """
 from __future__ import annotations
 
