@@ -243,8 +243,8 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
                             _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k,
                                         r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
                                         r1_dj_max)
-                            _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, turned_v, turned_a, best,
-                                      code)
+                            _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, turned_v,
+                                      turned_a, best, code)
                     for k1 in range(nt):
                         for j1 in range(ny):
                             q = k1 * ny + j1
@@ -516,11 +516,11 @@ def _slabs(slabs, window, window_t, row, cur, policy, shape5, q_ptr, q_di, q_dj,
     deltas = np.zeros(slabs.size, dtype=np.int64)
     changed = np.zeros(slabs.size, dtype=np.int64)
     for m in numba.prange(slabs.size):
-        own = row[slabs[m]]
         if jacobi:
-            src, src_t = window[own], window_t[own]
-        else:
-            src, src_t = cur[m], window_t[own].copy()
+            src, src_t = window[row[slabs[m]]], window_t[row[slabs[m]]]
+        else:   # the slab's values as given (its newest), in both orders
+            src, src_t = cur[m], np.empty_like(cur[m])
+            _robot1_inner_slab(src, src_t, shape5)
         deltas[m], changed[m] = _slab(
             slabs[m], window, window_t, row, cur[m], policy[m], src, src_t, not jacobi, shape5,
             q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
@@ -530,21 +530,26 @@ def _slabs(slabs, window, window_t, row, cur, policy, shape5, q_ptr, q_di, q_dj,
     return deltas, changed
 
 
-@numba.njit(cache=True, parallel=True)
-def _robot1_inner(window, out, shape5):
-    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+@numba.njit(cache=True)
+def _robot1_inner_slab(src, dst, shape5):
+    """One slab's values from Eq. 6.20's order into the Robot1-inner one (``robot1_inner``)."""
+    ny, nt, nr, nph = shape5[1], shape5[2], shape5[3], shape5[4]
     n_cell = nr * nph
     p1 = ny * nt
+    for j1 in range(ny):
+        for j2 in range(ny):
+            for k1 in range(nt):
+                for k2 in range(nt):
+                    a = (((j1 * ny + j2) * nt + k1) * nt + k2) * n_cell
+                    b = (j2 * nt + k2) * n_cell * p1 + k1 * ny + j1
+                    for cell in range(n_cell):
+                        dst[b + cell * p1] = src[a + cell]
+
+
+@numba.njit(cache=True, parallel=True)
+def _robot1_inner(window, out, shape5):
     for m in numba.prange(window.shape[0]):
-        src, dst = window[m], out[m]
-        for j1 in range(ny):
-            for j2 in range(ny):
-                for k1 in range(nt):
-                    for k2 in range(nt):
-                        a = (((j1 * ny + j2) * nt + k1) * nt + k2) * n_cell
-                        b = (j2 * nt + k2) * n_cell * p1 + k1 * ny + j1
-                        for cell in range(n_cell):
-                            dst[b + cell * p1] = src[a + cell]
+        _robot1_inner_slab(window[m], out[m], shape5)
 
 
 def robot1_inner(op: Sweep8, window) -> np.ndarray:
