@@ -24,7 +24,15 @@ from above, the sweeps end at the greatest fixed point, where a cycle without an
 saturated (tested on a hand-made cycle).
 
 The kernel reads the other slabs through a window: ``window[row[s]]`` is slab s's previous
-values (all slabs in one process; only the up to ten a slab needs in a distributed task).
+values (all slabs in one process; only the up to ten a slab needs in a distributed task),
+and the same values reordered Robot1 part innermost (``robot1_inner``: j2, k2, r, phi, k1,
+j1), made once a sweep, in which each (Robot2 row, ball row) term of E is one contiguous
+run of a Robot2 part's ny nt values: the sums over Robot2's and the ball's successors and
+then over Robot1's rows run vectorised across the Robot1 parts (4-5 times faster a slab on
+the thesis's grid than a state at a time, ``benchmarks/bench_scoring_sweep_kernel.py``).
+The bit-for-bit contract is the order of every sum: E over Robot2's rows, inside them the
+ball's, from 0; a cost 100 + Robot1's rows in table order; no fused multiply-add (numba
+without fastmath), so each value and code is that of the scalar sums in this order.
 """
 from __future__ import annotations
 
@@ -163,57 +171,90 @@ class Sweep8:
 
 
 @numba.njit(cache=True)
-def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
-          r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p,
-          r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone,
-          kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count, rev_total,
-          src):
+def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5, q_ptr, q_di,
+          q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr,
+          r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l,
+          b_p, ball_ok, kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell,
+          rev_count, rev_total):
     """Back up every state of one slab into ``cur`` (its values) and ``policy`` (its map
-    codes), reading the slab's own values from ``src``: ``cur`` itself (Gauss-Seidel inside
-    the slab) or its previous values (Jacobi). Returns (largest change, states changed)."""
+    codes), reading the slab's own values from ``src`` and ``src_t`` (the same values in the
+    Robot1-inner order of ``robot1_inner``): ``cur`` and a copy written as it goes
+    (``write_t``; Gauss-Seidel inside the slab) or its previous values (Jacobi). Returns
+    (largest change, states changed).
+
+    A Robot2 part's states read no other state of the same part but themselves (a kick into
+    the own cell, a reverse state of a diagonal slab swapped onto itself), so each part's
+    Robot1 parts are backed up together, vectorised, before any of them is written."""
     nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
     i1, i2 = slab // nx, slab % nx
     n_walk2 = (r2_ptr.size - 1) // nt
+    n_cell = nr * nph
+    p1 = ny * nt                       # Robot1 parts, q = k1 * ny + j1
     s_h, s_k2 = nph, nr * nph
     s_k1 = nt * s_k2
     s_j2 = nt * s_k1
     s_j1 = ny * s_j2
-    # E[q, a2] for the successor poses q = (Delta i1, j1', k1') of every Robot1 part
-    E = np.empty((3 * ny * nt, n_walk2))
+    n_walk1 = (r1_ptr.size - 1) // nt
+    E = np.empty(3 * p1 * n_walk2)              # [Delta i1 + 1, k1', j1', a2]
+    run = np.empty(p1)
+    Q = np.empty(n_walk1 * p1 * n_walk2)        # [a1, k1, j1, a2]
+    best_w = np.empty((2, p1 * n_walk2))        # per (q, a2): the cheapest Robot1 walk
+    walk_w = np.empty((2, p1 * n_walk2), dtype=np.int64)
+    turned_v = np.empty(p1 * n_walk2)           # the same per (a2, q)
+    turned_a = np.empty(p1 * n_walk2, dtype=np.int64)
+    best = np.empty((2, p1))                    # per q: the cheapest, its joint action (row 0)
+    code = np.empty((2, p1), dtype=np.int64)
     max_terms = 0
     for key in range(r2_ptr.size - 1):
         max_terms = max(max_terms, r2_ptr[key + 1] - r2_ptr[key])
     rows_b = 0
     for key in range(b_ptr.size - 1):
         rows_b = max(rows_b, b_ptr[key + 1] - b_ptr[key])
-    t_di = np.empty(max_terms * rows_b, dtype=np.int64)
+    t_row = np.empty(max_terms * rows_b, dtype=np.int64)
     t_off = np.empty(max_terms * rows_b, dtype=np.int64)
     t_w = np.empty(max_terms * rows_b)
-    Q = np.empty(ts.N_JOINT)
     delta, changed = 0, 0
     for j2 in range(ny):
         for k2 in range(nt):
             for h in range(nr):
                 for l in range(nph):
                     s5 = (((i2 * ny + j2) * nt + k2) * nr + h) * nph + l
+                    part = ((j2 * nt + k2) * nr + h) * nph + l
                     base2 = j2 * s_j2 + k2 * s_k2 + h * s_h + l   # offset of Robot1 part (0, 0)
                     cell = h * nph + l
-                    plain = not final5[s5] and teleport5[s5] < 0 and not kick_zone[cell]
-                    if plain:
-                        _robot2_sums(i1, i2, j2, k2, h, l, window, row, src, shape5, r2_ptr,
-                                     r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
-                                     r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, E, t_di,
-                                     t_off, t_w)
-                    for j1 in range(ny):
-                        for k1 in range(nt):
+                    final, tele = final5[s5], teleport5[s5]
+                    if not final and tele < 0:
+                        if kick_zone[cell]:
+                            best[0, :] = np.inf
+                            code[0, :] = 0
+                            for kick_i in range(kick_cells.shape[0]):
+                                kpart = part - cell + kick_cells[kick_i, 0] * nph \
+                                    + kick_cells[kick_i, 1]
+                                for q in range(p1):
+                                    v = STEP_UNITS + float(src_t[kpart * p1 + q])
+                                    if v < best[0, q]:
+                                        best[0, q] = v
+                                        code[0, q] = ts.FIRST_JOINT_KICK + kick_i
+                        else:
+                            _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5,
+                                       r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max,
+                                       r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, E,
+                                       run, t_row, t_off, t_w)
+                            _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k,
+                                        r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
+                                        r1_dj_max)
+                            _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, turned_v,
+                                      turned_a, best, code)
+                    for k1 in range(nt):
+                        for j1 in range(ny):
+                            q = k1 * ny + j1
                             off = base2 + j1 * s_j1 + k1 * s_k1
                             old = int(src[off])
-                            code = 0
-                            if final5[s5]:
-                                new, code = 0, ts.FINAL_CODE
-                            elif teleport5[s5] >= 0:
-                                new = int(src[off + (teleport5[s5] - h) * s_h])
-                                code = ts.BALL_OUT_CODE
+                            if final:
+                                new, c_new = 0, ts.FINAL_CODE
+                            elif tele >= 0:
+                                new = int(src_t[(part + (tele - h) * s_h) * p1 + q])
+                                c_new = ts.BALL_OUT_CODE
                             else:
                                 c = (((((i1 - i2 + nx - 1) * (2 * ny - 1) + j1 - j2 + ny - 1)
                                        * nt + k1) * nt + k2) * nr + h) * nph + l
@@ -221,24 +262,138 @@ def _slab(slab, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr
                                     new = _reverse_value(c, i1, i2, j1, j2, k1, k2, window, row,
                                                          src, shape5, rev_ptr, rev_cell,
                                                          rev_count, rev_total)
-                                    code = ts.REVERSE_CODE
+                                    c_new = ts.REVERSE_CODE
                                 else:
-                                    _action_costs(Q, off, h, l, i1, j1, k1, kick_zone[cell],
-                                                  src, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
-                                                  r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
-                                                  r1_dj_max, kick_cells, E)
-                                    best, code = np.inf, 0
-                                    for a in range(Q.size):
-                                        if Q[a] < best:
-                                            best, code = Q[a], a
-                                    new = _units(best)
-                            policy[off] = code
+                                    new, c_new = _units(best[0, q]), code[0, q]
+                            policy[off] = c_new
                             d = abs(new - old)
                             if d > 0:
                                 changed += 1
                                 delta = max(delta, d)
                             cur[off] = new
+                            if write_t:
+                                src_t[part * p1 + q] = new
     return delta, changed
+
+
+@numba.njit(cache=True)
+def _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di, r2_dj, r2_k,
+               r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
+               E, run, t_row, t_off, t_w):
+    """E[((Delta i1 + 1) p1 + q) n_walk2 + a2] = sum over Robot2's rows and the ball's rows of
+    p C(successor) for Robot2 walk a2 and each Robot1 pose q = k1' ny + j1' (inf: a2 not
+    allowed here), as ``_robot2_sums`` but from the Robot1-inner values: each (Robot2 row,
+    ball row) term adds one contiguous run of the p1 = ny nt values of a Robot2 part, in the
+    same order, so each sum is the same bit for bit."""
+    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
+    p1 = ny * nt
+    n_walk2 = (r2_ptr.size - 1) // nt
+    own = i1 * nx + i2
+    for a2 in range(n_walk2):
+        key2 = a2 * nt + k2
+        bkey = (a2 * nr + h) * nph + l
+        if not (ball_ok[bkey] and i2 + r2_di_min[key2] >= 0 and i2 + r2_di_max[key2] < nx
+                and j2 + r2_dj_min[key2] >= 0 and j2 + r2_dj_max[key2] < ny):
+            for x in range(3 * p1):
+                E[x * n_walk2 + a2] = np.inf
+            continue
+        n_terms = 0
+        for r in range(r2_ptr[key2], r2_ptr[key2 + 1]):
+            for b in range(b_ptr[bkey], b_ptr[bkey + 1]):
+                t_row[n_terms] = r2_di[r]
+                t_off[n_terms] = ((((j2 + r2_dj[r]) * nt + r2_k[r]) * nr + b_h[b]) * nph
+                                  + b_l[b]) * p1
+                t_w[n_terms] = r2_p[r] * b_p[b]
+                n_terms += 1
+        for di1 in range(-1, 2):
+            ii = i1 + di1
+            e0 = (di1 + 1) * p1 * n_walk2 + a2
+            if ii < 0 or ii >= nx:
+                for q in range(p1):
+                    E[e0 + q * n_walk2] = np.inf
+                continue
+            run[:] = 0.0
+            for t in range(n_terms):
+                slab = ii * nx + i2 + t_row[t]
+                arr = src_t if slab == own else window_t[row[slab]]
+                w, vals = t_w[t], arr[t_off[t]:t_off[t] + p1]
+                for q in range(p1):
+                    run[q] += w * vals[q]
+            for q in range(p1):
+                E[e0 + q * n_walk2] = run[q]
+
+
+@numba.njit(cache=True)
+def _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
+                r1_di_min, r1_di_max, r1_dj_min, r1_dj_max):
+    """Q[((a1 nt + k1) ny + j1) n_walk2 + a2] = 100 + sum over Robot1's rows of
+    p E[q(row), a2], the cost of walk pair (a1, a2) at every Robot1 part (k1, j1) of a Robot2
+    part (inf: not allowed), Robot1's rows in the order of ``_action_costs``, so each cost is
+    the same bit for bit. A row adds one contiguous run of E to one of Q: its j1 and a2."""
+    nx, ny, nt = shape5[0], shape5[1], shape5[2]
+    p1 = ny * nt
+    for a1 in range((r1_ptr.size - 1) // nt):
+        for k1 in range(nt):
+            key1 = a1 * nt + k1
+            lo, hi = max(0, -r1_dj_min[key1]), min(ny, ny - r1_dj_max[key1])
+            if i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx:
+                hi = lo
+            q0 = (a1 * nt + k1) * ny * n_walk2
+            Q[q0:q0 + ny * n_walk2] = np.inf
+            if hi <= lo:
+                continue
+            q_lo, n = q0 + lo * n_walk2, (hi - lo) * n_walk2
+            Qs = Q[q_lo:q_lo + n]           # slices: the loops below vectorise
+            Qs[:] = STEP_UNITS
+            for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
+                e = q_ptr[k1] + r1_q[r]
+                e_lo = ((q_di[e] + 1) * p1 + q_k[e] * ny + lo + q_dj[e]) * n_walk2
+                Es = E[e_lo:e_lo + n]
+                p = r1_p[r]
+                for x in range(n):
+                    Qs[x] += p * Es[x]
+
+
+@numba.njit(cache=True)
+def _cheapest(Q, n_walk1, n_walk2, best_w, walk_w, turned_v, turned_a, best, code):
+    """best[q], code[q]: the lowest of the walk pairs' costs Q (``_part_costs``) at each
+    Robot1 part q and its joint action a1 n_walk2 + a2, ties to the lowest (as a scan of the
+    70 in order): first per (q, a2) over a1, then, the (q, a2) table turned to (a2, q), per
+    q over a2, both vectorised across their rows. Each step writes the other of two rows
+    (``best_w``, ``walk_w``: (2, p1 n_walk2); ``best``, ``code``: (2, p1)) whole, not a
+    masked store into its own (slow on some CPUs)."""
+    m, p1 = best_w.shape[1], best.shape[1]
+    best_w[0, :] = np.inf
+    walk_w[0, :] = 0
+    for a1 in range(n_walk1):
+        Qa = Q[a1 * m:(a1 + 1) * m]
+        b_in, w_in = best_w[a1 % 2], walk_w[a1 % 2]
+        b_out, w_out = best_w[1 - a1 % 2], walk_w[1 - a1 % 2]
+        for x in range(m):
+            v, b, w = Qa[x], b_in[x], w_in[x]
+            better = v < b
+            b_out[x] = v if better else b
+            w_out[x] = a1 if better else w
+    # (q, a2) -> (a2, q), the joint action in place of the walk
+    b_in, w_in = best_w[n_walk1 % 2], walk_w[n_walk1 % 2]
+    for q in range(p1):
+        for a2 in range(n_walk2):
+            turned_v[a2 * p1 + q] = b_in[q * n_walk2 + a2]
+            turned_a[a2 * p1 + q] = w_in[q * n_walk2 + a2] * n_walk2 + a2
+    best[0, :] = np.inf
+    code[0, :] = 0
+    for a2 in range(n_walk2):
+        vs, as_ = turned_v[a2 * p1:(a2 + 1) * p1], turned_a[a2 * p1:(a2 + 1) * p1]
+        b_in, c_in = best[a2 % 2], code[a2 % 2]
+        b_out, c_out = best[1 - a2 % 2], code[1 - a2 % 2]
+        for q in range(p1):
+            v, a, b, c = vs[q], as_[q], b_in[q], c_in[q]
+            better = (v < b) | ((v == b) & (a < c))
+            b_out[q] = v if better else b
+            c_out[q] = a if better else c
+    if n_walk2 % 2:
+        best[0, :] = best[1]
+        code[0, :] = code[1]
 
 
 @numba.njit(cache=True, inline="always")
@@ -350,25 +505,79 @@ def _reverse_value(c, i1, i2, j1, j2, k1, k2, window, row, src, shape5, rev_ptr,
 
 
 @numba.njit(cache=True, parallel=True)
-def _slabs(slabs, window, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
-           r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p,
-           r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone,
-           kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count, rev_total,
-           jacobi):
+def _slabs(slabs, window, window_t, row, cur, policy, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
+           r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k,
+           r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
+           kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count,
+           rev_total, jacobi):
     """``_slab`` for a batch of slabs at once, one thread each: ``cur[m]`` and ``policy[m]``
     belong to ``slabs[m]``; ``jacobi`` reads the own slab's previous values from the window
     (one application of the Bellman operator) instead of its newest."""
     deltas = np.zeros(slabs.size, dtype=np.int64)
     changed = np.zeros(slabs.size, dtype=np.int64)
     for m in numba.prange(slabs.size):
-        src = window[row[slabs[m]]] if jacobi else cur[m]
+        if jacobi:
+            src, src_t = window[row[slabs[m]]], window_t[row[slabs[m]]]
+        else:   # the slab's values as given (its newest), in both orders
+            src, src_t = cur[m], np.empty_like(cur[m])
+            _robot1_inner_slab(src, src_t, shape5)
         deltas[m], changed[m] = _slab(
-            slabs[m], window, row, cur[m], policy[m], shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
-            r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k,
-            r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
-            kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count,
-            rev_total, src)
+            slabs[m], window, window_t, row, cur[m], policy[m], src, src_t, not jacobi, shape5,
+            q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
+            r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
+            r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone, kick_cells, final5, teleport5,
+            reverse, rev_ptr, rev_cell, rev_count, rev_total)
     return deltas, changed
+
+
+@numba.njit(cache=True)
+def _robot1_inner_slab(src, dst, shape5):
+    """One slab's values from Eq. 6.20's order into the Robot1-inner one (``robot1_inner``)."""
+    ny, nt, nr, nph = shape5[1], shape5[2], shape5[3], shape5[4]
+    n_cell = nr * nph
+    p1 = ny * nt
+    for j1 in range(ny):
+        for j2 in range(ny):
+            for k1 in range(nt):
+                for k2 in range(nt):
+                    a = (((j1 * ny + j2) * nt + k1) * nt + k2) * n_cell
+                    b = (j2 * nt + k2) * n_cell * p1 + k1 * ny + j1
+                    for cell in range(n_cell):
+                        dst[b + cell * p1] = src[a + cell]
+
+
+@numba.njit(cache=True, parallel=True)
+def _robot1_inner(window, out, shape5):
+    for m in numba.prange(window.shape[0]):
+        _robot1_inner_slab(window[m], out[m], shape5)
+
+
+def robot1_inner(op: Sweep8, window) -> np.ndarray:
+    """Slab values (rows of ``window``, Eq. 6.20's order j1, j2, k1, k2, r, phi) reordered
+    Robot1 part innermost, (j2, k2, r, phi, k1, j1): the order the kernel's sums over Robot2's
+    and the ball's successors read, each a contiguous run of a Robot2 part's ny nt values."""
+    window = np.ascontiguousarray(window)
+    out = np.empty_like(window)
+    _robot1_inner(window, out, np.array(op.shape5, dtype=np.int64))
+    return out
+
+
+def backup_slabs(op: Sweep8, slabs, window, row, values, jacobi: bool = False,
+                 window_t=None):
+    """Back up a batch of slabs in parallel: ``values[m]`` holds slab ``slabs[m]``'s values,
+    updated in place; the other slabs' previous values are ``window[row[s]]`` (and with
+    ``jacobi`` the own slab's too, so ``values`` gets one application of the Bellman operator
+    to the window); ``window_t`` is ``robot1_inner(op, window)`` (made here when not given:
+    a caller with many batches of one window makes it once). Returns (policy codes
+    (len(slabs), slab_size) uint8, largest change per slab [units], states changed per
+    slab)."""
+    slabs = np.ascontiguousarray(slabs, dtype=np.int64)
+    if window_t is None:
+        window_t = robot1_inner(op, window)
+    policy = np.empty((slabs.size, op.slab_size), dtype=np.uint8)
+    deltas, changed = _slabs(slabs, window, window_t, np.ascontiguousarray(row, dtype=np.int64),
+                             values, policy, *op.args(), bool(jacobi))
+    return policy, deltas, changed
 
 
 def initial_values(op: Sweep8, slabs=None) -> np.ndarray:
@@ -383,19 +592,6 @@ def initial_values(op: Sweep8, slabs=None) -> np.ndarray:
         mask = final[slab % nx][None, :, None, :, :, :]
         v[np.broadcast_to(mask, v.shape)] = 0
     return values
-
-
-def backup_slabs(op: Sweep8, slabs, window, row, values, jacobi: bool = False):
-    """Back up a batch of slabs in parallel: ``values[m]`` holds slab ``slabs[m]``'s values,
-    updated in place; the other slabs' previous values are ``window[row[s]]`` (and with
-    ``jacobi`` the own slab's too, so ``values`` gets one application of the Bellman operator
-    to the window). Returns (policy codes (len(slabs), slab_size) uint8, largest change per
-    slab [units], states changed per slab)."""
-    slabs = np.ascontiguousarray(slabs, dtype=np.int64)
-    policy = np.empty((slabs.size, op.slab_size), dtype=np.uint8)
-    deltas, changed = _slabs(slabs, window, np.ascontiguousarray(row, dtype=np.int64), values,
-                             policy, *op.args(), bool(jacobi))
-    return policy, deltas, changed
 
 
 # ----------------------------------------------------------------------------- distortions
