@@ -331,3 +331,80 @@ def test_forbidden_successors_are_not_allowed():
     # enter a forbidden state
     res = bd.value_iteration(op, "zero")
     assert res.converged and bd.sweep(op, res.costs.copy()) == 0
+
+
+def _explicit_policy_matrix(op, policy):
+    """The policy's transitions materialised: (P (N, N) dense, allowed (N,) bool)."""
+    t = op.tables
+    nx, ny, nt, nr, nph = op.shape
+    P = np.zeros((op.n_states, op.n_states))
+    allowed = np.ones(op.n_states, dtype=bool)
+    for s in np.flatnonzero(~op.terminal):
+        i, j, k, h, l = np.unravel_index(s, op.shape)
+        a = policy[s]
+        bk = (a * nr + h) * nph + l
+        ok = t.ball_ptr[bk + 1] > t.ball_ptr[bk]
+        for rr in range(t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]):
+            i2, j2 = i + t.robot_di[rr], j + t.robot_dj[rr]
+            ok &= 0 <= i2 < nx and 0 <= j2 < ny
+            for bb in range(t.ball_ptr[bk], t.ball_ptr[bk + 1]):
+                if t.ball_h[bb] < 0:
+                    ok = False
+                elif ok:
+                    s2 = np.ravel_multi_index((i2, j2, t.robot_k[rr], t.ball_h[bb],
+                                               t.ball_l[bb]), op.shape)
+                    P[s, s2] += t.robot_p[rr] * t.ball_p[bb]
+        allowed[s] = ok
+    P[~allowed] = 0.0
+    return P, allowed
+
+
+def test_policy_costs_equal_a_linear_solve():
+    """A fixed policy's costs (``policy_costs``) against the linear solve C = 1 + P C on its
+    materialised transitions: a state whose action is not allowed, or that can never end,
+    costs the saturation; the others the solve's value (none reaches it here)."""
+    tiny = b.BallGrid(n_x=5, n_y=4, n_theta=6, r_edges=(150.0, 450.0, 1350.0, 3150.0), n_phi=5)
+    op = bd.FactoredMDP(b.factor_tables(tiny, 3000, 2000, seed=5), b.terminal_mask(tiny))
+    greedy = bd.greedy(bd.q_costs(op, bd.value_iteration(op).costs), op.terminal)
+    rng = np.random.default_rng(2)
+    policy = greedy.copy()
+    change = rng.random(op.n_states) < 0.1     # an arbitrary map: a tenth of its actions redrawn
+    policy[change] = rng.integers(0, op.n_actions, change.sum())
+    P, allowed = _explicit_policy_matrix(op, policy)
+    sat = bd.SATURATED * bd.COST_UNIT
+    ends = op.terminal.copy()                  # states with a path to a final state
+    while True:
+        more = ends | (allowed & (P[:, ends].sum(axis=1) > 0))
+        if (more == ends).all():
+            break
+        ends = more
+    fixed = op.terminal | ~allowed | ~ends
+    want = np.where(op.terminal, 0.0, sat)
+    free = np.flatnonzero(~fixed)
+    A = np.eye(free.size) - P[np.ix_(free, free)]
+    rhs = 1.0 + P[np.ix_(free, np.flatnonzero(fixed))] @ want[fixed]
+    want[free] = np.linalg.solve(A, rhs)
+    assert (~allowed & ~op.terminal).any() and free.size > 1000
+    assert want[free].max() < sat                # the clip at the saturation never acts
+    got = bd.policy_costs(op, policy)
+    assert got.converged
+    assert_allclose(got.costs, want, rtol=1e-9, atol=1e-6)
+    assert (got.costs != bd.policy_costs(op, greedy).costs).any()
+
+
+@pytest.mark.parametrize("states", ["leave", "forbid", "teleport"])
+def test_policy_costs_of_the_greedy_policy_are_value_iterations(coarse_tables, states):
+    """Rounded as the store is, the greedy policy's costs are value iteration's, state for
+    state; unrounded they differ by the rounding only."""
+    terminal = b.terminal_mask(COARSE)
+    op = bd.FactoredMDP(coarse_tables, terminal,
+                        **b.off_field_operator_args(COARSE, terminal, b.OffField(states)))
+    res = bd.value_iteration(op)
+    policy = bd.greedy(bd.q_costs(op, res.costs), terminal)
+    got = bd.policy_costs(op, policy, rounded=True)
+    assert got.converged
+    assert_array_equal(np.rint(got.costs / bd.COST_UNIT).astype(np.uint16), res.costs)
+    exact = bd.policy_costs(op, policy).costs
+    live = res.costs < bd.SATURATED
+    assert np.abs(exact - res.costs * bd.COST_UNIT)[live].max() < 0.5
+    assert (exact[~live] == bd.SATURATED * bd.COST_UNIT).all()

@@ -112,15 +112,30 @@ def _reaching(graph, seeds):
     return out
 
 
-def _direct_policy_values(mdp, policy, traps="raise"):
+def _policy_rows(mdp, policy):
+    """(the MDP as rows, the policy's transition matrix P (N, N), scipy CSR)."""
     import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
 
     csr = mdp.to_sparse() if isinstance(mdp, SeparableGridMDP) else mdp
     N, M = csr.n_states, csr.n_actions
     rows_all = sp.csr_matrix((csr.prob, csr.succ, csr.indptr), shape=(N * M, N))
     P = rows_all[np.arange(N) * M + policy]
     P.eliminate_zeros()
+    return csr, P
+
+
+def never_ending(mdp, policy) -> np.ndarray:
+    """(N,) bool: the states from which ``policy`` may never reach a final state (it can
+    reach a state that cannot reach one), the -inf values of ``policy_evaluation``'s direct
+    solve; found on the transition graph alone, so no sweep has to diverge to show it."""
+    policy = check_policy(mdp, policy)
+    csr, P = _policy_rows(mdp, policy)
+    return ~_finite_states(csr, P)
+
+
+def _finite_states(csr, P):
+    import scipy.sparse as sp
+
     terminal = np.asarray(csr.terminal, bool)
     edges = (sp.diags((~terminal).astype(np.float64)) @ P).tocsr()   # final states end the run
     edges.eliminate_zeros()
@@ -129,7 +144,17 @@ def _direct_policy_values(mdp, policy, traps="raise"):
     # end as a final one does; a cut-off's rounding-level loss (the puddle world's eta) does not
     leaks = ~terminal & (np.asarray(P.sum(axis=1)).ravel() < 1.0 - LEAK_AS_END)
     stuck = ~_reaching(edges, terminal | leaks)    # can never reach a final state
-    finite = ~_reaching(edges, stuck)      # cannot even reach such a state
+    return ~_reaching(edges, stuck)        # cannot even reach such a state
+
+
+def _direct_policy_values(mdp, policy, traps="raise"):
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    csr, P = _policy_rows(mdp, policy)
+    N = csr.n_states
+    terminal = np.asarray(csr.terminal, bool)
+    finite = _finite_states(csr, P)
     if not finite.all() and traps == "raise":
         s = int(np.flatnonzero(~finite)[0])
         raise ValueError(f"policy never reaches a final state from state {s} with probability 1")

@@ -68,6 +68,9 @@ def minus_J(mdp, policy) -> float:
     if mdp.n_states <= DIRECT_LIMIT:
         V = dp.policy_evaluation(mdp, policy, method="direct", traps="inf").V
     else:
+        # a map that strands a cell is found on its graph: its sweeps would only diverge
+        if np.any(dp.never_ending(mdp, policy) & live):
+            return float("inf")
         r = dp.policy_evaluation(mdp, policy, theta=1e-6, max_sweeps=3000)
         V = r.V if r.converged else np.full(mdp.n_states, -np.inf)
     m = float(-np.mean(V[live]))

@@ -529,6 +529,101 @@ def greedy(Q: np.ndarray, terminal: np.ndarray) -> np.ndarray:
     return policy
 
 
+# ----------------------------------------------------------------------------- a fixed policy
+@numba.njit(cache=True)
+def _policy_sweep(C, policy, terminal, teleport, shape, rptr, roff, rp, bptr, bend, boff, bp,
+                  ball_ok, di_min, di_max, dj_min, dj_max, step_units, forbidden, saturated,
+                  rounded):
+    """One serial Gauss-Seidel sweep in state order of a fixed policy's costs ``C`` [units,
+    float64]: ``_backup``'s sum for the one action ``policy[s]`` in place of the min over
+    every action (not allowed: inf, stored as ``saturated``); ``rounded``: each backup
+    rounded to the unit, as value iteration stores it. Returns the largest change [units]."""
+    nx, ny, nt, nr, nph = shape[0], shape[1], shape[2], shape[3], shape[4]
+    check = forbidden.size > 0
+    delta = 0.0
+    s = 0
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nt):
+                s_block = s  # index of (i, j, k, 0, 0); a successor is s_block + roff + boff
+                for h in range(nr):
+                    for l in range(nph):
+                        if terminal[s]:
+                            s += 1
+                            continue
+                        if teleport[s] >= 0:
+                            new = C[s + (teleport[s] - h) * nph]
+                        else:
+                            a = policy[s]
+                            bkey = (a * nr + h) * nph + l
+                            rkey = a * nt + k
+                            q = np.inf
+                            if (ball_ok[bkey] and i + di_min[rkey] >= 0
+                                    and i + di_max[rkey] < nx and j + dj_min[rkey] >= 0
+                                    and j + dj_max[rkey] < ny):
+                                q = step_units
+                                for rr in range(rptr[rkey], rptr[rkey + 1]):
+                                    base = s_block + roff[rr]
+                                    acc = 0.0
+                                    for bb in range(bptr[bkey], bend[bkey]):
+                                        if check and forbidden[base + boff[bb]]:
+                                            acc = np.inf
+                                            break
+                                        acc += bp[bb] * C[base + boff[bb]]
+                                    q += rp[rr] * acc
+                            if q >= saturated:
+                                new = saturated
+                            elif rounded:
+                                new = np.floor(q + 0.5)
+                            else:
+                                new = q
+                        delta = max(delta, abs(new - C[s]))
+                        C[s] = new
+                        s += 1
+    return delta
+
+
+@dataclass
+class PolicyCosts:
+    costs: np.ndarray   # (N,) float64, the policy's expected cost to go [steps]
+    sweeps: int
+    converged: bool
+
+
+def policy_costs(op: FactoredMDP, policy, rounded: bool = False, theta: float = 1e-9,
+                 max_sweeps: int = 100_000, C0=None) -> PolicyCosts:
+    """The costs to go [steps] of a fixed ``policy`` (any map's, (N,) actions): Gauss-Seidel
+    sweeps from 0 (or ``C0``) of the one action per state, until the largest change is at
+    most ``theta`` [steps] (``rounded``: until none changes). A state whose action is not
+    allowed, or from which the policy never ends, costs the saturation (655.35 steps), as in
+    value iteration: its costs climb to it (every backup adds a step) and stop there.
+
+    ``rounded`` rounds each backup to 0.01 step as the stored values are: from 0 the sweeps
+    then end on the least fixed point of the rounded policy operator, which for value
+    iteration's greedy policy is value iteration's own costs (its min is that action's sum).
+    Going to ball's operator only (no ball-invisible states, no penalised exits)."""
+    if op.invisible or op.out_cost >= 0:
+        raise ValueError("policy_costs covers operators without ball-invisible states and "
+                         "with forbidden exits (out_cost < 0)")
+    policy = np.ascontiguousarray(policy, dtype=np.int64)
+    if policy.shape != (op.n_states,):
+        raise ValueError(f"policy must have {op.n_states} entries, got {policy.shape}")
+    if policy.size and (policy.min() < 0 or policy.max() >= op.n_actions):
+        raise ValueError(f"policy actions must be in 0..{op.n_actions - 1}")
+    C = np.zeros(op.n_states) if C0 is None else np.array(C0, dtype=np.float64) / COST_UNIT
+    C[op.terminal] = op.terminal_cost[op.terminal]
+    args = (policy, op.terminal, op.teleport, np.array(op.shape, dtype=np.int64),
+            op.tables.robot_ptr, op.robot_offset, op.robot_p, op.tables.ball_ptr,
+            op.ball_in_end, op.ball_offset, op.ball_p, op.ball_ok, op.di_min, op.di_max,
+            op.dj_min, op.dj_max, float(round(1.0 / COST_UNIT)), op.forbidden,
+            float(SATURATED), bool(rounded))
+    limit = 0.0 if rounded else theta / COST_UNIT
+    for n in range(1, max_sweeps + 1):
+        d = _policy_sweep(C, *args)
+        if d <= limit:
+            return PolicyCosts(C * COST_UNIT, n, True)
+    return PolicyCosts(C * COST_UNIT, max_sweeps, False)
+
 # ----------------------------------------------------------------------------- any product
 @dataclass
 class Factor:
