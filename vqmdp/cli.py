@@ -161,7 +161,10 @@ def _compress(args) -> int:
             print(f"  runner-up {kind}: {r['params']}, {r['size_bits']:,} bit, "
                   f"-J = {r['minus_J']:.4f}")
         for kind in out["missing"]:
-            print(f"  {kind}: none meets it")
+            near = out["nearest_misses"].get(kind)
+            print(f"  {kind}: none meets it" + ("" if near is None else
+                  f" (nearest: {near['params']}, {near['size_bits']:,} bit, "
+                  f"-J = {near['minus_J']:.4f})"))
     cost = out["cost"]
     print(f"cost: {cost['evaluations']} maps evaluated on {cost['blockings_searched']} "
           f"blockings, {cost['seconds']:.1f} s")

@@ -98,9 +98,13 @@ def fanout_as_sparse(mdp):
 
 def load_store(vi_path):
     """(mdp, V, policy, grid shape, attrs) of a solved store: the puddle world's or a task's
-    (``budget.load_solved``), or the Acrobot's (its fan-out transitions as rows)."""
+    (``budget.load_solved``), the Acrobot's (its fan-out transitions as rows), or going to
+    ball's (a ``FactoredModel`` for mdp, V None: its tables.zarr beside vi.zarr)."""
     vi_path = Path(vi_path)
     attrs = store.read_attrs(vi_path)
+    if attrs.get("task") == "ball":
+        model = FactoredModel(vi_path.parent / "tables.zarr", vi_path)
+        return model, None, model.policy, model.grid.shape, attrs
     if attrs.get("task") == "acrobot":
         from . import acrobot
 
@@ -111,12 +115,125 @@ def load_store(vi_path):
     return load_solved(vi_path)
 
 
-def simulator_check(attrs, max_time: float = 60.0):
+class FactoredModel:
+    """Going to ball's store (Sec. 6.2) for the search: its factored operator (tables.zarr,
+    ``mdp.factored``) under the value iteration's off-field reading, the uncompressed map and
+    its state-value distortion as ``ball_vq`` builds them (zero off the field where the
+    reading says so).
+
+    -J is the mean cost to go [steps] of a map's policy (``factored.policy_costs``, exact
+    policy evaluation in floating point) over the cells a simulated trial may start in: not
+    final, the ball on the field at some corner of the cell (the simulator's "cells" starts),
+    and not saturated under the uncompressed map (no map does better there: value iteration's
+    costs are the least). A map that saturates such a cell (an action not allowed there, or a
+    loop that never ends) strands it and scores inf.
+
+    Where the reading gives no distortion to the states whose ball is off the field, they
+    keep the uncompressed map's costs in every map's evaluation: no trial reaches them (the
+    ball stays on the field), only Eq. 6.11's product of a pose and a ball factor does, and
+    an action there costs a map nothing in the distortion, so it costs nothing in -J either.
+    (Evaluated with them, the coarse grid's VQ maps and trees scored -J 147-165 against the
+    uncompressed map's 94.8 on actions no trial ever takes.)
+
+    Its VQ maps are ``ball_vq``'s: PNN of the distortion with free vectors aside, in
+    ``n_parts`` partitions along theta (Eq. 6.13), over Eq. 6.14's blockings
+    (``ball_blockings.blockings`` with ``min_elements`` .. ``max_elements`` per vector); DLVQ
+    is each sub-map double-layered. The rows are never formed, so neither VQ value iteration
+    nor visit weights apply (the kinds vq_vi and kdtree_vi are left out, the k-d tree is
+    pruned on the unweighted distortion)."""
+
+    THETA = 1e-6  # [steps], largest change of the last policy-evaluation sweep
+
+    def __init__(self, tables_path, vi_path, n_parts: int = 3, min_elements: int = 20,
+                 max_elements: int = 200):
+        from ..mdp import factored as fm
+        from ..tasks import ball as tb
+        from .ball import off_field_of
+        from .ball_vq import map_distortion
+
+        self._fm = fm
+        self.grid, self.op, self.policy, self.distortion = map_distortion(tables_path, vi_path)
+        self.n_actions, self.n_states = self.op.n_actions, self.op.n_states
+        self.terminal = self.op.terminal
+        self.n_parts, self.min_elements, self.max_elements = n_parts, min_elements, max_elements
+        self.saturated = fm.SATURATED * fm.COST_UNIT
+        self.plain_costs = fm.policy_costs(self.op, self.policy, theta=self.THETA).costs
+        off = off_field_of(vi_path)
+        self.held = (tb.off_field_mask(self.grid, off.test) if off.zero_distortion
+                     else np.zeros(self.n_states, dtype=bool))
+        self.live = (~self.terminal & ~tb.off_field_mask(self.grid, "corners")
+                     & (self.plain_costs < self.saturated) & ~self.held)
+        self._pnn = {}
+
+    def minus_J(self, policy) -> float:
+        c = self._fm.policy_costs(self.op, policy, theta=self.THETA, C0=self.plain_costs,
+                                  held=self.held).costs[self.live]
+        return float("inf") if np.any(c >= self.saturated) else float(c.mean())
+
+    def blockings(self, top: int | None):
+        """Eq. 6.14's blockings, lowest mean normalised entropy (Eq. 4.4) over the parts
+        first; the ``top`` first (all: None)."""
+        from ..tasks.ball_blockings import blockings
+        from ..vq.entropy import normalised_entropy
+
+        part = Partition.even(self.grid.shape, 2, self.n_parts)
+        rows = []
+        for w in blockings(self.grid, self.n_parts, self.min_elements, self.max_elements):
+            h = [normalised_entropy(self.policy[part.states(j)], Blocking(part.part_shape(j), w),
+                                    self.n_actions) for j in range(self.n_parts)]
+            rows.append((float(np.nanmean(h)) if np.isfinite(h).any() else np.inf, w))
+        rows.sort(key=lambda r: (r[0], int(np.prod(r[1]))))
+        return [w for _, w in rows[:top]]
+
+    def n_vectors(self, widths) -> int:
+        return Blocking(Partition.even(self.grid.shape, 2, self.n_parts).part_shape(0),
+                        tuple(widths)).n_vectors
+
+    def vq_map(self, widths, n_codewords: int, stops, layered: bool = False):
+        """``ball_vq``'s partitioned VQ map (one PNN run per blocking for every N_c of
+        ``stops``); ``layered``: its DLVQ map."""
+        from .ball_vq import partitioned_map, partitioned_pnn
+
+        key = tuple(widths)
+        if key not in self._pnn:
+            self._pnn[key] = partitioned_pnn(self.distortion, self.policy, self.grid.shape,
+                                             key, self.n_parts, stops, self.n_actions)[:2]
+        part, per_part = self._pnn[key]
+        vq = partitioned_map(part, per_part, int(n_codewords), self.n_actions)
+        if layered:
+            return PartitionedMap(part, [multilayer.layered_vqmap(s, 2) for s in vq.submaps])
+        return vq
+
+
+def simulator_check(attrs, max_time: float = 60.0, n_trials: int = 1000,
+                    max_steps: int = 100, seed: int = 0):
     """The task's own simulator for a map's policy, where the project has one for the store:
-    the Acrobot's swing-up from Sec. 5.3.4's starts (``sim.acrobot.evaluate``): a dict with
-    its ``quality`` in the units of -J: the mean time to the height over every start, a run
-    that fails or is still going at ``max_time`` counted as ``max_time`` (its least time)."""
-    if attrs.get("task") != "acrobot":
+    a function of the policy giving a dict with its ``quality`` in the units of -J.
+
+    - The Acrobot: the swing-up from Sec. 5.3.4's starts (``sim.acrobot.evaluate``); quality
+      is the mean time to the height over every start, a run that fails or is still going at
+      ``max_time`` counted as ``max_time`` (its least time).
+    - Going to ball: ``n_trials`` trials (``sim.ball.run``) from the "cells" starts (Sec.
+      6.2.4's Step 1; the same starts for every map), ``max_steps`` actions at most; quality
+      is the mean number of steps, a failed trial counted as ``max_steps``; the success
+      rate and the successes' mean steps beside."""
+    task = attrs.get("task")
+    if task == "ball":
+        from ..sim import ball as sim_ball
+        from ..tasks import ball as tb
+
+        grid = tb.BallGrid.from_dict(attrs["grid"])
+        terminal = tb.terminal_mask(grid)
+        starts = sim_ball.random_starts(grid, n_trials, "cells", seed, terminal)
+
+        def run_ball(policy):
+            tr = sim_ball.run(np.asarray(policy), grid, starts, max_steps, terminal=terminal)
+            return {"n_trials": int(n_trials), "max_steps": int(max_steps),
+                    "success_rate": tr.success_rate, "mean_steps": tr.mean_steps,
+                    "quality": float(np.where(tr.success, tr.steps, max_steps).mean())}
+
+        return run_ball
+    if task != "acrobot":
         return None
     from ..sim import acrobot as sim_acrobot
     from . import acrobot
@@ -151,9 +268,13 @@ class _Kinds:
                  n_parts, lloyd_max_iterations, vqvi_sweeps, full, max_vectors=4096):
         self.mdp, self.V, self.policy, self.shape = mdp, V, policy, tuple(shape)
         self.M = mdp.n_actions
-        self.d = vqd.distortion_table("state_value", mdp, V, policy)
+        self.factored = isinstance(mdp, FactoredModel)
+        self.d = (mdp.distortion if self.factored else
+                  vqd.distortion_table("state_value", mdp, V, policy))
         self.n_codewords, self.leaf_counts = n_codewords, leaf_counts
         self.lloyd_max_iterations, self.vqvi_sweeps = lloyd_max_iterations, vqvi_sweeps
+        if self.factored:   # the ball's own blockings, in the partitions of Eq. 6.13
+            self.ball_blockings = mdp.blockings(None if full else top_blockings)
         ranked = ranked_blockings(policy, self.shape, self.M, max_vectors)
         self.blockings = [Blocking(self.shape, tuple(w)) for w in
                           (ranked["widths"] if full else ranked["widths"].head(top_blockings))]
@@ -184,20 +305,38 @@ class _Kinds:
     def _grid(self, blocking):
         return [int(c) for c in self.n_codewords if int(c) <= blocking.n_vectors]
 
+    def _ball_vq(self, kind):
+        from ..tasks.ball_blockings import blocking_name
+
+        n = self.mdp.n_parts
+        stops = sorted({int(c) for c in self.n_codewords})
+        return [Candidate(kind, f"{blocking_name(w)} x{n} N_c={c}", -1,
+                          lambda w=w, c=c: self.mdp.vq_map(
+                              w, c, [k for k in stops if k <= self.mdp.n_vectors(w)],
+                              layered=kind == "dlvq"))
+                for w in self.ball_blockings for c in stops if c <= self.mdp.n_vectors(w)]
+
     def vq(self):
+        if self.factored:
+            return self._ball_vq("vq")
         return [Candidate("vq", f"{'-'.join(map(str, b.widths))} N_c={c}",
                           vq_size_bits(b, c, self.M),
                           lambda b=b, c=c: self._vqmap(b, c))
                 for b in self.blockings for c in self._grid(b)]
 
     def vq_vi(self):
+        if self.factored:
+            return []
         return [Candidate("vq_vi", c.params, c.size_bits,
                           lambda b=b, k=k: self._vq_vi(b, k))
                 for c, (b, k) in zip(self.vq(), [(b, k) for b in self.blockings
                                                  for k in self._grid(b)])]
 
     def dlvq(self):
-        """Sized once built (Eq. 4.11 depends on the codebook); built lazily by ``search``."""
+        """Sized once built (Eq. 4.11 depends on the codebook); built lazily by ``search``.
+        On the ball (no VQ value iteration): each VQ map's sub-maps double-layered."""
+        if self.factored:
+            return self._ball_vq("dlvq")
         return [Candidate("dlvq", c.params, -1,
                           lambda b=b, k=k: multilayer.layered_vqmap(self._vq_vi(b, k), 2))
                 for c, (b, k) in zip(self.vq(), [(b, k) for b in self.blockings
@@ -248,7 +387,8 @@ class _Kinds:
     def _grown(self):
         if "grown" not in self._vq:
             # the visits weight the distortion where the model's rows are at hand
-            rows = hasattr(self.mdp, "indptr") or self.mdp.n_states <= OCCUPANCY_LIMIT
+            rows = not self.factored and (hasattr(self.mdp, "indptr")
+                                          or self.mdp.n_states <= OCCUPANCY_LIMIT)
             rho = kdtree.occupancy(self.mdp, self.policy) if rows else None
             self._vq["grown"] = kdtree.grow(self.d, self.shape, self.policy, occupancy=rho)
         return self._vq["grown"]
@@ -262,6 +402,8 @@ class _Kinds:
                 for k in self._leaf_counts()]
 
     def kdtree_vi(self):
+        if self.factored:
+            return []
         return [Candidate("kdtree_vi", f"{k} leaves", -1,
                           lambda k=k: self._grown().value_iterated(self.mdp, k, V0=self.V,
                                                                    max_sweeps=self.vqvi_sweeps))
@@ -297,7 +439,8 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
         raise ValueError(f"unknown map kinds {sorted(unknown)}; known: {list(KINDS)}")
     t0 = time.perf_counter()
     policy = np.asarray(policy, dtype=np.int64)
-    plain_minus_J = minus_J(mdp, policy)
+    evaluate = mdp.minus_J if isinstance(mdp, FactoredModel) else (lambda p: minus_J(mdp, p))
+    plain_minus_J = evaluate(policy)
     threshold = None
     if max_loss is not None:
         threshold = plain_minus_J + float(max_loss)
@@ -310,10 +453,12 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
                          else -float(target_return))
     gen = _Kinds(mdp, V, policy, shape, n_codewords, leaf_counts, top_blockings, n_parts,
                  lloyd_max_iterations, vqvi_sweeps, full)
-    rows, best = [], {}
+    rows, best, inapplicable = [], {}, []
     evaluations = 0
     for kind in kinds:
         cands = getattr(gen, kind)()
+        if not cands:
+            inapplicable.append(kind)         # e.g. VQ value iteration on the ball's model
         for c in cands:                       # sizes known only once built
             if c.size_bits < 0:
                 c.map = c.build()
@@ -327,7 +472,7 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
         for c in todo:
             if c.map is None:
                 c.map = c.build()
-            c.minus_J = minus_J(mdp, policy_of(c.map))
+            c.minus_J = evaluate(policy_of(c.map))
             evaluations += 1
             row = {"kind": kind, "params": c.params, "size_bits": c.size_bits,
                    "minus_J": c.minus_J}
@@ -369,7 +514,9 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
     return {"chosen": None if chosen is None else row(chosen),
             "map": None if chosen is None else chosen.map,
             "runners_up": {c.kind: row(c) for c in order[1:]},
-            "missing": [k for k in kinds if k not in best],
+            "missing": [k for k in kinds if k not in best and k not in inapplicable],
+            "nearest_misses": nearest_misses(tried, [k for k in kinds if k not in best]),
+            "not_applicable": inapplicable,
             "mode": ("budget" if budget is not None else
                      "max_loss" if max_loss is not None else "target_return"),
             "limit": budget if budget is not None else (max_loss if max_loss is not None
@@ -380,6 +527,24 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
             "tried": tried, "fronts": fronts,
             "cost": {"evaluations": evaluations, "seconds": round(time.perf_counter() - t0, 3),
                      "blockings_searched": len(gen.blockings)}}
+
+
+def nearest_misses(tried: pd.DataFrame, kinds) -> dict:
+    """Per kind that meets nothing, its evaluated map of least -J (the least simulated
+    quality among those run in the simulator, where any was): how near the kind came."""
+    out = {}
+    for kind in kinds:
+        t = tried[tried["kind"] == kind]
+        if t.empty:
+            continue
+        if "simulated" in t and t["simulated"].notna().any():
+            t = t[t["simulated"].notna()]
+            r = t.loc[t["simulated"].idxmin()]
+        else:
+            r = t.loc[t["minus_J"].idxmin()]
+        out[kind] = {k: (v.item() if hasattr(v, "item") else v) for k, v in r.items()
+                     if not (isinstance(v, float) and np.isnan(v))}
+    return out
 
 
 def compress(vi_path, out_dir, **kwargs) -> dict:
@@ -397,7 +562,8 @@ def compress(vi_path, out_dir, **kwargs) -> dict:
     res["fronts"].to_csv(out / "fronts.csv", index=False, float_format="%.6g")
     answer = {k: res[k] for k in ("mode", "limit", "threshold_minus_J", "plain_minus_J",
                                   "simulated_threshold", "plain_simulated", "plain_size_bits",
-                                  "chosen", "runners_up", "missing", "cost")}
+                                  "chosen", "runners_up", "missing", "nearest_misses",
+                                  "not_applicable", "cost")}
     answer["store"] = str(vi_path)
     if res["map"] is not None:
         write_map(out / "chosen.zarr", res["map"], res["chosen"], attrs)

@@ -531,13 +531,14 @@ def greedy(Q: np.ndarray, terminal: np.ndarray) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- a fixed policy
 @numba.njit(cache=True)
-def _policy_sweep(C, policy, terminal, teleport, shape, rptr, roff, rp, bptr, bend, boff, bp,
+def _policy_sweep(C, policy, held, teleport, shape, rptr, roff, rp, bptr, bend, boff, bp,
                   ball_ok, di_min, di_max, dj_min, dj_max, step_units, forbidden, saturated,
                   rounded):
     """One serial Gauss-Seidel sweep in state order of a fixed policy's costs ``C`` [units,
     float64]: ``_backup``'s sum for the one action ``policy[s]`` in place of the min over
     every action (not allowed: inf, stored as ``saturated``); ``rounded``: each backup
-    rounded to the unit, as value iteration stores it. Returns the largest change [units]."""
+    rounded to the unit, as value iteration stores it. ``held`` states (the final ones and
+    any other) keep their cost. Returns the largest change [units]."""
     nx, ny, nt, nr, nph = shape[0], shape[1], shape[2], shape[3], shape[4]
     check = forbidden.size > 0
     delta = 0.0
@@ -548,7 +549,7 @@ def _policy_sweep(C, policy, terminal, teleport, shape, rptr, roff, rp, bptr, be
                 s_block = s  # index of (i, j, k, 0, 0); a successor is s_block + roff + boff
                 for h in range(nr):
                     for l in range(nph):
-                        if terminal[s]:
+                        if held[s]:
                             s += 1
                             continue
                         if teleport[s] >= 0:
@@ -591,10 +592,11 @@ class PolicyCosts:
 
 
 def policy_costs(op: FactoredMDP, policy, rounded: bool = False, theta: float = 1e-9,
-                 max_sweeps: int = 100_000, C0=None) -> PolicyCosts:
+                 max_sweeps: int = 100_000, C0=None, held=None) -> PolicyCosts:
     """The costs to go [steps] of a fixed ``policy`` (any map's, (N,) actions): Gauss-Seidel
     sweeps from 0 (or ``C0``) of the one action per state, until the largest change is at
-    most ``theta`` [steps] (``rounded``: until none changes). A state whose action is not
+    most ``theta`` [steps] (``rounded``: until none changes). ``held`` (N,) bool: states
+    that keep their cost of ``C0`` whatever the policy does there (the final ones always). A state whose action is not
     allowed, or from which the policy never ends, costs the saturation (655.35 steps), as in
     value iteration: its costs climb to it (every backup adds a step) and stop there.
 
@@ -612,7 +614,12 @@ def policy_costs(op: FactoredMDP, policy, rounded: bool = False, theta: float = 
         raise ValueError(f"policy actions must be in 0..{op.n_actions - 1}")
     C = np.zeros(op.n_states) if C0 is None else np.array(C0, dtype=np.float64) / COST_UNIT
     C[op.terminal] = op.terminal_cost[op.terminal]
-    args = (policy, op.terminal, op.teleport, np.array(op.shape, dtype=np.int64),
+    keep = op.terminal.copy()
+    if held is not None:
+        if C0 is None:
+            raise ValueError("held states keep the costs of C0: give C0")
+        keep |= np.asarray(held, dtype=bool)
+    args = (policy, keep, op.teleport, np.array(op.shape, dtype=np.int64),
             op.tables.robot_ptr, op.robot_offset, op.robot_p, op.tables.ball_ptr,
             op.ball_in_end, op.ball_offset, op.ball_p, op.ball_ok, op.di_min, op.di_max,
             op.dj_min, op.dj_max, float(round(1.0 / COST_UNIT)), op.forbidden,
