@@ -96,14 +96,16 @@ def fanout_as_sparse(mdp):
                      np.asarray(mdp.terminal_value, dtype=np.float64) * np.ones(N), lost)
 
 
-def load_store(vi_path):
+def load_store(vi_path, model_options=None):
     """(mdp, V, policy, grid shape, attrs) of a solved store: the puddle world's or a task's
     (``budget.load_solved``), the Acrobot's (its fan-out transitions as rows), or going to
-    ball's (a ``FactoredModel`` for mdp, V None: its tables.zarr beside vi.zarr)."""
+    ball's (a ``FactoredModel`` for mdp, V None: its tables.zarr beside vi.zarr;
+    ``model_options``: its VQ maps' options)."""
     vi_path = Path(vi_path)
     attrs = store.read_attrs(vi_path)
     if attrs.get("task") == "ball":
-        model = FactoredModel(vi_path.parent / "tables.zarr", vi_path)
+        model = FactoredModel.from_store(vi_path.parent / "tables.zarr", vi_path,
+                                         **(model_options or {}))
         return model, None, model.policy, model.grid.shape, attrs
     if attrs.get("task") == "acrobot":
         from . import acrobot
@@ -144,26 +146,39 @@ class FactoredModel:
 
     THETA = 1e-6  # [steps], largest change of the last policy-evaluation sweep
 
-    def __init__(self, tables_path, vi_path, n_parts: int = 3, min_elements: int = 20,
-                 max_elements: int = 200):
+    def __init__(self, grid, op, costs, policy, off_field, n_parts: int = 3,
+                 min_elements: int = 20, max_elements: int = 200):
         from ..mdp import factored as fm
         from ..tasks import ball as tb
-        from .ball import off_field_of
-        from .ball_vq import map_distortion
+        from .ball_vq import distortion
 
         self._fm = fm
-        self.grid, self.op, self.policy, self.distortion = map_distortion(tables_path, vi_path)
+        self.grid, self.op = grid, op
+        self.policy = np.asarray(policy, dtype=np.int64)
+        zero = off_field.test if off_field.zero_distortion else None
+        self.distortion = distortion(grid, op, costs, self.policy, zero)
         self.n_actions, self.n_states = self.op.n_actions, self.op.n_states
         self.terminal = self.op.terminal
         self.n_parts, self.min_elements, self.max_elements = n_parts, min_elements, max_elements
         self.saturated = fm.SATURATED * fm.COST_UNIT
         self.plain_costs = fm.policy_costs(self.op, self.policy, theta=self.THETA).costs
-        off = off_field_of(vi_path)
-        self.held = (tb.off_field_mask(self.grid, off.test) if off.zero_distortion
+        self.held = (tb.off_field_mask(grid, off_field.test) if off_field.zero_distortion
                      else np.zeros(self.n_states, dtype=bool))
         self.live = (~self.terminal & ~tb.off_field_mask(self.grid, "corners")
                      & (self.plain_costs < self.saturated) & ~self.held)
         self._pnn = {}
+
+    @classmethod
+    def from_store(cls, tables_path, vi_path, **options) -> FactoredModel:
+        """The model of a ball store: its tables and value iteration (``options``: n_parts,
+        min_elements, max_elements)."""
+        from .. import store
+        from .ball import load_operator, load_policy, off_field_of
+
+        off = off_field_of(vi_path)
+        grid, op = load_operator(tables_path, off)
+        return cls(grid, op, store.read_array(vi_path, "costs"), load_policy(vi_path)[1], off,
+                   **options)
 
     def minus_J(self, policy) -> float:
         c = self._fm.policy_costs(self.op, policy, theta=self.THETA, C0=self.plain_costs,
@@ -547,12 +562,12 @@ def nearest_misses(tried: pd.DataFrame, kinds) -> dict:
     return out
 
 
-def compress(vi_path, out_dir, **kwargs) -> dict:
+def compress(vi_path, out_dir, model_options=None, **kwargs) -> dict:
     """``vqmdp compress`` over every kind: answer.json, tried.csv, fronts.csv, fronts.png, the
     chosen map's store (chosen.zarr: its bit string and policy) and its C export (c/)."""
     from ..plots.mapsearch import size_quality
 
-    mdp, V, policy, shape, attrs = load_store(vi_path)
+    mdp, V, policy, shape, attrs = load_store(vi_path, model_options)
     if "check" not in kwargs and kwargs.get("budget") is None:
         kwargs["check"] = simulator_check(attrs)
     res = search(mdp, V, policy, shape, **kwargs)
@@ -606,6 +621,7 @@ def write_map(path, samap, row, attrs) -> None:
                                      **{k: attrs[k] for k in ("task", "grid", "n") if k in attrs}))
 
 
-def run_job(vi_path, png_path, loss) -> dict:
-    """A workflow job: quality mode with ``loss`` into the folder of ``png_path``."""
-    return compress(vi_path, Path(png_path).parent, max_loss=float(loss))
+def run_job(vi_path, png_path, loss, model_options=None) -> dict:
+    """A workflow job: quality mode with ``loss`` into the folder of ``png_path``
+    (``model_options``: a ball store's, ``FactoredModel``)."""
+    return compress(vi_path, Path(png_path).parent, model_options, max_loss=float(loss))
