@@ -38,6 +38,7 @@ include: "workflow/rules/ball/value_iteration.smk"
 include: "workflow/rules/ball/compress.smk"
 include: "workflow/rules/ball/tabulate.smk"
 include: "workflow/rules/ball/figures.smk"
+include: "workflow/rules/ball/mapsearch.smk"
 
 include: "workflow/rules/goalkeeper/common.smk"
 include: "workflow/rules/goalkeeper/tables.smk"

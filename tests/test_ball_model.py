@@ -120,27 +120,33 @@ def test_tables_probabilities_and_thesis_rows():
     assert abs(ptr[-1] - 3741) / 3741 < 0.02
 
 
-def _explicit_q(op, C, s):
-    """One state's backups from its materialised rows; inf where a successor is outside S."""
+def _explicit_rows(op, s, a):
+    """Action a's materialised rows in state s: (no successor outside S, [(s', P)])."""
     t = op.tables
     nx, ny, nt, nr, nph = op.shape
     i, j, k, h, l = np.unravel_index(s, op.shape)
+    ok, rows = True, []
+    bk = (a * nr + h) * nph + l
+    for rr in range(t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]):
+        i2, j2 = i + t.robot_di[rr], j + t.robot_dj[rr]
+        ok &= 0 <= i2 < nx and 0 <= j2 < ny
+        for bb in range(t.ball_ptr[bk], t.ball_ptr[bk + 1]):
+            if t.ball_h[bb] < 0:
+                ok = False
+            elif ok:
+                rows.append((np.ravel_multi_index((i2, j2, t.robot_k[rr], t.ball_h[bb],
+                                                   t.ball_l[bb]), op.shape),
+                             t.robot_p[rr] * t.ball_p[bb]))
+    return ok, rows
+
+
+def _explicit_q(op, C, s):
+    """One state's backups from its materialised rows; inf where a successor is outside S."""
     Q = np.full(op.n_actions, np.inf)
     for a in range(op.n_actions):
-        q, ok = 0.0, True
-        bk = (a * nr + h) * nph + l
-        for rr in range(t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]):
-            i2, j2 = i + t.robot_di[rr], j + t.robot_dj[rr]
-            ok &= 0 <= i2 < nx and 0 <= j2 < ny
-            for bb in range(t.ball_ptr[bk], t.ball_ptr[bk + 1]):
-                if t.ball_h[bb] < 0:
-                    ok = False
-                elif ok:
-                    s2 = np.ravel_multi_index((i2, j2, t.robot_k[rr], t.ball_h[bb],
-                                               t.ball_l[bb]), op.shape)
-                    q += t.robot_p[rr] * t.ball_p[bb] * C[s2]
+        ok, rows = _explicit_rows(op, s, a)
         if ok:
-            Q[a] = 100 + q
+            Q[a] = 100 + sum(p * C[s2] for s2, p in rows)
     return Q
 
 
@@ -334,28 +340,20 @@ def test_forbidden_successors_are_not_allowed():
 
 
 def _explicit_policy_matrix(op, policy):
-    """The policy's transitions materialised: (P (N, N) dense, allowed (N,) bool)."""
+    """The policy's transitions materialised: (P (N, N) dense, allowed (N,) bool); an
+    action without ball rows is not allowed."""
     t = op.tables
-    nx, ny, nt, nr, nph = op.shape
+    _, _, _, nr, nph = op.shape
     P = np.zeros((op.n_states, op.n_states))
     allowed = np.ones(op.n_states, dtype=bool)
     for s in np.flatnonzero(~op.terminal):
-        i, j, k, h, l = np.unravel_index(s, op.shape)
-        a = policy[s]
-        bk = (a * nr + h) * nph + l
-        ok = t.ball_ptr[bk + 1] > t.ball_ptr[bk]
-        for rr in range(t.robot_ptr[a * nt + k], t.robot_ptr[a * nt + k + 1]):
-            i2, j2 = i + t.robot_di[rr], j + t.robot_dj[rr]
-            ok &= 0 <= i2 < nx and 0 <= j2 < ny
-            for bb in range(t.ball_ptr[bk], t.ball_ptr[bk + 1]):
-                if t.ball_h[bb] < 0:
-                    ok = False
-                elif ok:
-                    s2 = np.ravel_multi_index((i2, j2, t.robot_k[rr], t.ball_h[bb],
-                                               t.ball_l[bb]), op.shape)
-                    P[s, s2] += t.robot_p[rr] * t.ball_p[bb]
-        allowed[s] = ok
-    P[~allowed] = 0.0
+        _, _, _, h, l = np.unravel_index(s, op.shape)
+        bk = (policy[s] * nr + h) * nph + l
+        ok, rows = _explicit_rows(op, s, policy[s])
+        allowed[s] = ok and t.ball_ptr[bk + 1] > t.ball_ptr[bk]
+        if allowed[s]:
+            for s2, p in rows:
+                P[s, s2] += p
     return P, allowed
 
 
