@@ -231,7 +231,8 @@ def main(argv=None) -> int:
     p.set_defaults(func=_export)
     p = sub.add_parser("compress", help="the best map of every kind under a bit budget, or "
                                           "the smallest that meets a quality target")
-    p.add_argument("store", help="a value-iteration store (vi.zarr) with its mdp.zarr beside it")
+    p.add_argument("store", help="a value-iteration store (vi.zarr) with its mdp.zarr beside it "
+                   "(going to ball: its tables.zarr)")
     mode = p.add_mutually_exclusive_group(required=True)
     mode.add_argument("--budget", type=int, help="the size limit [bit]")
     mode.add_argument("--max-loss", type=float,

@@ -22,6 +22,11 @@ Quality is -J on the model: minus the mean value of the map's own policy over th
 cells (exact policy evaluation; a map that strands a cell scores inf). ``max_loss`` asks for
 -J <= -J(plain) + max_loss, ``target_return`` for mean return >= target (-J <= -target).
 
+On a going-to-ball store (``FactoredModel``: a factored MDP whose rows are never formed) -J
+comes from policy evaluation on the factored operator, the VQ and DLVQ maps are Sec. 6.2.3's,
+and vq_vi and kdtree_vi, which need VQ value iteration on rows, have no candidates
+(``not_applicable`` in the answer).
+
 The search builds each kind's candidates (cheap next to their evaluation), sorts them by size
 and evaluates them in that order: in quality mode each kind stops at its first map that meets
 the target, which is then exactly the smallest of that kind's candidates; in budget mode the
@@ -296,12 +301,19 @@ class _Kinds:
         self.n_parts, self.full = n_parts, full
         self._vq = {}
 
+    def _pnn(self, d, blocking, key):
+        """One PNN run per table for every N_c of the grid (each is a stop of the same
+        merge sequence): (table, {N_c: clustering})."""
+        if key not in self._vq:
+            table = vqd.blocked(d, blocking)
+            self._vq[key] = table, pnn(table, self._grid(blocking))
+        return self._vq[key]
+
     def _vqmap(self, blocking, c):
         key = (blocking.widths, c)
         if key not in self._vq:
-            table = vqd.blocked(self.d, blocking)
-            start = pnn(table, [c])[c]
-            refined = lloyd(table, start.codebook, max_iterations=self.lloyd_max_iterations)
+            table, starts = self._pnn(self.d, blocking, ("pnn", blocking.widths))
+            refined = lloyd(table, starts[c].codebook, max_iterations=self.lloyd_max_iterations)
             self._vq[key] = VQMap.from_clustering(refined.clustering, blocking, self.M)
         return self._vq[key]
 
@@ -385,9 +397,9 @@ class _Kinds:
         for j in range(part.n_parts):
             states = part.states(j)
             b = Blocking(part.part_shape(j), widths)
-            table = vqd.blocked(self.d[states], b)
-            start = pnn(table, [c])[c]
-            refined = lloyd(table, start.codebook, max_iterations=self.lloyd_max_iterations)
+            table, starts = self._pnn(self.d[states], b, ("pnn", part.axis, part.n_parts, j,
+                                                          widths))
+            refined = lloyd(table, starts[c].codebook, max_iterations=self.lloyd_max_iterations)
             subs.append(VQMap.from_clustering(refined.clustering, b, self.M))
         return PartitionedMap(part, subs)
 
