@@ -161,7 +161,10 @@ def _compress(args) -> int:
             print(f"  runner-up {kind}: {r['params']}, {r['size_bits']:,} bit, "
                   f"-J = {r['minus_J']:.4f}")
         for kind in out["missing"]:
-            print(f"  {kind}: none meets it")
+            near = out["nearest_misses"].get(kind)
+            print(f"  {kind}: none meets it" + ("" if near is None else
+                  f" (nearest: {near['params']}, {near['size_bits']:,} bit, "
+                  f"-J = {near['minus_J']:.4f})"))
     cost = out["cost"]
     print(f"cost: {cost['evaluations']} maps evaluated on {cost['blockings_searched']} "
           f"blockings, {cost['seconds']:.1f} s")
@@ -228,7 +231,8 @@ def main(argv=None) -> int:
     p.set_defaults(func=_export)
     p = sub.add_parser("compress", help="the best map of every kind under a bit budget, or "
                                           "the smallest that meets a quality target")
-    p.add_argument("store", help="a value-iteration store (vi.zarr) with its mdp.zarr beside it")
+    p.add_argument("store", help="a value-iteration store (vi.zarr) with its mdp.zarr beside it "
+                   "(going to ball: its tables.zarr)")
     mode = p.add_mutually_exclusive_group(required=True)
     mode.add_argument("--budget", type=int, help="the size limit [bit]")
     mode.add_argument("--max-loss", type=float,
