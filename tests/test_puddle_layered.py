@@ -376,16 +376,22 @@ def test_tune_resumes_from_its_checkpoint(finer, tmp_path, monkeypatch):
 
 
 # ----------------------------------------------------------------------------- dlvq
-def test_dlvq_on_hand_built_inputs(tmp_path, model10, vi10):
+def _vq_value_iterated(tmp_path, model10, vi10, n_codewords):
+    """The 10^2 map's stores, its state-value VQ maps of ``n_codewords`` and their VQ value
+    iteration, in tmp_path: mdp.zarr, vi.zarr, d.zarr, vq.zarr, vqvi.zarr."""
     res = vi10[0]
     mdp_path, vi_path = tmp_path / "mdp.zarr", tmp_path / "vi.zarr"
     save_mdp(mdp_path, model10)
     store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
                                 "terminal": model10.terminal}, {"n": 10})
     puddle_vq.distortions(mdp_path, vi_path, tmp_path / "d.zarr", "state_value", 10, 1)
-    puddle_vq.cluster(tmp_path / "d.zarr", tmp_path / "vq.zarr", [1, 2, 3, 4], 20)
+    puddle_vq.cluster(tmp_path / "d.zarr", tmp_path / "vq.zarr", n_codewords, 20)
     puddle_vqvi.vq_value_iterate(mdp_path, vi_path, tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
-                               max_sweeps=20, theta=1e-6)
+                                 max_sweeps=20, theta=1e-6)
+
+
+def test_dlvq_on_hand_built_inputs(tmp_path, model10, vi10):
+    _vq_value_iterated(tmp_path, model10, vi10, [1, 2, 3, 4])
     # -J of each map after each algorithm: 1 free better, 2 monotone better, 3 a tie (goes to
     # free), 4 monotone better
     scores = {(1, "free"): 30.0, (1, "monotone"): 31.0, (2, "free"): 25.0, (2, "monotone"): 24.0,
@@ -425,15 +431,7 @@ def test_dlvq_on_hand_built_inputs(tmp_path, model10, vi10):
 def test_vqvi_evaluation_runs_each_distinct_map_once(tmp_path, model10, vi10, monkeypatch):
     """Fig. 4.6's rows: each (N_c, method) map run from the starts, as sim.evaluate runs it;
     a codebook both algorithms end on is run once (the same map, starts and seed)."""
-    res = vi10[0]
-    mdp_path, vi_path = tmp_path / "mdp.zarr", tmp_path / "vi.zarr"
-    save_mdp(mdp_path, model10)
-    store.write_store(vi_path, {"V": res.V, "policy": res.policy.astype(np.uint8),
-                                "terminal": model10.terminal}, {"n": 10})
-    puddle_vq.distortions(mdp_path, vi_path, tmp_path / "d.zarr", "state_value", 10, 1)
-    puddle_vq.cluster(tmp_path / "d.zarr", tmp_path / "vq.zarr", [1, 2, 3, 4, 6], 20)
-    puddle_vqvi.vq_value_iterate(mdp_path, vi_path, tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
-                                 max_sweeps=20, theta=1e-6)
+    _vq_value_iterated(tmp_path, model10, vi10, [1, 2, 3, 4, 6])
     real, calls = sim.evaluate, []
     monkeypatch.setattr(sim, "evaluate", lambda *a, **k: calls.append(1) or real(*a, **k))
     df = puddle_vqvi.evaluate_vqvi(tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
