@@ -24,7 +24,7 @@ hand-made state, the event row here):
 | the kick zone | Sec. 6.4.2 "Robot2 always chooses a kick action when 150 <= r < 250 and -35 <= phi < 35" | ``ScoringGrid.kick_zone``, ``sim.scoring.in_kick_zone`` | ``test_kick_without_the_ball_in_the_kick_zone_misses`` | start kind kick_zone |
 | final states | Sec. 6.4.3 "If one of the kicking actions can yield more than zeta/2 goals, the discrete state is regarded as a final state" | ``tasks.scoring.final_pose_cells``, ``sim.scoring.best_kick`` | ``test_final_code_takes_the_best_kick`` | final_kicks, final_kicks_without_a |
 | ball-out states | Sec. 6.4.4 "the ball returns from the outside of the field to the inside instantaneously" | ``tasks.scoring.teleport_targets``, ``_map8_actions`` | ``test_ball_out_code_*`` | teleports, start kind ball_out |
-| losing the ball | Sec. 6.4.5 "When both of the robots cannot observe the ball, R = -inf" | ``mdp.factored.allowed_blocks``, ``scoring_sweep._robot2_sums`` | ``test_map_walk_that_loses_the_ball_is_counted`` | map_walks, searches |
+| losing the ball | Sec. 6.4.5 "When both of the robots cannot observe the ball, R = -inf" | ``mdp.factored.allowed_blocks``, ``scoring_sweep._part_sums`` | ``test_map_walk_that_loses_the_ball_is_counted`` | map_walks, searches |
 | collisions | Sec. 6.4.4 "(3) and (4) are neglected in value iteration" | ``sim.scoring`` ``collisions`` | ``test_collision_ends_the_trial`` | collisions |
 """
 from __future__ import annotations

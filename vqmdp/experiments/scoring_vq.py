@@ -101,6 +101,9 @@ class ScoringDistortions:
         self.n_actions = ts.N_JOINT
         self.bound = SATURATED if measure == "state_value" else 1
         self._row = np.arange(op.n_slabs)
+        # the values Robot1 part innermost, as the sweep's kernel reads them (made once)
+        self._values_t = sw.robot1_inner(op, self.values) if measure == "state_value" \
+            else None
         self._buffer = np.empty((ny, self.n_elements, ts.N_JOINT), dtype=np.int32)
 
     @property
@@ -115,7 +118,7 @@ class ScoringDistortions:
         slab, y2 = divmod(group, self.ny)
         if self.measure == "state_value":
             return sw.vector_distortions(self.op, slab, y2, self.values, self._row,
-                                         self.codes[slab], self._buffer)
+                                         self.codes[slab], self._buffer, self._values_t)
         codes = self.codes[slab].reshape(self.ny, self.ny, self.n_elements)[:, y2]
         ordinary = codes < ts.N_JOINT
         out = self._buffer

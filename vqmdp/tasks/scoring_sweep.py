@@ -282,9 +282,9 @@ def _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di
                E, run, t_row, t_off, t_w):
     """E[((Delta i1 + 1) p1 + q) n_walk2 + a2] = sum over Robot2's rows and the ball's rows of
     p C(successor) for Robot2 walk a2 and each Robot1 pose q = k1' ny + j1' (inf: a2 not
-    allowed here), as ``_robot2_sums`` but from the Robot1-inner values: each (Robot2 row,
-    ball row) term adds one contiguous run of the p1 = ny nt values of a Robot2 part, in the
-    same order, so each sum is the same bit for bit."""
+    allowed here). Each (Robot2 row, ball row) term, Robot2's rows outer and the ball's
+    inner, adds one contiguous run of the p1 = ny nt values of a Robot2 part to all q at
+    once, from 0: each sum is the scalar sum in this order, bit for bit."""
     nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
     p1 = ny * nt
     n_walk2 = (r2_ptr.size - 1) // nt
@@ -328,8 +328,8 @@ def _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q,
                 r1_di_min, r1_di_max, r1_dj_min, r1_dj_max):
     """Q[((a1 nt + k1) ny + j1) n_walk2 + a2] = 100 + sum over Robot1's rows of
     p E[q(row), a2], the cost of walk pair (a1, a2) at every Robot1 part (k1, j1) of a Robot2
-    part (inf: not allowed), Robot1's rows in the order of ``_action_costs``, so each cost is
-    the same bit for bit. A row adds one contiguous run of E to one of Q: its j1 and a2."""
+    part (inf: not allowed), Robot1's rows in table order (each cost the scalar sum in that
+    order, bit for bit). A row adds one contiguous run of E to one of Q: its j1 and a2."""
     nx, ny, nt = shape5[0], shape5[1], shape5[2]
     p1 = ny * nt
     for a1 in range((r1_ptr.size - 1) // nt):
@@ -404,36 +404,6 @@ def _units(cost):
     return min(SATURATED, int(cost + 0.5))
 
 
-@numba.njit(cache=True)
-def _action_costs(Q, off, h, l, i1, j1, k1, kick, src, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr,
-                  r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, kick_cells, E):
-    """Q[a] = the cost of joint action a at the ordinary state at offset ``off`` of its slab
-    (inf: not allowed): in the kick zone the three kicks (Robot1 Stay), elsewhere the 70 walk
-    pairs 100 + sum over Robot1's rows of p E[q(row), a2] (E from ``_robot2_sums``)."""
-    nx, ny, nt = shape5[0], shape5[1], shape5[2]
-    s_h = shape5[4]
-    Q[:] = np.inf
-    if kick:
-        for kick_i in range(kick_cells.shape[0]):
-            Q[ts.FIRST_JOINT_KICK + kick_i] = STEP_UNITS + float(
-                src[off + (kick_cells[kick_i, 0] - h) * s_h + kick_cells[kick_i, 1] - l])
-        return
-    n_walk2 = E.shape[1]
-    for a1 in range((r1_ptr.size - 1) // nt):
-        key1 = a1 * nt + k1
-        if (i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx
-                or j1 + r1_dj_min[key1] < 0 or j1 + r1_dj_max[key1] >= ny):
-            continue
-        base = a1 * n_walk2
-        Q[base:base + n_walk2] = STEP_UNITS
-        for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
-            e = q_ptr[k1] + r1_q[r]
-            qi = (q_di[e] + 1) * ny * nt + (j1 + q_dj[e]) * nt + q_k[e]
-            p = r1_p[r]
-            for a2 in range(n_walk2):
-                Q[base + a2] += p * E[qi, a2]
-
-
 @numba.njit(cache=True, inline="always")
 def _value(window, row, src, slab, own, off):
     """A value of slab ``slab`` at offset ``off``: the own slab's from ``src``, another's of
@@ -441,53 +411,6 @@ def _value(window, row, src, slab, own, off):
     if slab == own:
         return float(src[off])
     return float(window[row[slab], off])
-
-
-@numba.njit(cache=True)
-def _robot2_sums(i1, i2, j2, k2, h, l, window, row, src, shape5, r2_ptr, r2_di, r2_dj, r2_k,
-                 r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p,
-                 ball_ok, E, t_di, t_off, t_w):
-    """E[q, a2] = sum over Robot2's rows and the ball's rows of p C(successor), for each Robot1
-    pose q = (Delta i1 + 1, j1', k1') and Robot2 walk a2 (inf: a2 not allowed here). The
-    (Robot2 row, ball row) pairs of a walk are listed once as (Delta i2, offset, weight)
-    terms; each term then runs over all q with a fixed stride."""
-    nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
-    s_h, s_k2 = nph, nr * nph
-    s_k1 = nt * s_k2
-    s_j2 = nt * s_k1
-    s_j1 = ny * s_j2
-    own = i1 * nx + i2
-    for a2 in range(E.shape[1]):
-        key2 = a2 * nt + k2
-        bkey = (a2 * nr + h) * nph + l
-        if not (ball_ok[bkey] and i2 + r2_di_min[key2] >= 0 and i2 + r2_di_max[key2] < nx
-                and j2 + r2_dj_min[key2] >= 0 and j2 + r2_dj_max[key2] < ny):
-            E[:, a2] = np.inf
-            continue
-        n_terms = 0
-        for r in range(r2_ptr[key2], r2_ptr[key2 + 1]):
-            for b in range(b_ptr[bkey], b_ptr[bkey + 1]):
-                t_di[n_terms] = r2_di[r]
-                t_off[n_terms] = ((j2 + r2_dj[r]) * s_j2 + r2_k[r] * s_k2 + b_h[b] * s_h
-                                  + b_l[b])
-                t_w[n_terms] = r2_p[r] * b_p[b]
-                n_terms += 1
-        for di1 in range(-1, 2):
-            ii = i1 + di1
-            q0 = (di1 + 1) * ny * nt
-            if ii < 0 or ii >= nx:
-                E[q0:q0 + ny * nt, a2] = np.inf
-                continue
-            E[q0:q0 + ny * nt, a2] = 0.0
-            for t in range(n_terms):
-                slab = ii * nx + i2 + t_di[t]
-                arr = src if slab == own else window[row[slab]]
-                w, off = t_w[t], t_off[t]
-                for j1q in range(ny):
-                    base = j1q * s_j1 + off
-                    qj = q0 + j1q * nt
-                    for k1q in range(nt):
-                        E[qj + k1q, a2] += w * arr[base + k1q * s_k1]
 
 
 @numba.njit(cache=True)
@@ -596,19 +519,23 @@ def initial_values(op: Sweep8, slabs=None) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- distortions
 @numba.njit(cache=True, parallel=True)
-def _vector_distortions(slab, j2, window, row, codes, out, shape5, q_ptr, q_di, q_dj, q_k,
-                        r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr,
-                        r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max,
-                        b_ptr, b_h, b_l, b_p, ball_ok, kick_zone, kick_cells, final5, teleport5,
-                        reverse, rev_ptr, rev_cell, rev_count, rev_total):
+def _vector_distortions(slab, j2, window, window_t, row, codes, out, n_runs, shape5, q_ptr,
+                        q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
+                        r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max,
+                        r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone, kick_cells, final5,
+                        teleport5, reverse, rev_ptr, rev_cell, rev_count, rev_total):
     """out[j1, e, a] = Q(s, a) - Q(s, codes(s)) in units (Eq. 3.22 as costs, each Q rounded
     as the backup rounds it, a not-allowed action saturated) for the states s of the ny
     vectors (slab, y1 = j1, y2 = j2); 0 for every action at final, ball-out and reverse
-    states (Sec. 6.5.1). Robot2 parts run in parallel, each forming its E once."""
+    states (Sec. 6.5.1). Each Robot2 part's walk-pair costs at all its Robot1 parts come from
+    the sweep's own ``_part_sums`` and ``_part_costs`` (the same sums in the same order, so
+    the same costs bit for bit); the parts are shared between threads in ``n_runs`` runs."""
     nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
     i1, i2 = slab // nx, slab % nx
-    src = window[row[slab]]
+    src, src_t = window[row[slab]], window_t[row[slab]]
     n_walk2 = (r2_ptr.size - 1) // nt
+    n_walk1 = (r1_ptr.size - 1) // nt
+    p1 = ny * nt
     s_h, s_k2 = nph, nr * nph
     s_k1 = nt * s_k2
     s_j2 = nt * s_k1
@@ -619,54 +546,82 @@ def _vector_distortions(slab, j2, window, row, codes, out, shape5, q_ptr, q_di, 
     for key in range(b_ptr.size - 1):
         rows_b = max(rows_b, b_ptr[key + 1] - b_ptr[key])
     n_parts = nt * nr * nph
-    for part in numba.prange(n_parts):
-        k2 = part // (nr * nph)
-        h = (part // nph) % nr
-        l = part % nph
-        s5 = (((i2 * ny + j2) * nt + k2) * nr + h) * nph + l
-        base2 = j2 * s_j2 + k2 * s_k2 + h * s_h + l
-        cell = h * nph + l
-        if final5[s5] or teleport5[s5] >= 0:
+    n_runs = min(n_parts, n_runs)
+    for run_i in numba.prange(n_runs):
+        E = np.empty(3 * p1 * n_walk2)
+        run = np.empty(p1)
+        Q = np.empty(n_walk1 * p1 * n_walk2)
+        kicks = np.empty((kick_cells.shape[0], p1))
+        t_row = np.empty(max_terms * rows_b, dtype=np.int64)
+        t_off = np.empty(max_terms * rows_b, dtype=np.int64)
+        t_w = np.empty(max_terms * rows_b)
+        for part2 in range(run_i * n_parts // n_runs, (run_i + 1) * n_parts // n_runs):
+            k2 = part2 // (nr * nph)
+            h = (part2 // nph) % nr
+            l = part2 % nph
+            s5 = (((i2 * ny + j2) * nt + k2) * nr + h) * nph + l
+            part = ((j2 * nt + k2) * nr + h) * nph + l       # in the Robot1-inner order
+            base2 = j2 * s_j2 + k2 * s_k2 + h * s_h + l
+            cell = h * nph + l
+            if final5[s5] or teleport5[s5] >= 0:
+                for j1 in range(ny):
+                    for k1 in range(nt):
+                        out[j1, k1 * s_k1 + k2 * s_k2 + h * s_h + l, :] = 0
+                continue
+            kick = kick_zone[cell]
+            if kick:
+                for kick_i in range(kick_cells.shape[0]):
+                    kpart = part - cell + kick_cells[kick_i, 0] * nph + kick_cells[kick_i, 1]
+                    for q in range(p1):
+                        kicks[kick_i, q] = STEP_UNITS + float(src_t[kpart * p1 + q])
+            else:
+                _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di,
+                           r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max,
+                           b_ptr, b_h, b_l, b_p, ball_ok, E, run, t_row, t_off, t_w)
+                _part_costs(Q, E, i1, shape5, n_walk2, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q,
+                            r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max)
             for j1 in range(ny):
                 for k1 in range(nt):
-                    out[j1, k1 * s_k1 + k2 * s_k2 + h * s_h + l, :] = 0
-            continue
-        E = np.empty((3 * ny * nt, n_walk2))
-        Q = np.empty(ts.N_JOINT)
-        if not kick_zone[cell]:
-            t_di = np.empty(max_terms * rows_b, dtype=np.int64)
-            t_off = np.empty(max_terms * rows_b, dtype=np.int64)
-            t_w = np.empty(max_terms * rows_b)
-            _robot2_sums(i1, i2, j2, k2, h, l, window, row, src, shape5, r2_ptr, r2_di, r2_dj,
-                         r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h,
-                         b_l, b_p, ball_ok, E, t_di, t_off, t_w)
-        for j1 in range(ny):
-            for k1 in range(nt):
-                e = k1 * s_k1 + k2 * s_k2 + h * s_h + l
-                off = base2 + j1 * s_j1 + k1 * s_k1
-                c = (((((i1 - i2 + nx - 1) * (2 * ny - 1) + j1 - j2 + ny - 1) * nt + k1) * nt
-                      + k2) * nr + h) * nph + l
-                if reverse[c]:
-                    out[j1, e, :] = 0
-                    continue
-                _action_costs(Q, off, h, l, i1, j1, k1, kick_zone[cell], src, shape5, q_ptr,
-                              q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max,
-                              r1_dj_min, r1_dj_max, kick_cells, E)
-                chosen = _units(Q[codes[off]]) if codes[off] < ts.N_JOINT else SATURATED
-                for a in range(ts.N_JOINT):
-                    out[j1, e, a] = _units(Q[a]) - chosen
+                    e = k1 * s_k1 + k2 * s_k2 + h * s_h + l
+                    c = (((((i1 - i2 + nx - 1) * (2 * ny - 1) + j1 - j2 + ny - 1) * nt + k1)
+                          * nt + k2) * nr + h) * nph + l
+                    o = out[j1, e]
+                    if reverse[c]:
+                        o[:] = 0
+                        continue
+                    q = k1 * ny + j1
+                    if kick:
+                        o[:ts.FIRST_JOINT_KICK] = SATURATED
+                        for kick_i in range(kick_cells.shape[0]):
+                            o[ts.FIRST_JOINT_KICK + kick_i] = _units(kicks[kick_i, q])
+                    else:
+                        for a1 in range(n_walk1):
+                            q0 = ((a1 * nt + k1) * ny + j1) * n_walk2
+                            for a2 in range(n_walk2):
+                                o[a1 * n_walk2 + a2] = _units(Q[q0 + a2])
+                        o[ts.FIRST_JOINT_KICK:] = SATURATED
+                    chosen = codes[base2 + j1 * s_j1 + k1 * s_k1]
+                    chosen_units = o[chosen] if chosen < ts.N_JOINT else SATURATED
+                    for a in range(ts.N_JOINT):
+                        o[a] -= chosen_units
 
 
-def vector_distortions(op: Sweep8, slab: int, y2: int, window, row, codes,
-                       out=None) -> np.ndarray:
+def vector_distortions(op: Sweep8, slab: int, y2: int, window, row, codes, out=None,
+                       window_t=None) -> np.ndarray:
     """The state-value distortions (int32 units, -1 step = 100) of the ny vectors of Eq. 6.21
     with (x1, x2) = ``slab`` and y2 = ``y2``, (ny, N_eps, 73) in Eq. 6.21's element order,
-    from the values ``window[row[s]]`` of slab s and the map ``codes`` of ``slab``."""
+    from the values ``window[row[s]]`` of slab s and the map ``codes`` of ``slab``;
+    ``window_t`` is ``robot1_inner(op, window)`` (made here when not given: a caller of many
+    groups of one window makes it once)."""
     nx, ny, nt, nr, nph = op.shape5
     shape = (ny, nt * nt * nr * nph, ts.N_JOINT)
     out = np.empty(shape, dtype=np.int32) if out is None else out
     if out.shape != shape or out.dtype != np.int32:
         raise ValueError(f"out must be int32 {shape}, got {out.dtype} {out.shape}")
-    _vector_distortions(int(slab), int(y2), window, np.ascontiguousarray(row, dtype=np.int64),
-                        np.ascontiguousarray(codes, dtype=np.uint8), out, *op.args())
+    if window_t is None:
+        window_t = robot1_inner(op, window)
+    _vector_distortions(int(slab), int(y2), window, window_t,
+                        np.ascontiguousarray(row, dtype=np.int64),
+                        np.ascontiguousarray(codes, dtype=np.uint8), out,
+                        8 * numba.get_num_threads(), *op.args())
     return out

@@ -91,30 +91,46 @@ def accumulator_dtype(source) -> type:
     return np.int32 if source.n_vectors * max(1, source.bound) < 2 ** 31 else np.int64
 
 
+COMPOSE_RUNS = 4   # runs of elements a vector's sums are cut into: a group's work balanced
+
+
 @numba.njit(parallel=True, cache=True)
 def _compose_group(d, codebook_t, vectors, assignment, own, best_own):
-    """Each vector of the group to its cluster of least D_vector; its own cost and best cost."""
-    n_elements, n_actions = d.shape[1], d.shape[2]
+    """Each vector of the group to its cluster of least D_vector; its own cost and best cost.
+    The sums are integers, formed over runs of elements in parallel and then added (the same
+    values in any order). An element whose distortions are all 0 (a final, ball-out or
+    reverse state of the 8-D map: a quarter of its elements) adds nothing and is skipped."""
+    n_vectors, n_elements, n_actions = d.shape[0], d.shape[1], d.shape[2]
     n_codewords = codebook_t.shape[1]
-    for k in numba.prange(d.shape[0]):
-        acc = np.zeros(n_codewords, dtype=np.int64)
-        low = 0
-        for e in range(n_elements):
+    n_runs = min(COMPOSE_RUNS, n_elements)
+    acc = np.zeros((n_vectors, n_runs, n_codewords), dtype=np.int64)
+    low = np.zeros((n_vectors, n_runs), dtype=np.int64)
+    for task in numba.prange(n_vectors * n_runs):
+        k, run = task // n_runs, task % n_runs
+        a_k = acc[k, run]
+        for e in range(run * n_elements // n_runs, (run + 1) * n_elements // n_runs):
             row = d[k, e]
             m = row[0]
+            nonzero = row[0] != 0
             for a in range(1, n_actions):
-                if row[a] < m:
-                    m = row[a]
-            low += m
+                v = row[a]
+                nonzero |= v != 0
+                if v < m:
+                    m = v
+            if not nonzero:
+                continue
+            low[k, run] += m
             cb = codebook_t[e]
             for c in range(n_codewords):
-                acc[c] += row[cb[c]]
+                a_k[c] += row[cb[c]]
+    for k in range(n_vectors):
+        total = acc[k].sum(axis=0)
         best = 0
         for c in range(1, n_codewords):
-            if acc[c] < acc[best]:
+            if total[c] < total[best]:
                 best = c
         v = vectors[k]
-        assignment[v], own[v], best_own[v] = best, acc[best], low
+        assignment[v], own[v], best_own[v] = best, total[best], low[k].sum()
 
 
 @numba.njit(parallel=True, cache=True)

@@ -31,11 +31,12 @@ if SCORING:
     # off by the cluster's limit is resubmitted (profiles: retries) and resumes its batch
     scoring_vi8_runtime = runtime(700 * 220 * SCORING_SHARE)
     # Lloyd out of core: the accumulators (N_c x 38,475 x 73 int32 on the thesis grid: 2.9 GB
-    # at N_c = 256), V (2 bytes a state) and the map (1 byte); measured 5.55 GiB. Up to
+    # at N_c = 256), V (2 bytes a state) and its Robot1-inner copy for the distortions kernel
+    # (2 bytes), the map (1 byte); measured 5.55 GiB before the copy. Up to
     # max_iterations passes of one sweep's cost (1,379 s a pass at the thesis size, N_c = 256).
     SCORING_VECTOR = math.prod(SCORING_GRID.shape8[4:])
     scoring_vq8_mem_mb = mem_mb(SCORING["vq8"]["n_codewords"] * SCORING_VECTOR * 73 * 4
-                                + 3 * SCORING_STATES)
+                                + 5 * SCORING_STATES)
     scoring_vq8_runtime = runtime(SCORING["vq8"]["max_iterations"] * 1379 * SCORING_SHARE
                                   * max(1.0, SCORING["vq8"]["n_codewords"] / 256))
     SCORING_TARGETS = [f"{SCORING_DIR}/{name}" for name in
