@@ -38,7 +38,12 @@ if SCORING:
             f"{SCORING_DIR}/vq8_{{measure}}_{{start}}.json",
         params:
             vq8=VQ8,
-            code=code_hash("vqmdp.experiments.scoring_vq"),
+            # the files that decide the passes' values (the distortion source and kernel,
+            # Lloyd out of core and its empty-cluster rule), not all they import: a run of
+            # days resumes across edits elsewhere; the map part (the 8-D run's fingerprint)
+            # covers the tables and the values
+            code=source_hash("vqmdp.experiments.scoring_vq", "vqmdp.tasks.scoring_sweep",
+                             "vqmdp.vq.streaming", "vqmdp.vq.lloyd"),
         threads: 2
         resources:
             mem_mb=scoring_vq8_mem_mb,
