@@ -144,6 +144,7 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6: mad
     restart: false                 # true discards a checkpoint made by other code, tables or settings
     scheduler: null                # null: this process; local:N: a Dask LocalCluster; tcp://host:8786
     slabs_per_task: 1              # slabs per Dask task
+    evaluation_sweeps: 20          # after each full sweep, up to 20 sweeps keeping its actions (same fixed point)
   vq8:                             # compressing the 8-D map (Sec. 6.5, 7.2.4): snakemake --cores 2 scoring_compression
     in_scoring: false              # true: the 'scoring' target makes the compression targets too
     n_codewords: 256               # N_c (Eq. 6.23: 8.23 MB; the 10 MB limit allows N_c <= 310)

@@ -150,6 +150,7 @@ scoring:                           # two-robot scoring, thesis Sec. 6.3-6.6
     restart: false
     scheduler: null
     slabs_per_task: 1
+    evaluation_sweeps: 20
   vq8:
     in_scoring: true
     n_codewords: 256

@@ -123,6 +123,7 @@ scoring:                           # the coarse grid (72,900 8-D states): the ch
     restart: false
     scheduler: null
     slabs_per_task: 1
+    evaluation_sweeps: 20
   vq8:
     in_scoring: true
     n_codewords: 16

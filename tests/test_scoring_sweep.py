@@ -176,6 +176,80 @@ def test_backup_is_the_sums_in_the_kernels_order_bit_for_bit(model):
     assert ordinary > 150
 
 
+def _evaluated(op, C, policy):
+    """One evaluation backup of the flat values C by the codes ``policy`` (Jacobi)."""
+    window = C.reshape(op.n_slabs, op.slab_size)
+    out = window.copy()
+    codes, _, _ = sw.backup_slabs(op, np.arange(op.n_slabs), window, np.arange(op.n_slabs),
+                                  out, jacobi=True,
+                                  policy=np.asarray(policy).reshape(window.shape))
+    return out.ravel(), codes.ravel()
+
+
+def test_an_evaluation_backup_is_the_cost_of_the_stored_action_bit_for_bit(model):
+    """An evaluation backup costs each ordinary state's stored action (any of the 73, allowed
+    or not) by the same sums as the full backup, to the last bit: so it is never below the
+    full backup from the same values, and with the full backup's own codes it is the full
+    backup; virtual and final states are backed up as there."""
+    grid, arrays, op = model
+    rng = np.random.default_rng(11)
+    C = rng.integers(0, 60000, grid.n_states).astype(np.uint16)
+    C[rng.random(C.size) < 0.05] = fm.SATURATED
+    full, full_codes = _jacobi(op, C)
+    own, own_codes = _evaluated(op, C, full_codes)
+    assert_array_equal(own, full)
+    assert_array_equal(own_codes, full_codes)
+    drawn = rng.integers(0, ts.N_JOINT, grid.n_states).astype(np.uint8)
+    drawn[full_codes >= ts.N_JOINT] = full_codes[full_codes >= ts.N_JOINT]   # virtual, final
+    values, codes = _evaluated(op, C, drawn)
+    assert_array_equal(codes, drawn)
+    assert (values >= full).all() and (values > full).mean() > 0.5
+    ordinary = np.flatnonzero(full_codes < ts.N_JOINT)
+    for s in rng.choice(ordinary, 300, replace=False):
+        q = exact_action_costs(grid, op, C, s)[int(drawn[s])]
+        expected = fm.SATURATED if q == np.inf else min(fm.SATURATED, int(q + 0.5))
+        assert int(values[s]) == expected, s
+    virtual = np.flatnonzero(full_codes >= ts.N_JOINT)
+    assert_array_equal(values[virtual], full[virtual])
+
+
+def _modified(op, evaluation_sweeps):
+    """Sweeps from saturated (Gauss-Seidel inside a slab), up to ``evaluation_sweeps``
+    evaluation sweeps after each full one, cut short by one that changes nothing, to a full
+    sweep with no change (``experiments.scoring_vi.next_kind``'s schedule). Every iterate is
+    checked to descend. Returns (values, codes, full sweeps, evaluation sweeps)."""
+    V = sw.initial_values(op)
+    every = np.arange(op.n_slabs)
+    full = evaluations = 0
+    while True:
+        new = V.copy()
+        policy, deltas, _ = sw.backup_slabs(op, every, V, every, new)
+        assert (new <= V).all()
+        V, full = new, full + 1
+        if deltas.max() == 0:
+            return V.ravel(), policy.ravel(), full, evaluations
+        for _ in range(evaluation_sweeps):
+            new = V.copy()
+            _, deltas, _ = sw.backup_slabs(op, every, V, every, new, policy=policy)
+            assert (new <= V).all()
+            V, evaluations = new, evaluations + 1
+            if deltas.max() == 0:
+                break
+
+
+def test_evaluation_sweeps_end_on_the_plain_sweeps_fixed_point_bit_for_bit(grid_and_op):
+    """Modified policy iteration from saturated: whatever the number of evaluation sweeps,
+    the values descend and end, at the first full sweep that changes nothing, on the plain
+    sweeps' greatest fixed point and their codes, bit for bit, in fewer full sweeps."""
+    grid, arrays, op = grid_and_op
+    V_plain, codes_plain, n_plain = _solve(op)
+    for m in (1, 4, 50):
+        V, codes, full, evaluations = _modified(op, m)
+        assert_array_equal(V, V_plain)
+        assert_array_equal(codes, codes_plain)
+        assert full < n_plain and evaluations > 0
+
+
 def test_robot1_inner_is_the_slab_with_robot1_innermost(model):
     grid, arrays, op = model
     nx, ny, nt, nr, nph = grid.shape5

@@ -36,6 +36,25 @@ def in_memory(tables_path, sweeps):
     return V, policy
 
 
+def in_memory_modified(tables_path, sweeps, evaluation_sweeps):
+    """``sweeps`` sweeps in memory, each of the kind ``next_kind`` gives (an evaluation sweep
+    by the codes of the last full one): (values, codes, kinds)."""
+    grid, arrays, _ = es.load_tables(tables_path)
+    op = sw.Sweep8.from_arrays(grid, arrays)
+    V = sw.initial_values(op)
+    every = np.arange(op.n_slabs)
+    history, policy = [], None
+    for n in range(1, sweeps + 1):
+        kind = sv.next_kind(history, evaluation_sweeps)
+        new = V.copy()
+        codes, _, changed = sw.backup_slabs(
+            op, every, V, every, new, policy=policy if kind == sv.EVALUATION else None)
+        policy = codes
+        V = new
+        history.append({"sweep": n, "kind": kind, "states_changed": int(changed.sum())})
+    return V, policy, [h["kind"] for h in history]
+
+
 def state(run):
     group = sv._group(run.work, "r")
     n = len(run.history)
@@ -54,6 +73,40 @@ def test_the_stored_sweeps_equal_the_in_memory_ones(tables, tmp_path):
     assert h[0]["delta_steps"] > 100 > h[-1]["delta_steps"] > 0
     # slabs whose inputs did not change were carried over, and the values are the same
     assert sum(e["slabs_skipped"] for e in h) > 0
+
+
+def test_next_kind_follows_each_full_sweep_by_evaluation_sweeps():
+    F, E = sv.FULL, sv.EVALUATION
+
+    def entries(*kinds, changed=1):
+        return [{"sweep": n + 1, "kind": k, "states_changed": changed, "delta_steps": 1.0}
+                for n, k in enumerate(kinds)]
+
+    assert sv.next_kind([], 3) == F
+    assert sv.next_kind(entries(F), 0) == F
+    assert sv.next_kind(entries(F), 3) == E
+    assert sv.next_kind(entries(F, E, E), 3) == E
+    assert sv.next_kind(entries(F, E, E, E), 3) == F
+    assert sv.next_kind(entries(F, E, changed=0), 3) == F       # the evaluation converged
+    assert sv.next_kind([{"sweep": 1, "states_changed": 5}], 3) == E   # no kind: full
+    # the run ends at a full sweep within the stop only
+    assert sv.done(entries(F, E) + [dict(entries(F)[0], sweep=3, delta_steps=0.0)], 0.0)
+    assert not sv.done([dict(entries(F, E)[1], delta_steps=0.0)], 0.0)
+
+
+def test_evaluation_sweeps_in_the_store_equal_the_in_memory_ones(tables, tmp_path):
+    run = sv.ScoringVI(tables, tmp_path, PARTS)
+    assert run.run(sweeps_now=15, evaluation_sweeps=4) is False
+    V, policy = state(run)
+    V_ref, policy_ref, kinds = in_memory_modified(tables, 15, 4)
+    assert_array_equal(V, V_ref)
+    assert_array_equal(policy, policy_ref)
+    assert [h["kind"] for h in run.history] == kinds
+    assert kinds.count(sv.FULL) == 3
+    # an evaluation backup is never below a full one: never below the plain sweeps' values
+    # after as many sweeps (which are above their fixed point)
+    V_plain, _ = in_memory(tables, 15)
+    assert (V >= V_plain).all() and (V > V_plain).any()
 
 
 @pytest.mark.parametrize("fail_at", [1, 2])
@@ -87,6 +140,39 @@ def test_an_interrupted_sweep_resumes_bitwise(tables, tmp_path, monkeypatch, fai
     V, policy = state(again)
     V_ref, policy_ref = in_memory(tables, 8)
     assert len(again.history) == 8
+    assert_array_equal(V, V_ref)
+    assert_array_equal(policy, policy_ref)
+
+
+def test_an_interrupted_evaluation_sweep_resumes_bitwise(tables, tmp_path, monkeypatch):
+    """The writer dies in the middle of sweep 4, an evaluation sweep; the resumed run does
+    it as one (the kind comes from the finished sweeps) and ends as an uninterrupted run."""
+    run = sv.ScoringVI(tables, tmp_path, PARTS)
+    run.run(sweeps_now=3, evaluation_sweeps=3)
+    assert sv.next_kind(run.history, 3) == sv.EVALUATION
+    calls, real = {"n": 0}, sv._write_slabs
+
+    def dying(group, target, work, sweep, slabs, values, *rest):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            target[int(slabs[0]):int(slabs[-1]) + 1] = values
+            raise KeyboardInterrupt("killed")
+        return real(group, target, work, sweep, slabs, values, *rest)
+
+    monkeypatch.setattr(sv, "_write_slabs", dying)
+    sv.BATCH_STATES, old = 1, sv.BATCH_STATES
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sv.ScoringVI(tables, tmp_path, PARTS).run(sweeps_now=2, evaluation_sweeps=3)
+        monkeypatch.setattr(sv, "_write_slabs", real)
+        again = sv.ScoringVI(tables, tmp_path, PARTS)
+        assert len(again.history) == 3 and 0 < len(again.pending(4)) < again.op.n_slabs
+        again.run(sweeps_now=5, evaluation_sweeps=3)
+    finally:
+        sv.BATCH_STATES = old
+    V, policy = state(again)
+    V_ref, policy_ref, kinds = in_memory_modified(tables, 8, 3)
+    assert [h["kind"] for h in again.history] == kinds
     assert_array_equal(V, V_ref)
     assert_array_equal(policy, policy_ref)
 
@@ -126,17 +212,18 @@ def test_the_job_finishes_writes_its_manifest_and_reuses_a_finished_store(tables
 def test_a_dask_cluster_of_two_workers_gives_the_same_bits(tables, tmp_path):
     distributed = pytest.importorskip("distributed")
     here = sv.ScoringVI(tables, tmp_path / "here", PARTS)
-    here.run(sweeps_now=12)
+    here.run(sweeps_now=12, evaluation_sweeps=3)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
         there = sv.ScoringVI(tables, tmp_path / "there", PARTS)
-        there.run(sweeps_now=12, client=client, slabs_per_task=1)
+        there.run(sweeps_now=12, client=client, slabs_per_task=1, evaluation_sweeps=3)
     V_here, map_here = state(here)
     V_there, map_there = state(there)
     assert_array_equal(V_here, V_there)
     assert_array_equal(map_here, map_there)
     assert [h["delta_steps"] for h in here.history] == [h["delta_steps"] for h in there.history]
+    assert [h["kind"] for h in there.history].count(sv.EVALUATION) == 9
 
 
 def test_a_damaged_chunk_is_named(tables, tmp_path):

@@ -83,8 +83,9 @@ def _value_iteration_progress(path, attrs) -> None:
     print(f"sweeps finished: {len(history)}"
           + ("   (finished store)" if attrs["kind"] == "scoring_vi8" else ""))
     for h in history[-10:]:
-        print(f"  sweep {h['sweep']:>5}: delta {h['delta_steps']:>8.2f} steps, "
-              f"{h['states_changed']:>11,} states changed, {h['seconds']:8.1f} s")
+        print(f"  sweep {h['sweep']:>5} ({h.get('kind', 'full'):>10}): delta "
+              f"{h['delta_steps']:>8.2f} steps, {h['states_changed']:>11,} states changed, "
+              f"{h['seconds']:8.1f} s")
     if history:
         total = sum(h["seconds"] for h in history)
         print(f"computation so far: {total:,.0f} s ({total / 3600:.2f} h)")

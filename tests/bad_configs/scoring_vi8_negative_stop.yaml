@@ -260,6 +260,7 @@ scoring:
     restart: false
     scheduler: null
     slabs_per_task: 1
+    evaluation_sweeps: 20
   vq8:
     in_scoring: true
     n_codewords: 16

@@ -37,10 +37,13 @@ def figures_5d(tables_path, vi5_path, fig6_26_path, map_path, max_decisions: int
 
 def fig6_24(vi8_manifest, csv_path, times_path, png_path):
     """Fig. 6.24: the largest change of a value in each sweep of the 8-D value iteration
-    (``csv_path``: sweep, Delta, states changed) and the computation time (``times_path``)."""
+    (``csv_path``: sweep, its kind, Delta, states changed) and the computation time
+    (``times_path``). A full sweep's Delta is the thesis's (one Bellman backup of every state);
+    an evaluation sweep's is that of its fixed actions (``experiments.scoring_vi``)."""
     _, path, attrs = open_result(vi8_manifest)
     history = run_history(path.parent)
     df = pd.DataFrame({"sweep": [h["sweep"] for h in history],
+                       "kind": [h.get("kind", "full") for h in history],
                        "delta_steps": [h["delta_steps"] for h in history],
                        "states_changed": [h["states_changed"] for h in history]})
     df.to_csv(csv_path, index=False, float_format="%.6g")
@@ -50,7 +53,7 @@ def fig6_24(vi8_manifest, csv_path, times_path, png_path):
     times.to_csv(times_path, index=False, float_format="%.6g")
     grid = ts.ScoringGrid.from_dict(attrs["grid"])
     plots.fig6_24(df["sweep"], df["delta_steps"], times["elapsed_s"] / 3600.0, png_path,
-                  f"{grid.n_states:,} states")
+                  f"{grid.n_states:,} states", full=df["kind"] == "full")
     return df
 
 

@@ -33,6 +33,26 @@ values and codes, so they are carried over (values copied, map kept, marked ``sk
 Every sweep's values are those of the full sweep, bit for bit; the tail of a run, where
 few slabs still change, costs less. The previous sweep's marks, kept until a sweep ends,
 say which slabs changed, so a resumed sweep skips the same slabs.
+
+Evaluation sweeps (modified policy iteration; ``evaluation_sweeps`` m > 0). After each full
+sweep, up to m sweeps back up every ordinary state by the action the full sweep chose
+(``scoring_sweep.backup_slabs(policy=...)``: its Robot2 walks only, about a third of a full
+backup's work on the thesis's grid), ended early by one that changes no value; then a full
+sweep again. The run ends, as without them, at a full sweep with Delta <= the stop, and with
+Delta = 0 on the same values and codes as the plain sweeps, bit for bit:
+- every backup is monotone in the values it reads (sums of non-negative weights, rounding
+  and min are monotone in floating point), and an action's cost is formed as the full backup
+  forms it, so a state's evaluation backup is never below its full backup from the same
+  values; the full backup from the greatest fixed point V* (where the plain sweeps from
+  saturated end) gives V*. So any sequence of full and evaluation backups from saturated
+  stays >= V*, state by state;
+- a full sweep that changes no value finds a fixed point, and no fixed point is above V*
+  (the plain sweeps from saturated pass above each one). So it is V*, and its codes, the
+  full backup's at V*, are those of the plain sweeps' last sweep.
+How many evaluation sweeps follow a full one only decides how fast the run gets there, not
+where: it is not part of the run's fingerprint and may change between resumes. A full sweep
+right after an evaluation sweep backs up every slab (an evaluation's fixed point is not a
+full backup's); otherwise slabs with unchanged inputs are carried over in both kinds.
 """
 from __future__ import annotations
 
@@ -58,6 +78,7 @@ from .scoring import load_tables
 log = logging.getLogger(__name__)
 
 WORK_NAME, FINAL_NAME, STORE_NAME = "vi8.work", "vi8", "store.zarr"
+FULL, EVALUATION = "full", "evaluation"   # the kinds of sweep
 BATCH_STATES = 4_000_000   # two slabs of the thesis's grid, all 36 of the coarse one
 CHUNK_STATES = 65_536      # small slabs share a chunk (32 of the coarse grid's); big ones not
 
@@ -186,24 +207,32 @@ class ScoringVI:
         return min(self.op.n_slabs, -(-slabs // self.chunk_slabs) * self.chunk_slabs)
 
     def sweep(self, sweep: int, batch: int | None = None, client=None,
-              slabs_per_task: int = 1, skip_unchanged: bool = True) -> dict:
-        """Finish sweep ``sweep`` (its unmarked slabs, ``batch`` at a time in this process or
-        ``slabs_per_task`` a Dask task; with ``skip_unchanged`` those whose inputs did not
-        change carried over), record it and return its entry."""
+              slabs_per_task: int = 1, skip_unchanged: bool = True,
+              kind: str = FULL) -> dict:
+        """Finish sweep ``sweep`` of ``kind`` (FULL or EVALUATION: its unmarked slabs,
+        ``batch`` at a time in this process or ``slabs_per_task`` a Dask task; with
+        ``skip_unchanged`` those whose inputs did not change carried over), record it and
+        return its entry."""
+        if kind not in (FULL, EVALUATION):
+            raise ValueError(f"kind must be {FULL!r} or {EVALUATION!r}, got {kind!r}")
         t0 = time.perf_counter()
         todo = self.pending(sweep)
         _marks(self.work, sweep).mkdir(parents=True, exist_ok=True)
+        previous = self.history[-1].get("kind", FULL) if sweep > 1 else FULL
+        skip_unchanged &= not (kind == FULL and previous == EVALUATION)
         skip = unchanged_inputs(self.op, self.work, sweep) if skip_unchanged else set()
+        evaluate = kind == EVALUATION
         if todo:
-            log.info("sweep %d: %d of %d slabs to do (%d with unchanged inputs)", sweep,
-                     len(todo), self.op.n_slabs, len(skip.intersection(todo)))
+            log.info("sweep %d (%s): %d of %d slabs to do (%d with unchanged inputs)", sweep,
+                     kind, len(todo), self.op.n_slabs, len(skip.intersection(todo)))
         if client is None:
-            self._sweep_here(sweep, todo, batch or self.batch_size(), t0, skip)
+            self._sweep_here(sweep, todo, batch or self.batch_size(), t0, skip, evaluate)
         else:
-            self._sweep_dask(client, sweep, todo, slabs_per_task, skip_unchanged)
+            self._sweep_dask(client, sweep, todo, slabs_per_task, skip_unchanged, evaluate)
         marked = _marked(self.work, sweep)
         done = [marked[s] for s in range(self.op.n_slabs)]
-        entry = {"sweep": sweep, "delta_steps": max(d["delta"] for d in done) * COST_UNIT,
+        entry = {"sweep": sweep, "kind": kind,
+                 "delta_steps": max(d["delta"] for d in done) * COST_UNIT,
                  "states_changed": int(sum(d["changed"] for d in done)),
                  "seconds": float(sum(d["seconds"] for d in done)),
                  "slabs_skipped": int(sum(bool(d.get("skipped")) for d in done))}
@@ -214,7 +243,7 @@ class ScoringVI:
             shutil.rmtree(old)
         return entry
 
-    def _sweep_here(self, sweep, todo, batch, t0, skip=frozenset()):
+    def _sweep_here(self, sweep, todo, batch, t0, skip=frozenset(), evaluate=False):
         group = _group(self.work)
         source, target = group[f"values_{(sweep - 1) % 2}"], group[f"values_{sweep % 2}"]
         window = read_slabs(source, 0, self.op.n_slabs, self.work)
@@ -225,7 +254,7 @@ class ScoringVI:
             t1 = time.perf_counter()
             values = window[slabs].copy()
             policy, deltas, changed, skipped = _backup_or_carry(
-                self.op, group, slabs, window, row, values, skip, window_t)
+                self.op, group, slabs, window, row, values, skip, window_t, evaluate)
             _write_slabs(group, target, self.work, sweep, slabs, values, policy, deltas,
                          changed, time.perf_counter() - t1, skipped)
             n = todo.index(int(slabs[0]))
@@ -236,12 +265,14 @@ class ScoringVI:
                      self.op.n_slabs, deltas.max() * COST_UNIT, int(changed.sum()), elapsed,
                      elapsed / (n + len(slabs)) * (len(todo) - n - len(slabs)))
 
-    def _sweep_dask(self, client, sweep, todo, slabs_per_task, skip_unchanged=True):
+    def _sweep_dask(self, client, sweep, todo, slabs_per_task, skip_unchanged=True,
+                    evaluate=False):
         size = -(-slabs_per_task // self.chunk_slabs) * self.chunk_slabs
         groups = [list(map(int, g)) for g in _runs(todo, size, self.chunk_slabs)]
         futures = client.map(dask_slab_task, [str(self.work)] * len(groups),
                              [str(self.tables_path)] * len(groups), [sweep] * len(groups),
-                             groups, [skip_unchanged] * len(groups), pure=False)
+                             groups, [skip_unchanged] * len(groups),
+                             [evaluate] * len(groups), pure=False)
         for future in futures:
             for slab, delta, changed in future.result():
                 log.info("sweep %d: slab %d done on a worker (delta %.2f, %d changed)", sweep,
@@ -250,25 +281,28 @@ class ScoringVI:
     def run(self, stop_delta_steps: float = 0.0, max_sweeps: int = 10_000,
             batch: int | None = None,
             client=None, slabs_per_task: int = 1, sweeps_now: int | None = None,
-            skip_unchanged: bool = True) -> bool:
-        """Sweep until Delta <= ``stop_delta_steps`` (0: no value changes); True when done.
-        ``sweeps_now`` bounds the sweeps of this call (a session's share of a long run);
-        ``skip_unchanged=False`` backs up every slab every sweep (the same values)."""
+            skip_unchanged: bool = True, evaluation_sweeps: int = 0) -> bool:
+        """Sweep until a full sweep's Delta <= ``stop_delta_steps`` (0: no value changes);
+        True when done. ``evaluation_sweeps``: up to this many evaluation sweeps after each
+        full one (``next_kind``); ``sweeps_now`` bounds the sweeps of this call (a session's
+        share of a long run); ``skip_unchanged=False`` backs up every slab every sweep (the
+        same values)."""
         done_now = 0
         while True:
             history = self.history
-            if history and history[-1]["delta_steps"] <= stop_delta_steps:
+            if done(history, stop_delta_steps):
                 return True
             sweep = len(history) + 1
             if sweep > max_sweeps:
                 raise RuntimeError(f"values still change after {max_sweeps} sweeps")
             if sweeps_now is not None and done_now >= sweeps_now:
                 return False
-            entry = self.sweep(sweep, batch, client, slabs_per_task, skip_unchanged)
+            kind = next_kind(history, evaluation_sweeps)
+            entry = self.sweep(sweep, batch, client, slabs_per_task, skip_unchanged, kind)
             done_now += 1
             total = sum(h["seconds"] for h in self.history)
-            log.info("sweep %d: delta %.2f steps, %d states changed, %.1f s (all sweeps "
-                     "%.0f s)", sweep, entry["delta_steps"], entry["states_changed"],
+            log.info("sweep %d (%s): delta %.2f steps, %d states changed, %.1f s (all sweeps "
+                     "%.0f s)", sweep, kind, entry["delta_steps"], entry["states_changed"],
                      entry["seconds"], total)
 
     def finish(self) -> Path:
@@ -277,11 +311,39 @@ class ScoringVI:
         group = _group(self.work)
         group.attrs.update({"kind": "scoring_vi8", "final_values": f"values_{len(history) % 2}",
                             "sweeps": len(history),
+                            "full_sweeps": sum(h.get("kind", FULL) == FULL for h in history),
                             "delta_steps": history[-1]["delta_steps"] if history else None})
         if self.final.exists():
             shutil.rmtree(self.final)
         os.replace(self.work, self.final)
         return self.final
+
+
+def done(history: list[dict], stop_delta_steps: float) -> bool:
+    """Whether the sweeps have ended: the last is a full sweep (histories without kinds are
+    all full) with Delta <= the stop."""
+    return bool(history) and history[-1].get("kind", FULL) == FULL \
+        and history[-1]["delta_steps"] <= stop_delta_steps
+
+
+def next_kind(history: list[dict], evaluation_sweeps: int) -> str:
+    """The kind of the sweep after ``history``: a full sweep first, after
+    ``evaluation_sweeps`` evaluation sweeps in a row and after an evaluation sweep that
+    changed no value; an evaluation sweep otherwise (none with ``evaluation_sweeps`` 0).
+    Decided by the finished sweeps only, so a resumed sweep is of the kind it was begun as."""
+    if not history or evaluation_sweeps <= 0:
+        return FULL
+    last = history[-1]
+    if last.get("kind", FULL) == FULL:
+        return EVALUATION
+    if last["states_changed"] == 0:
+        return FULL
+    in_a_row = 0
+    for h in reversed(history):
+        if h.get("kind", FULL) != EVALUATION:
+            break
+        in_a_row += 1
+    return FULL if in_a_row >= evaluation_sweeps else EVALUATION
 
 
 # ----------------------------------------------------------------------------- slabs
@@ -326,21 +388,24 @@ def _write_slabs(group, target, work, sweep, slabs, values, policy, deltas, chan
                   for s, d, c, k in zip(slabs, deltas, changed, skipped)])
 
 
-def _backup_or_carry(op, group, slabs, window, row, values, skip, window_t=None):
-    """Back up the slabs of a run that are not in ``skip``; those in it keep their values
-    (``values`` holds their previous ones) and their map codes. Returns (policy, deltas,
-    changed, skipped) over the run."""
+def _backup_or_carry(op, group, slabs, window, row, values, skip, window_t=None,
+                     evaluate=False):
+    """Back up the slabs of a run that are not in ``skip`` (with ``evaluate`` by the codes the
+    map holds: an evaluation sweep); those in it keep their values (``values`` holds their
+    previous ones) and their map codes. Returns (policy, deltas, changed, skipped) over the
+    run."""
     skipped = np.array([int(s) in skip for s in slabs])
     deltas = np.zeros(len(slabs), dtype=np.int64)
     changed = np.zeros(len(slabs), dtype=np.int64)
-    if skipped.any():
+    if skipped.any() or evaluate:
         policy = group["map"][int(slabs[0]):int(slabs[-1]) + 1]
     else:
         policy = None
     work = np.flatnonzero(~skipped)
     if work.size:
         part = values[work] if skipped.any() else values
-        pol, d, c = sw.backup_slabs(op, slabs[work], window, row, part, window_t=window_t)
+        pol, d, c = sw.backup_slabs(op, slabs[work], window, row, part, window_t=window_t,
+                                    policy=policy[work] if evaluate else None)
         if skipped.any():
             values[work], policy[work] = part, pol
         else:
@@ -352,11 +417,11 @@ def _backup_or_carry(op, group, slabs, window, row, values, skip, window_t=None)
 _TABLES = {}   # per worker process: tables path -> operator
 
 
-def dask_slab_task(work, tables_path, sweep: int, slabs,
-                   skip_unchanged: bool = True) -> list[tuple[int, int, int]]:
-    """One Dask task: back up ``slabs`` of ``sweep`` from the chunks they read (carry over
-    those whose inputs did not change), write their chunks and marks. Returns (slab, largest
-    change [units], states changed) each."""
+def dask_slab_task(work, tables_path, sweep: int, slabs, skip_unchanged: bool = True,
+                   evaluate: bool = False) -> list[tuple[int, int, int]]:
+    """One Dask task: back up ``slabs`` of ``sweep`` (with ``evaluate``, an evaluation
+    sweep's) from the chunks they read (carry over those whose inputs did not change), write
+    their chunks and marks. Returns (slab, largest change [units], states changed) each."""
     work = Path(work)
     if tables_path not in _TABLES:
         grid, arrays, _ = load_tables(tables_path)
@@ -376,7 +441,7 @@ def dask_slab_task(work, tables_path, sweep: int, slabs,
     values = window[row[slabs]].copy()
     skip = unchanged_inputs(op, work, sweep) if skip_unchanged else set()
     policy, deltas, changed, skipped = _backup_or_carry(op, group, slabs, window, row, values,
-                                                        skip)
+                                                        skip, evaluate=evaluate)
     _write_slabs(group, target, work, sweep, slabs, values, policy, deltas, changed,
                  time.perf_counter() - t0, skipped)
     return [(int(s), int(d), int(c)) for s, d, c in zip(slabs, deltas, changed)]
@@ -409,7 +474,7 @@ def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,
                    stop_delta_steps: float = 0.0, max_sweeps: int = 10_000,
                    batch: int | None = None,
                    restart: bool = False, scheduler: str | None = None,
-                   slabs_per_task: int = 1) -> dict:
+                   slabs_per_task: int = 1, evaluation_sweeps: int = 0) -> dict:
     """The workflow's job: resume or start the work store, sweep to the end, finish, and
     write the manifest. ``scheduler``: None (this process), ``local:N`` (a Dask LocalCluster
     of N worker processes) or a scheduler's address (``tcp://host:8786``)."""
@@ -429,7 +494,8 @@ def value_iterate8(tables_path, store_dir, manifest_path, parts: dict,
     run = ScoringVI(tables_path, store_dir, parts, restart)
     client, cluster = _client(scheduler)
     try:
-        run.run(stop_delta_steps, max_sweeps, batch, client, slabs_per_task)
+        run.run(stop_delta_steps, max_sweeps, batch, client, slabs_per_task,
+                evaluation_sweeps=evaluation_sweeps)
     finally:
         if client is not None:
             client.close()

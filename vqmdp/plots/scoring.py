@@ -77,14 +77,21 @@ def map5_slices(grid: ScoringGrid, map5, path, balls=((0.0, 0.0), (1500.0, 900.0
 THESIS_HOURS_TO_DELTA_1 = 135.0   # Sec. 6.4.6: Delta < 1 step after 135 h on a Pentium D
 
 
-def fig6_24(sweeps, deltas, hours, path, label):
+def fig6_24(sweeps, deltas, hours, path, label, full=None):
     """Fig. 6.24: the largest change of a value per sweep [steps], log scale, against the
-    sweep and against the computation time, the thesis's 135 h to Delta < 1 marked."""
+    sweep and against the computation time, the thesis's 135 h to Delta < 1 marked. ``full``
+    (bool per sweep; all when None) marks the full sweeps; the others are evaluation sweeps,
+    drawn apart (their Delta is that of fixed actions)."""
     sweeps, deltas, hours = (np.asarray(v, dtype=float) for v in (sweeps, deltas, hours))
+    full = np.ones(sweeps.size, bool) if full is None else np.asarray(full, dtype=bool)
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8), layout="constrained")
     shown = np.where(deltas > 0, deltas, np.nan)
     for ax, x, xlabel in ((axes[0], sweeps, "sweep"), (axes[1], hours, "computation time [h]")):
-        ax.semilogy(x, shown, ".-", ms=3, lw=0.8, label=f"this run ({label})")
+        ax.semilogy(x[full], shown[full], ".-", ms=3, lw=0.8,
+                    label=f"this run, full sweeps ({label})")
+        if not full.all():
+            ax.semilogy(x[~full], shown[~full], ".", ms=1.5, color="0.6",
+                        label="this run, evaluation sweeps")
         if x is hours:   # seconds here against the thesis's days: a log time axis shows both
             ax.set_xscale("log")
         ax.axhline(1.0, color="0.5", lw=0.6, ls=":")

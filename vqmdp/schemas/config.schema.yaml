@@ -779,7 +779,7 @@ $defs:
         description: The 8-D value iteration (Sec. 6.4.6), out of core and resumable.
         type: object
         additionalProperties: false
-        required: [in_tables, store_dir, stop_delta_steps, max_sweeps, restart, scheduler, slabs_per_task]
+        required: [in_tables, store_dir, stop_delta_steps, max_sweeps, restart, scheduler, slabs_per_task, evaluation_sweeps]
         properties:
           in_tables: {type: boolean, description: "Whether Table 6.14's 8-D row, Tables 6.15-6.16 and Fig. 6.24 are made (they need the 8-D map)."}
           store_dir: {type: string, minLength: 1, description: "Folder of the work store and the finished store; may be outside the work tree."}
@@ -792,6 +792,7 @@ $defs:
               - {type: "null"}
               - {type: string, pattern: "^(local:[1-9][0-9]*|(tcp|tls|inproc|ucx)://.+)$"}
           slabs_per_task: {type: integer, minimum: 1, description: "Slabs of one Dask task."}
+          evaluation_sweeps: {type: integer, minimum: 0, description: "Evaluation sweeps (the full sweep's actions kept) after each full sweep, at most; 0: full sweeps only. The same fixed point bit for bit; only the time to it changes (experiments.scoring_vi)."}
       vq8:
         description: Compression of the 8-D map by Lloyd out of core (Sec. 6.5, 7.2.4).
         type: object

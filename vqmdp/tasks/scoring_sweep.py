@@ -171,8 +171,8 @@ class Sweep8:
 
 
 @numba.njit(cache=True)
-def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5, q_ptr, q_di,
-          q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr,
+def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, evaluate, shape5,
+          q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr,
           r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l,
           b_p, ball_ok, kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell,
           rev_count, rev_total):
@@ -180,7 +180,9 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
     codes), reading the slab's own values from ``src`` and ``src_t`` (the same values in the
     Robot1-inner order of ``robot1_inner``): ``cur`` and a copy written as it goes
     (``write_t``; Gauss-Seidel inside the slab) or its previous values (Jacobi). Returns
-    (largest change, states changed).
+    (largest change, states changed). With ``evaluate`` an ordinary state is backed up by the
+    action ``policy`` holds for it (an evaluation sweep, ``backup_slabs``) instead of the
+    cheapest, its cost the same sums as the full backup's.
 
     A Robot2 part's states read no other state of the same part but themselves (a kick into
     the own cell, a reverse state of a diagonal slab swapped onto itself), so each part's
@@ -223,7 +225,15 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
                     base2 = j2 * s_j2 + k2 * s_k2 + h * s_h + l   # offset of Robot1 part (0, 0)
                     cell = h * nph + l
                     final, tele = final5[s5], teleport5[s5]
-                    if not final and tele < 0:
+                    if not final and tele < 0 and evaluate:
+                        _policy_costs(i1, i2, j2, k2, h, l, base2, s_j1, s_k1, policy,
+                                      kick_zone[cell], part - cell, window_t, row, src_t,
+                                      shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p,
+                                      r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di,
+                                      r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
+                                      r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_cells, E,
+                                      run, t_row, t_off, t_w, best, code)
+                    elif not final and tele < 0:
                         if kick_zone[cell]:
                             best[0, :] = np.inf
                             code[0, :] = 0
@@ -277,50 +287,121 @@ def _slab(slab, window, window_t, row, cur, policy, src, src_t, write_t, shape5,
 
 
 @numba.njit(cache=True)
+def _policy_costs(i1, i2, j2, k2, h, l, base2, s_j1, s_k1, policy, kicks, part0, window_t, row,
+                  src_t, shape5, q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min,
+                  r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min,
+                  r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_cells, E,
+                  run, t_row, t_off, t_w, best, code):
+    """best[0, q], code[0, q]: the cost of the action ``policy`` holds at each Robot1 part q
+    of a Robot2 part (base offset ``base2``), formed as the full backup forms it: a kick as
+    in ``_slab``, a walk pair from ``_walk_sums`` (only the Robot2 walks the part's policy
+    uses) and Robot1's rows in table order as ``_part_costs`` adds them, so an action's cost
+    is bit for bit the one the full backup compares."""
+    nx, ny, nt, nph = shape5[0], shape5[1], shape5[2], shape5[4]
+    p1 = ny * nt
+    n_walk2 = (r2_ptr.size - 1) // nt
+    used = np.zeros((n_walk2, 3), dtype=np.bool_)     # per (a2, Delta i1 + 1)
+    for q in range(p1):
+        c = int(policy[base2 + (q % ny) * s_j1 + (q // ny) * s_k1])
+        code[0, q] = c
+        if c < ts.FIRST_JOINT_KICK and not kicks:
+            key1 = (c // n_walk2) * nt + q // ny
+            for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
+                used[c % n_walk2, q_di[q_ptr[q // ny] + r1_q[r]] + 1] = True
+    if not kicks:
+        for a2 in range(n_walk2):
+            if used[a2, 0] or used[a2, 1] or used[a2, 2]:
+                _walk_sums(a2, used[a2], i1, i2, j2, k2, h, l, window_t, row, src_t, shape5,
+                           r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
+                           r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, E, run, t_row, t_off, t_w)
+    for q in range(p1):
+        c = code[0, q]
+        k1, j1 = q // ny, q % ny
+        if kicks:   # the kick zone's backup compares kicks only (a stored walk: none yet)
+            kick_i = c - ts.FIRST_JOINT_KICK
+            if 0 <= kick_i < kick_cells.shape[0]:
+                kpart = part0 + kick_cells[kick_i, 0] * nph + kick_cells[kick_i, 1]
+                best[0, q] = STEP_UNITS + float(src_t[kpart * p1 + q])
+            else:
+                best[0, q] = np.inf
+            continue
+        if c >= ts.FIRST_JOINT_KICK:
+            best[0, q] = np.inf
+            continue
+        a1, a2 = c // n_walk2, c % n_walk2
+        key1 = a1 * nt + k1
+        if (i1 + r1_di_min[key1] < 0 or i1 + r1_di_max[key1] >= nx
+                or j1 + r1_dj_min[key1] < 0 or j1 + r1_dj_max[key1] >= ny):
+            best[0, q] = np.inf
+            continue
+        cost = float(STEP_UNITS)
+        for r in range(r1_ptr[key1], r1_ptr[key1 + 1]):
+            e = q_ptr[k1] + r1_q[r]
+            cost += r1_p[r] * E[((q_di[e] + 1) * p1 + q_k[e] * ny + j1 + q_dj[e]) * n_walk2
+                                + a2]
+        best[0, q] = cost
+
+
+@numba.njit(cache=True)
 def _part_sums(i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di, r2_dj, r2_k,
                r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
                E, run, t_row, t_off, t_w):
     """E[((Delta i1 + 1) p1 + q) n_walk2 + a2] = sum over Robot2's rows and the ball's rows of
     p C(successor) for Robot2 walk a2 and each Robot1 pose q = k1' ny + j1' (inf: a2 not
-    allowed here). Each (Robot2 row, ball row) term, Robot2's rows outer and the ball's
-    inner, adds one contiguous run of the p1 = ny nt values of a Robot2 part to all q at
-    once, from 0: each sum is the scalar sum in this order, bit for bit."""
+    allowed here), every walk a2 (``_walk_sums``)."""
+    rows_x = np.ones(3, dtype=np.bool_)
+    for a2 in range((r2_ptr.size - 1) // shape5[2]):
+        _walk_sums(a2, rows_x, i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr,
+                   r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr,
+                   b_h, b_l, b_p, ball_ok, E, run, t_row, t_off, t_w)
+
+
+@numba.njit(cache=True)
+def _walk_sums(a2, rows_x, i1, i2, j2, k2, h, l, window_t, row, src_t, shape5, r2_ptr, r2_di,
+               r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l,
+               b_p, ball_ok, E, run, t_row, t_off, t_w):
+    """``_part_sums``'s E for one Robot2 walk a2 and the Robot1 x-offsets Delta i1 with
+    ``rows_x[Delta i1 + 1]`` (the others are left as they are). Each (Robot2 row, ball row) term, Robot2's
+    rows outer and the ball's inner, adds one contiguous run of the p1 = ny nt values of a
+    Robot2 part to all q at once, from 0: each sum is the scalar sum in this order, bit for
+    bit."""
     nx, ny, nt, nr, nph = shape5[0], shape5[1], shape5[2], shape5[3], shape5[4]
     p1 = ny * nt
     n_walk2 = (r2_ptr.size - 1) // nt
     own = i1 * nx + i2
-    for a2 in range(n_walk2):
-        key2 = a2 * nt + k2
-        bkey = (a2 * nr + h) * nph + l
-        if not (ball_ok[bkey] and i2 + r2_di_min[key2] >= 0 and i2 + r2_di_max[key2] < nx
-                and j2 + r2_dj_min[key2] >= 0 and j2 + r2_dj_max[key2] < ny):
-            for x in range(3 * p1):
-                E[x * n_walk2 + a2] = np.inf
+    key2 = a2 * nt + k2
+    bkey = (a2 * nr + h) * nph + l
+    if not (ball_ok[bkey] and i2 + r2_di_min[key2] >= 0 and i2 + r2_di_max[key2] < nx
+            and j2 + r2_dj_min[key2] >= 0 and j2 + r2_dj_max[key2] < ny):
+        for x in range(3 * p1):
+            E[x * n_walk2 + a2] = np.inf
+        return
+    n_terms = 0
+    for r in range(r2_ptr[key2], r2_ptr[key2 + 1]):
+        for b in range(b_ptr[bkey], b_ptr[bkey + 1]):
+            t_row[n_terms] = r2_di[r]
+            t_off[n_terms] = ((((j2 + r2_dj[r]) * nt + r2_k[r]) * nr + b_h[b]) * nph
+                              + b_l[b]) * p1
+            t_w[n_terms] = r2_p[r] * b_p[b]
+            n_terms += 1
+    for di1 in range(-1, 2):
+        if not rows_x[di1 + 1]:
             continue
-        n_terms = 0
-        for r in range(r2_ptr[key2], r2_ptr[key2 + 1]):
-            for b in range(b_ptr[bkey], b_ptr[bkey + 1]):
-                t_row[n_terms] = r2_di[r]
-                t_off[n_terms] = ((((j2 + r2_dj[r]) * nt + r2_k[r]) * nr + b_h[b]) * nph
-                                  + b_l[b]) * p1
-                t_w[n_terms] = r2_p[r] * b_p[b]
-                n_terms += 1
-        for di1 in range(-1, 2):
-            ii = i1 + di1
-            e0 = (di1 + 1) * p1 * n_walk2 + a2
-            if ii < 0 or ii >= nx:
-                for q in range(p1):
-                    E[e0 + q * n_walk2] = np.inf
-                continue
-            run[:] = 0.0
-            for t in range(n_terms):
-                slab = ii * nx + i2 + t_row[t]
-                arr = src_t if slab == own else window_t[row[slab]]
-                w, vals = t_w[t], arr[t_off[t]:t_off[t] + p1]
-                for q in range(p1):
-                    run[q] += w * vals[q]
+        ii = i1 + di1
+        e0 = (di1 + 1) * p1 * n_walk2 + a2
+        if ii < 0 or ii >= nx:
             for q in range(p1):
-                E[e0 + q * n_walk2] = run[q]
+                E[e0 + q * n_walk2] = np.inf
+            continue
+        run[:] = 0.0
+        for t in range(n_terms):
+            slab = ii * nx + i2 + t_row[t]
+            arr = src_t if slab == own else window_t[row[slab]]
+            w, vals = t_w[t], arr[t_off[t]:t_off[t] + p1]
+            for q in range(p1):
+                run[q] += w * vals[q]
+        for q in range(p1):
+            E[e0 + q * n_walk2] = run[q]
 
 
 @numba.njit(cache=True)
@@ -432,7 +513,7 @@ def _slabs(slabs, window, window_t, row, cur, policy, shape5, q_ptr, q_di, q_dj,
            r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min, r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k,
            r2_p, r2_di_min, r2_di_max, r2_dj_min, r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok,
            kick_zone, kick_cells, final5, teleport5, reverse, rev_ptr, rev_cell, rev_count,
-           rev_total, jacobi):
+           rev_total, jacobi, evaluate):
     """``_slab`` for a batch of slabs at once, one thread each: ``cur[m]`` and ``policy[m]``
     belong to ``slabs[m]``; ``jacobi`` reads the own slab's previous values from the window
     (one application of the Bellman operator) instead of its newest."""
@@ -445,7 +526,8 @@ def _slabs(slabs, window, window_t, row, cur, policy, shape5, q_ptr, q_di, q_dj,
             src, src_t = cur[m], np.empty_like(cur[m])
             _robot1_inner_slab(src, src_t, shape5)
         deltas[m], changed[m] = _slab(
-            slabs[m], window, window_t, row, cur[m], policy[m], src, src_t, not jacobi, shape5,
+            slabs[m], window, window_t, row, cur[m], policy[m], src, src_t, not jacobi,
+            evaluate, shape5,
             q_ptr, q_di, q_dj, q_k, r1_ptr, r1_q, r1_p, r1_di_min, r1_di_max, r1_dj_min,
             r1_dj_max, r2_ptr, r2_di, r2_dj, r2_k, r2_p, r2_di_min, r2_di_max, r2_dj_min,
             r2_dj_max, b_ptr, b_h, b_l, b_p, ball_ok, kick_zone, kick_cells, final5, teleport5,
@@ -486,20 +568,34 @@ def robot1_inner(op: Sweep8, window) -> np.ndarray:
 
 
 def backup_slabs(op: Sweep8, slabs, window, row, values, jacobi: bool = False,
-                 window_t=None):
+                 window_t=None, policy=None):
     """Back up a batch of slabs in parallel: ``values[m]`` holds slab ``slabs[m]``'s values,
     updated in place; the other slabs' previous values are ``window[row[s]]`` (and with
     ``jacobi`` the own slab's too, so ``values`` gets one application of the Bellman operator
     to the window); ``window_t`` is ``robot1_inner(op, window)`` (made here when not given:
     a caller with many batches of one window makes it once). Returns (policy codes
     (len(slabs), slab_size) uint8, largest change per slab [units], states changed per
-    slab)."""
+    slab).
+
+    With ``policy`` (the codes of a full backup, (len(slabs), slab_size)) it is an evaluation
+    sweep: every ordinary state is backed up by the action its code names, not the cheapest
+    (modified policy iteration), and the codes are returned as given. Its cost is the one the
+    full backup would compare for that action, bit for bit, so its value is never below the
+    full backup's from the same values (``experiments.scoring_vi``: why the sweeps then end
+    on the same fixed point)."""
     slabs = np.ascontiguousarray(slabs, dtype=np.int64)
     if window_t is None:
         window_t = robot1_inner(op, window)
-    policy = np.empty((slabs.size, op.slab_size), dtype=np.uint8)
+    evaluate = policy is not None
+    if evaluate:
+        policy = np.array(policy, dtype=np.uint8, order="C", copy=True)
+        if policy.shape != (slabs.size, op.slab_size):
+            raise ValueError(f"policy must have shape {(slabs.size, op.slab_size)}, "
+                             f"got {policy.shape}")
+    else:
+        policy = np.empty((slabs.size, op.slab_size), dtype=np.uint8)
     deltas, changed = _slabs(slabs, window, window_t, np.ascontiguousarray(row, dtype=np.int64),
-                             values, policy, *op.args(), bool(jacobi))
+                             values, policy, *op.args(), bool(jacobi), evaluate)
     return policy, deltas, changed
 
 
