@@ -1,15 +1,14 @@
 """vqmdp.export: the C export compiled as a robot would build it, under gcc and tcc.
 
-A small driver prints the action of every state and, for random float observations read from
-stdin, the state index, the mirror flag and the action decided; each is compared with Python's
-own ``lookup`` of the map and with ``Grid.index`` (and ``acrobot_grid.cell_of`` /
-``torque_index`` for the Acrobot). The maps are small ones built by the project's functions.
+The library's driver (``export.build_probe``) gives the action of every state and, for random
+float observations, the state index, the mirror flag and the action decided; each is compared
+with Python's own ``lookup`` of the map and with ``Grid.index`` (and ``acrobot_grid.cell_of`` /
+``torque_index`` for the Acrobot, ``continuous_index8`` for the scoring map). The maps are small ones built by the project's functions.
 """
 from __future__ import annotations
 
 import json
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -35,27 +34,6 @@ STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
 COMPILERS = {"gcc": ["gcc", *STRICT], "tcc": ["tcc", "-Wall", "-Werror"]}
 N_POINTS = 3000
 
-DRIVER = r"""
-#include <stdio.h>
-#include "{p}.h"
-int main(void)
-{{
-    uint32_t i;
-    float x[{P}_N_DIMS];
-    for (i = 0; i < {P}_N_STATES; i++) printf("%d\n", {p}_action(i));
-    printf("%d\n", {p}_action({P}_N_STATES));
-    for (;;) {{
-        int k, mirrored;
-        long s;
-        for (k = 0; k < {P}_N_DIMS; k++)
-            if (scanf("%f", &x[k]) != 1) return 0;
-        s = (long){p}_state_index(x, &mirrored);
-        printf("%ld %d %d\n", s, mirrored, {p}_decide(x));
-    }}
-}}
-"""
-
-
 def compiler(name):
     if shutil.which(name) is None:
         pytest.skip(f"{name} is not installed (.ci/run installs it with apt-get where it can)")
@@ -63,34 +41,15 @@ def compiler(name):
 
 
 def run_export(tmp_path, samap, quantiser, prefix, cc, points):
-    """Export, compile with ``cc``, run the driver; (actions of every state, rows per point)."""
+    """Export, compile with ``cc`` (``export.build_probe``: no warning allowed), run it;
+    (actions of every state, rows (index, mirrored, decided) per point)."""
     exp = ex.export_c(samap, quantiser, tmp_path, prefix)
-    (tmp_path / "driver.c").write_text(DRIVER.format(p=prefix, P=prefix.upper()))
-    binary = tmp_path / f"driver_{cc[0]}"
-    done = subprocess.run([*cc, "-I", str(tmp_path), str(tmp_path / "driver.c"), str(exp.source),
-                           "-o", str(binary), "-lm"], capture_output=True, text=True)
-    assert done.returncode == 0 and not done.stderr, done.stderr
-    stdin = "\n".join(" ".join(float(v).hex() for v in p) for p in points) + "\n"
-    out = subprocess.run([str(binary)], input=stdin, capture_output=True, text=True, check=True)
-    lines = out.stdout.split("\n")
+    probe = ex.build_probe(exp.source, prefix, cc, tmp_path)
     n = exp.n_states
-    actions = np.array(lines[:n + 1], dtype=np.int64)
+    actions = probe.action_range(0, n + 1).astype(np.int64)
     assert actions[-1] == -1                         # an index past the map
-    rows = np.array([r.split() for r in lines[n + 1:] if r], dtype=np.int64).reshape(-1, 3)
+    rows = np.stack(probe.points(points), axis=1).astype(np.int64)
     return exp, actions[:-1], rows
-
-
-def random_points(quantiser, rng, n=N_POINTS):
-    """float32 points over each axis and 10 % beyond (several turns on periodic axes), with
-    every edge itself among them."""
-    cols = []
-    for axis in quantiser.grid.axes:
-        span = axis.high - axis.low
-        margin = 2 * span if axis.periodic else 0.1 * span
-        c = rng.uniform(axis.low - margin, axis.high + margin, n)
-        c[: axis.edges.size] = axis.edges[: n]
-        cols.append(rng.permutation(c))
-    return np.stack(cols, axis=1).astype(np.float32)
 
 
 # ----------------------------------------------------------------------------- the maps
@@ -157,8 +116,7 @@ def check(tmp_path, samap, quantiser, prefix, cc, seed=0):
     """Every state's action and the random points' rows against Python; the non-finite
     points' rows against ``Quantiser.index`` (Grid's rule with NaN outside). Returns the
     random points and their rows."""
-    rng = np.random.default_rng(seed)
-    points = random_points(quantiser, rng)
+    points = ex.random_observations(quantiser, N_POINTS, seed)
     odd = non_finite_points(quantiser)
     exp, actions, rows = run_export(tmp_path, samap, quantiser, prefix, cc,
                                     np.concatenate([points, odd]))
@@ -414,3 +372,233 @@ def test_kdtrees_on_a_mirrored_4d_grid_and_as_slabs_read_the_same_in_c(tmp_path,
         slabs.append(kdtree.grow(ds, sub.shape, sub.ravel()).tree(10 + 10 * j))
     part = PartitionedMap(partition, slabs)
     check(tmp_path, part, q, "kdpart", compiler(cc))
+
+
+# ----------------------------------------------------------------------------- the 8-D scoring map
+@pytest.fixture(scope="module")
+def scoring_vq8(tmp_path_factory):
+    """The coarse grid's 8-D map (sweeps to Delta <= 5 steps) compressed by the workflow's
+    Lloyd job (N_c = 4, partition start), its half-steps evaluated from 20 starts and the
+    chosen one exported as the workflow names it (vq8_map.json and .bin, the Lloyd manifest
+    beside them)."""
+    from vqmdp.experiments import scoring as es
+    from vqmdp.experiments import scoring_vi as vi
+    from vqmdp.experiments import scoring_vq as sv
+    from vqmdp.experiments import scoring_vq_eval as ev
+
+    d = tmp_path_factory.mktemp("scoring_vq8")
+    tables = d / "tables.zarr"
+    es.build_tables("coarse", tables, d / "t.csv", d / "s.csv", 4000, 2000, 0.01, 0, 100)
+    vi.value_iterate8(tables, d / "store", d / "vi8.json", {"test": 1}, stop_delta_steps=5.0)
+    manifest = d / "vq8_state_value_partition.json"
+    sv.compress8(d / "vi8.json", tables, d / "vq", manifest, n_codewords=4, start="partition",
+                 max_iterations=3, checkpoint_seconds=1e9)
+    ev.half_step_table(tables, d / "vi8.json", manifest, d / "half_steps.csv", 20, 0, 60)
+    info = ev.export_chosen(manifest, d / "half_steps.csv", d / "vq8_map.bin",
+                            d / "vq8_map.json")
+    return d, info
+
+
+def eq_6_21_actions(grid, omega, codebook, states):
+    """c[omega[nu], epsilon] with nu over (x1, x2, y1, y2) and epsilon over (theta1, theta2,
+    r, phi), from the state's eight interval indices (Eq. 6.20, 6.21)."""
+    from vqmdp.tasks import scoring as ts
+
+    nx, ny, nt, nr, nph = grid.shape5
+    x1, x2, y1, y2, t1, t2, r, phi = ts.unravel(grid, states).T
+    nu = ((x1 * nx + x2) * ny + y1) * ny + y2
+    eps = ((t1 * nt + t2) * nr + r) * nph + phi
+    return codebook[omega[nu], eps]
+
+
+def scoring_observations(grid, n, seed):
+    """Random observations (``export.random_observations``) and, on every axis, each edge
+    and its float32 neighbours below and above with the other coordinates mid-field."""
+    q = ex.scoring_quantiser(grid)
+    rows = [ex.random_observations(q, n, seed)]
+    middle = np.array([0.5 * (a.low + a.high) for a in q.observed_axes], dtype=np.float32)
+    for j, axis in enumerate(q.observed_axes):
+        e = axis.edges.astype(np.float32)
+        for v in np.concatenate([e, np.nextafter(e, np.float32(-np.inf)),
+                                 np.nextafter(e, np.float32(np.inf))]):
+            p = middle.copy()
+            p[j] = v
+            rows.append(p[None])
+    return np.concatenate(rows)
+
+
+def test_scoring_quantiser_is_the_simulators_8d_lookup():
+    """On float observations (random, and at every edge and its neighbours) the quantiser's
+    cells are ``continuous_index8``'s, for every grid; uniform x, y, theta are searched as
+    the simulator does: floor((x - low) * cells / span) puts some points just below an edge
+    in the upper cell."""
+    from vqmdp.tasks import scoring as ts
+
+    for name, grid in ts.GRIDS.items():
+        q = ex.scoring_quantiser(grid)
+        assert q.grid.shape == grid.shape8 and q.n_states == grid.n_states
+        points = scoring_observations(grid, 20_000, 5).astype(np.float64)
+        index, mirrored = q.index(points)
+        np.testing.assert_array_equal(index, ts.continuous_indices8(grid, points))
+        assert not mirrored.any() and (index >= 0).sum() > 1000
+        # observation order (x1, y1, theta1, x2, ...) against the map's (x1, x2, y1, ...)
+        cells = ts.unravel(grid, index[index >= 0])
+        inside = points[index >= 0]
+        ex_, ey = grid.edges5()[:2]
+        np.testing.assert_array_equal(cells[:, 0], np.searchsorted(ex_, inside[:, 0], "right") - 1)
+        np.testing.assert_array_equal(cells[:, 3], np.searchsorted(ey, inside[:, 4], "right") - 1)
+    # a float just below the edge x = 0: (x + 2100) * 14 / 4200 rounds up to 7, floor reads
+    # the upper cell; the search (and the simulator) the lower one, where x lies
+    x = ex.scoring_quantiser(ts.GRIDS["thesis"]).grid.axes[0]
+    below = np.array([np.nextafter(np.float32(0), np.float32(-1))], dtype=np.float64)
+    assert x.interval(below)[0] == 7 and x.interval(below, True)[0] == 6
+    assert ts.continuous_indices8(ts.GRIDS["thesis"], np.array([[*below, 0, 0, 0, 0, 0, 200,
+                                                                 0]]))[0] // 43_630_650 == 6
+
+
+@pytest.mark.parametrize("cc", sorted(COMPILERS))
+def test_scoring_vq8_map_reads_the_same_in_c(tmp_path, scoring_vq8, cc):
+    """Every state of the coarse grid: the C's action is the Lloyd run's stored half-step map
+    (omega and codebook, read by Eq. 6.21, not the packed bits the C was written from); on
+    random observations and at every edge the C's state is ``continuous_index8``'s and its
+    decision the map's action there."""
+    from vqmdp import store
+    from vqmdp.experiments import export_store as xs
+    from vqmdp.experiments import scoring_vq_eval as ev
+    from vqmdp.tasks import scoring as ts
+
+    d, info = scoring_vq8
+    grid = ts.GRIDS["coarse"]
+    out = xs.export_store(d / "vq8_map.json", tmp_path, "vq8")
+    assert out["data_bytes"] == info["size_bytes"] == -(-out["size_bits"] // 8)
+    assert out["size_bits"] == 324 * 2 + 225 * 4 * 7                # Eq. 6.22 on the coarse grid
+    assert out["limit_bits"] == 83_886_080 and out["n_actions"] == ts.N_JOINT
+    probe = ex.build_probe(out["source"], "vq8", compiler(cc), tmp_path)
+    arrays, _ = store.read_store(ev.path_of(d / "vq8_state_value_partition.json",
+                                            info["half_step"]))
+    every = np.arange(grid.n_states)
+    want = eq_6_21_actions(grid, arrays["omega"].astype(np.int64),
+                           arrays["codebook"].astype(np.int64), every)
+    assert len(np.unique(want)) > 4
+    np.testing.assert_array_equal(probe.action_range(0, grid.n_states + 1), np.append(want, -1))
+    np.testing.assert_array_equal(probe.actions(every[::-7]), want[::-7])
+    points = scoring_observations(grid, 20_000, 1)
+    s, mirrored, decided = probe.points(points)
+    sim = ts.continuous_indices8(grid, points.astype(np.float64))
+    np.testing.assert_array_equal(s, sim)
+    assert not mirrored.any() and (sim >= 0).sum() > 5000 and (sim < 0).sum() > 5000
+    np.testing.assert_array_equal(decided, np.where(sim >= 0, want[np.maximum(sim, 0)], -1))
+
+
+def test_cli_exports_and_checks_the_scoring_vq8_map(tmp_path, scoring_vq8, capsys):
+    """`vqmdp export vq8_map.json --check`: the sizes against the 10 MB limit, both compilers,
+    every state and random observations against the stored map and the simulator."""
+    from vqmdp.cli import main
+
+    d, info = scoring_vq8
+    out, report = tmp_path / "c", tmp_path / "check.json"
+    assert main(["export", str(d / "vq8_map.json"), "--out", str(out), "--prefix", "vq8",
+                 "--check", "--check-states", "all", "--check-points", "5000",
+                 "--report", str(report)]) == 0
+    printed = capsys.readouterr().out
+    assert f"data bytes: {info['size_bytes']:,} " in printed
+    assert "limit: 83,886,080 bit (10,485,760 bytes)" in printed and "check: ok" in printed
+    r = json.loads(report.read_text())
+    assert r["ok"] and r["states"] == "all" and r["n_states"] == 72_900
+    assert r["reference"].endswith(".zarr")                 # the Lloyd run's own store
+    for name in ("gcc", "tcc"):
+        c = r["compilers"][name]
+        if c["missing"]:
+            continue
+        assert c["states"] == 72_900 and c["action_mismatches"] == 0 and c["past_the_end"] == -1
+        assert c["points"] == 5000 and c["simulator_index_mismatches"] == 0
+    header = (out / "vq8.h").read_text()
+    assert "Robot2 is the robot that sees the ball" in header and "72900 states" in header
+    assert "Stay+KickForward" in header
+    # a random sample, each state at most once
+    assert main(["export", str(d / "vq8_map.json"), "--out", str(out), "--prefix", "vq8",
+                 "--check", "--check-states", "1000", "--check-points", "100",
+                 "--compilers", "gcc", "--report", str(report)]) == 0
+    r = json.loads(report.read_text())
+    assert r["states"] == 1000 and r["compilers"]["gcc"]["states"] == 1000
+
+
+def test_the_check_finds_a_wrong_byte_and_a_wrong_map(tmp_path, scoring_vq8):
+    """One byte of the map's data changed in the C fails the check; without the Lloyd
+    manifest the reference is the packed map itself; a .bin that is not the JSON's is
+    refused."""
+    import re
+    import shutil as sh
+
+    from vqmdp.experiments import export_store as xs
+
+    d, info = scoring_vq8
+    out = xs.export_store(d / "vq8_map.json", tmp_path, "vq8")
+    source = tmp_path / "vq8.c"
+    text = source.read_text()
+    m = re.search(r"vq8_data\[\d+\] = \{\n    (\d+)", text)
+    first = int(m.group(1))
+    source.write_text(text[:m.start(1)] + str(first ^ 0x80) + text[m.end(1):])
+    r = xs.check_export(d / "vq8_map.json", tmp_path, "vq8", states="all", n_points=200,
+                        compilers=["gcc"])
+    # the byte's first bit is omega[0]'s high bit: vector 0 reads codeword omega[0] ^ 2
+    vq = xs.load_map(d / "vq8_map.json")[0]
+    c0 = vq.omega[0]
+    differ = int((vq.codebook[c0] != vq.codebook[c0 ^ 2]).sum())
+    assert differ > 0 and not r["ok"]
+    assert r["compilers"]["gcc"]["action_mismatches"] == differ
+    assert all(m["at"] < 225 for m in r["compilers"]["gcc"]["first_action_mismatches"])
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    for name in ("vq8_map.json", "vq8_map.bin"):
+        sh.copy(d / name, alone / name)
+    xs.export_store(alone / "vq8_map.json", tmp_path / "c2", "vq8")
+    r = xs.check_export(alone / "vq8_map.json", tmp_path / "c2", "vq8", states=500,
+                        n_points=200, compilers=["gcc"])
+    assert r["ok"] and r["reference"] == str(alone / "vq8_map.json") and r["states"] == 500
+    data = (d / "vq8_map.bin").read_bytes()
+    (alone / "vq8_map.bin").write_bytes(bytes([data[0] ^ 0xFF]) + data[1:])
+    with pytest.raises(ValueError, match="SHA-256"):
+        xs.export_store(alone / "vq8_map.json", tmp_path / "c3", "vq8")
+    assert out["data_bytes"] == info["size_bytes"]
+
+
+def test_a_scoring_map_over_the_10_mb_limit_is_refused(tmp_path):
+    """Eq. 6.22 at N_c = 311 on the thesis grid is 83,902,959 bit > 83,886,080 (Sec. 6.5.1):
+    refused before anything is written."""
+    from vqmdp.experiments import scoring_vq as sv
+    from vqmdp.tasks import scoring as ts
+
+    grid = ts.GRIDS["thesis"]
+    blocking = sv.blocking8(grid)
+    vq = VQMap(np.zeros(blocking.n_vectors, dtype=np.int64),
+               np.zeros((311, blocking.n_elements), dtype=np.int64), blocking, ts.N_JOINT)
+    assert vq.size_bits == 15_876 * 9 + 38_475 * 311 * 7 > sv.MEMORY_LIMIT_BITS
+    with pytest.raises(ValueError, match="over the limit of 83,886,080 bit"):
+        ex.export_c(vq, ex.scoring_quantiser(grid), tmp_path / "c", "vq8",
+                    limit_bits=sv.MEMORY_LIMIT_BITS)
+    assert not (tmp_path / "c").exists()
+
+
+@pytest.mark.slow
+def test_a_thesis_size_scoring_map_compiles_and_reads_the_same_in_c(tmp_path):
+    """A random map of the thesis's size (N_c = 256, Eq. 6.23: 69,074,208 bit, 8,634,276
+    bytes) through gcc and tcc, checked on 10^6 random states and 10^5 observations."""
+    from vqmdp.experiments import scoring_vq as sv
+    from vqmdp.tasks import scoring as ts
+
+    grid = ts.GRIDS["thesis"]
+    blocking = sv.blocking8(grid)
+    rng = np.random.default_rng(0)
+    vq = VQMap(rng.integers(0, 256, blocking.n_vectors),
+               rng.integers(0, ts.N_JOINT, (256, blocking.n_elements)), blocking, ts.N_JOINT)
+    q = ex.scoring_quantiser(grid)
+    exp = ex.export_c(vq, q, tmp_path, "vq8", limit_bits=sv.MEMORY_LIMIT_BITS)
+    assert exp.size_bits == 69_074_208 and exp.data_bytes == 8_634_276
+    states = np.sort(rng.choice(grid.n_states, 1_000_000, replace=False))
+    report = ex.check_c(exp.source, "vq8", vq.lookup, q, states=states,
+                        points=scoring_observations(grid, 100_000, 2),
+                        simulator_index=lambda p: ts.continuous_indices8(grid, p),
+                        compilers=[compiler(cc) for cc in ("gcc", "tcc")])
+    for r in report.values():
+        assert r["ok"] and r["states"] == 1_000_000, r

@@ -124,12 +124,43 @@ def _export(args) -> int:
     print(f"map: {out['n_states']:,} states, {out['n_actions']} actions, {out['size_bits']:,} bit")
     print(f"data bytes: {out['data_bytes']:,} (the packed map, ceil(size_bits / 8)); quantiser "
           f"tables: {out['table_bytes']:,}")
+    if out["limit_bits"] is not None:
+        print(f"limit: {out['limit_bits']:,} bit ({out['limit_bits'] // 8:,} bytes) for the map;"
+              f" it takes {out['size_bits'] / out['limit_bits']:.1%}")
     if out["code_bytes"] is None:
         print("code bytes: not measured (needs gcc and size)")
     else:
         print(f"code bytes: {out['code_bytes']:,} (.text of gcc -std=c99 -Os -c, by size -A); "
               f".rodata {out['rodata_bytes']:,}")
-    return 0
+    if not args.check:
+        return 0
+    from pathlib import Path
+
+    from .experiments.export_store import check_export
+
+    states = args.check_states if args.check_states == "all" else int(args.check_states)
+    report = check_export(args.store, args.out, args.prefix, args.n_codewords, args.n_parts,
+                          states, args.check_points, args.seed, args.compilers.split(","))
+    n = report["states"] if report["states"] == "all" else f"{report['states']:,}"
+    print(f"check against {report['reference']}: {n} states, {report['points']:,} observations")
+    for name, r in report["compilers"].items():
+        if r["missing"]:
+            print(f"  {name}: not installed, not checked")
+            continue
+        line = (f"  {name}: compiled in {r['compile_seconds']:.1f} s; {r['states']:,} states, "
+                f"{r['action_mismatches']} actions differ; index past the map: "
+                f"{r['past_the_end']}")
+        if "points" in r:
+            line += (f"; {r['points']:,} observations ({r['points_inside']:,} inside), "
+                     f"{r['index_mismatches']} state indices and {r['decide_mismatches']} "
+                     f"decisions differ")
+        if "simulator_index_mismatches" in r:
+            line += f", {r['simulator_index_mismatches']} differ from the simulator's index"
+        print(line + f" ({r['check_seconds']:.1f} s)")
+    if args.report:
+        Path(args.report).write_text(json.dumps(report, indent=1))
+    print("check: " + ("ok" if report["ok"] else "FAILED"))
+    return 0 if report["ok"] else 1
 
 
 def _compress(args) -> int:
@@ -228,6 +259,16 @@ def main(argv=None) -> int:
     p.add_argument("--n-codewords", type=int, help="which map of a store of several N_c")
     p.add_argument("--n-parts", type=int, default=3,
                    help="partitions of the ball task's chosen map (ball.vq.n_parts)")
+    p.add_argument("--check", action="store_true",
+                   help="compile the C with each of --compilers and check it against the "
+                        "store's map and the quantiser; exit 1 on any difference")
+    p.add_argument("--check-states", default="1000000",
+                   help="random states checked (default 1,000,000), or 'all'")
+    p.add_argument("--check-points", type=int, default=100_000,
+                   help="random observations checked (default 100,000)")
+    p.add_argument("--compilers", default="gcc,tcc", help="comma-separated (default gcc,tcc)")
+    p.add_argument("--seed", type=int, default=0, help="of the check's random states and points")
+    p.add_argument("--report", help="write the check's report here (JSON)")
     p.set_defaults(func=_export)
     p = sub.add_parser("compress", help="the best map of every kind under a bit budget, or "
                                           "the smallest that meets a quality target")

@@ -27,6 +27,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -40,6 +41,7 @@ from .tasks import acrobot_grid as ag
 from .tasks import puddle
 from .tasks.acrobot import TORQUES
 from .tasks.ball import BallGrid
+from .tasks.scoring import ScoringGrid
 from .vq.blocking import Blocking, strides
 from .vq.multilayer import PlainTable, QuantisedTable, from_vqmap, to_bits
 from .vq.partition import PartitionedMap
@@ -56,16 +58,21 @@ ENDS = (OPEN, CLOSED, CLIP)
 
 @dataclass(frozen=True)
 class Quantiser:
-    """From a continuous observation (coordinates in ``grid``'s axis order) to a state index.
+    """From a continuous observation to a state index.
 
     ``ends`` is one of OPEN / CLOSED / CLIP per axis (ignored on periodic axes). With
     ``mirror_actions`` the map stores only the lower half of the first axis (which must have
     an even number of cells) and ``mirror_actions[a]`` is the action a means on the mirror side.
+    ``inputs[k]`` is the observation coordinate axis k reads (default: coordinates in
+    ``grid``'s axis order); with ``search`` every axis, a uniform one too, finds its cell by a
+    binary search over its edges (``Axis.interval(search=True)``).
     """
 
     grid: Grid
     ends: tuple[str, ...] = ()
     mirror_actions: tuple[int, ...] | None = None
+    inputs: tuple[int, ...] = ()
+    search: bool = False
 
     def __post_init__(self):
         ends = tuple(self.ends) or (OPEN,) * self.grid.ndim
@@ -73,6 +80,11 @@ class Quantiser:
             raise ValueError(f"ends must give one of {ENDS} for each of {self.grid.ndim} axes, "
                              f"got {self.ends}")
         object.__setattr__(self, "ends", ends)
+        inputs = tuple(int(k) for k in self.inputs) or tuple(range(self.grid.ndim))
+        if sorted(inputs) != list(range(self.grid.ndim)):
+            raise ValueError(f"inputs must order the {self.grid.ndim} observation coordinates, "
+                             f"got {self.inputs}")
+        object.__setattr__(self, "inputs", inputs)
         if self.mirror_actions is not None:
             if self.grid.shape[0] % 2:
                 raise ValueError(f"a mirrored grid needs an even first axis, got {self.grid.shape}")
@@ -87,18 +99,28 @@ class Quantiser:
     def n_states(self) -> int:
         return int(np.prod(self.stored_shape))
 
+    @property
+    def observed_axes(self) -> tuple[Axis, ...]:
+        """The axes in the observation's order: observation coordinate j is on axis
+        ``observed_axes[j]``."""
+        return tuple(self.grid.axes[self.inputs.index(j)] for j in range(self.grid.ndim))
+
+    def searched(self, axis: Axis) -> bool:
+        return self.search or not axis.is_uniform
+
     def index(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(stored state index, mirrored) of each point, -1 outside: what the C quantiser
         computes, by ``Grid``'s own interval rule."""
         points = np.asarray(points, dtype=np.float64)
         multi, outside = [], np.zeros(points.shape[:-1], dtype=bool)
         for k, (axis, end) in enumerate(zip(self.grid.axes, self.ends)):
+            x = points[..., self.inputs[k]]
             with np.errstate(invalid="ignore"):
-                idx = axis.interval(points[..., k])
-                wrapped = np.mod(points[..., k], 1.0) if axis.periodic else points[..., k]
+                idx = axis.interval(x, self.search)
+                wrapped = np.mod(x, 1.0) if axis.periodic else x
             outside |= np.isnan(wrapped)        # NaN, or an infinite angle
             if end == CLOSED and not axis.periodic:
-                idx = np.where(points[..., k] == axis.high, axis.size - 1, idx)
+                idx = np.where(x == axis.high, axis.size - 1, idx)
             if end == CLIP:
                 idx = np.clip(idx, 0, axis.size - 1)
             outside |= (idx < 0) | (idx >= axis.size)
@@ -136,6 +158,39 @@ def acrobot_quantiser(grid: ag.AcrobotGrid) -> Quantiser:
 def ball_quantiser(grid: BallGrid) -> Quantiser:
     """(x, y, theta, r, phi) in mm and deg: theta wraps, r's intervals are uneven (Eq. 6.2)."""
     return Quantiser(grid.grid)
+
+
+# the robots' order in a scoring observation (continuous_index8's arguments) against the
+# 8-D map's axis order x1, x2, y1, y2, theta1, theta2, r, phi (Eq. 6.20)
+SCORING_OBSERVATION = ("x1", "y1", "theta1", "x2", "y2", "theta2", "r", "phi")
+
+
+def scoring_quantiser(grid: ScoringGrid) -> Quantiser:
+    """The 8-D scoring map's cells (Sec. 6.4.6) of an observation (x1, y1, theta1, x2, y2,
+    theta2, r, phi) in mm and deg: Robot1's pose, Robot2's pose, the ball as Robot2 sees it,
+    in the order ``tasks.scoring.continuous_index8`` (the simulator's 8-D lookup) takes them,
+    and by its rule: a binary search over every axis's edges (``robocup.interval``), so a
+    point within rounding below an x, y or theta edge is in the lower cell as there, where
+    floor((x - low) * cells / span) would round up into the upper one (a float x in
+    [-2.3e-13, 0) on the thesis grid, for one).
+    The ends, each as the simulator has them:
+    - x, y: [-2100, 2100) x [-1350, 1350), open: a robot off the field (or on the line
+      x = 2100 or y = 1350) is outside, -1, where the simulator makes both robots stay;
+    - theta: any angle, wrapped by (theta + 180) mod 360 - 180 with the sign of 360 (Python's
+      and numpy's mod), as the simulator wraps it;
+    - r, phi: Table 6.10's [150, 3150) x [-95, 95), open: a ball Robot2 does not see is
+      outside, -1 (no robot is then Robot2).
+    One case differs, unreachable from float observations: a double angle within 3e-14 deg
+    below an odd multiple of 180 wraps to 180.0 by rounding; the simulator reads that as
+    outside, this quantiser (Grid's periodic rule) as the last theta cell. A NaN, or an
+    infinite angle, is outside here; the simulator never makes one."""
+    ex, ey, et, er, ep = grid.edges5()
+    axes = {"x1": Axis("x1", ex), "x2": Axis("x2", ex), "y1": Axis("y1", ey),
+            "y2": Axis("y2", ey), "theta1": Axis("theta1", et, True),
+            "theta2": Axis("theta2", et, True), "r": Axis("r", er), "phi": Axis("phi", ep)}
+    order = ("x1", "x2", "y1", "y2", "theta1", "theta2", "r", "phi")       # Eq. 6.20
+    return Quantiser(Grid(tuple(axes[a] for a in order)),
+                     inputs=tuple(SCORING_OBSERVATION.index(a) for a in order), search=True)
 
 
 # ----------------------------------------------------------------------------- the map's bits
@@ -309,13 +364,13 @@ def _quantiser_code(q: Quantiser, prefix: str) -> str:
     """The body of <prefix>_state_index: one block per axis, then the mirror and the index."""
     lines = ["    int32_t k[%d];" % q.grid.ndim, "    double u;", "    int32_t cell;",
              "    if (mirrored) *mirrored = 0;"]
-    tables = []
+    tables, edge_tables = [], {}          # one table for axes of the same edges (x1 and x2)
     for a, (axis, end) in enumerate(zip(q.grid.axes, q.ends)):
         low, high, n = axis.low, axis.high, axis.size
         lines.append(f"    /* {axis.name}: {n} cells on [{low:g}, {high:g}]"
                      f"{', periodic' if axis.periodic else ''}"
                      f"{'' if axis.is_uniform else ', uneven'} */")
-        lines.append(f"    u = (double)x[{a}];")
+        lines.append(f"    u = (double)x[{q.inputs[a]}];")
         if axis.periodic:   # low + numpy's mod(u - low, span): the result takes span's sign
             span = high - low
             lines += [f"    u = fmod({_minus('u', low)}, {_hex(span)});",
@@ -326,12 +381,16 @@ def _quantiser_code(q: Quantiser, prefix: str) -> str:
         lines += ["    if (u != u) return -1;   /* NaN (and an infinite angle): outside */",
                   f"    if (u < {_hex(low)}) cell = -1;",
                   f"    else if (u >= {_hex(high)}) cell = {n};"]
-        if axis.is_uniform:
+        if not q.searched(axis):
             scale = axis.size / (high - low)
             lines.append(f"    else cell = (int32_t)floor(({_minus('u', low)}) * {_hex(scale)});")
         else:
-            edges = f"{prefix}_edges{a}"
-            tables.append(_c_array(edges, "double", [_hex(e) for e in axis.edges], 4))
+            key = tuple(axis.edges.tolist())
+            if key not in edge_tables:
+                edge_tables[key] = f"{prefix}_edges{a}"
+                tables.append(_c_array(edge_tables[key], "double",
+                                       [_hex(e) for e in axis.edges], 4))
+            edges = edge_tables[key]
             lines += ["    else {   /* searchsorted(edges, u, 'right') - 1 */",
                       f"        int32_t lo = 0, hi = {axis.edges.size};",
                       "        while (lo < hi) {",
@@ -367,13 +426,20 @@ class Export:
     table_bytes: int            # the quantiser's edges tables and the mirror's action table
     n_states: int
     n_actions: int
+    limit_bits: int | None = None   # the robot's memory for the map, when the task has one
 
 
 def export_c(samap, quantiser: Quantiser, out_dir, prefix: str = "vqmap",
-             description: str = "", action_names=None) -> Export:
-    """Write ``<prefix>.h`` and ``<prefix>.c`` for a map and its observation grid."""
+             description: str = "", action_names=None, limit_bits: int | None = None) -> Export:
+    """Write ``<prefix>.h`` and ``<prefix>.c`` for a map and its observation grid. A map of
+    more than ``limit_bits`` (Eq. 3.18's size, the memory limit of Sec. 6.5.1) is refused
+    before anything is written."""
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", prefix):
         raise ValueError(f"prefix {prefix!r} is not a C identifier")
+    if limit_bits is not None and int(samap.size_bits) > limit_bits:
+        raise ValueError(f"the map has {int(samap.size_bits):,} bit "
+                         f"({-(-int(samap.size_bits) // 8):,} bytes), over the limit of "
+                         f"{limit_bits:,} bit ({limit_bits // 8:,} bytes)")
     node = as_table(samap)
     n_states = int(node.n_states) if isinstance(node, PartitionedMap) else int(np.prod(node.shape))
     if n_states != quantiser.n_states:
@@ -392,22 +458,29 @@ def export_c(samap, quantiser: Quantiser, out_dir, prefix: str = "vqmap",
     root = writer.emit(node)
     tables, quantise = _quantiser_code(quantiser, prefix)
     mirror = ""
-    table_bytes = sum(8 * a.edges.size for a in quantiser.grid.axes if not a.is_uniform)
+    searched = {tuple(a.edges.tolist()) for a in quantiser.grid.axes if quantiser.searched(a)}
+    table_bytes = 8 * sum(len(e) for e in searched)     # the distinct edges tables
     if quantiser.mirror_actions is not None:
         mirror = _c_array(f"{prefix}_mirror_action", "uint8_t", quantiser.mirror_actions)
         table_bytes += len(quantiser.mirror_actions)
     P = prefix.upper()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    axes = ", ".join(f"{a.name} ({a.size})" for a in quantiser.grid.axes)
+    axes = ", ".join(f"{a.name} ({a.size})" for a in quantiser.observed_axes)
+    order = ""
+    if quantiser.inputs != tuple(range(quantiser.grid.ndim)):
+        order = (f" * state index: over {', '.join(quantiser.grid.names)}, the last "
+                 f"fastest.\n")
+    description = description.replace("\n", "\n * ")
     names = ""
     if action_names is not None:
         names = "".join(f" *   {k}: {nm}\n" for k, nm in enumerate(action_names))
         names = " * actions:\n" + names
     header = (
         f"/* {prefix}.h -- a state-action map exported by vqmdp. {description}\n"
-        f" * {n_states} states, {n_actions} actions, {size_bits} bit of data.\n"
-        f" * observation x[]: {axes}, in this order.\n{names} */\n"
+        f" * {n_states} states, {n_actions} actions, {size_bits} bit of data"
+        f"{'' if limit_bits is None else f' (the limit: {limit_bits} bit)'}.\n"
+        f" * observation x[]: {axes}, in this order.\n{order}{names} */\n"
         f"#ifndef {P}_H\n#define {P}_H\n\n#include <stdint.h>\n\n"
         f"#define {P}_N_STATES {n_states}u\n#define {P}_N_ACTIONS {n_actions}\n"
         f"#define {P}_N_DIMS {quantiser.grid.ndim}\n#define {P}_SIZE_BITS {size_bits}u\n"
@@ -449,7 +522,7 @@ def export_c(samap, quantiser: Quantiser, out_dir, prefix: str = "vqmap",
     (out_dir / f"{prefix}.h").write_text(header)
     (out_dir / f"{prefix}.c").write_text(source)
     return Export(out_dir / f"{prefix}.h", out_dir / f"{prefix}.c", prefix, size_bits,
-                  int(data.size), int(table_bytes), n_states, n_actions)
+                  int(data.size), int(table_bytes), n_states, n_actions, limit_bits)
 
 
 def object_sizes(source, compiler: str = "gcc", flags=("-std=c99", "-Os")) -> dict | None:
@@ -471,3 +544,201 @@ def object_sizes(source, compiler: str = "gcc", flags=("-std=c99", "-Os")) -> di
             sections[parts[0]] = int(parts[1])
     return {"code_bytes": sum(v for k, v in sections.items() if k.startswith(".text")),
             "rodata_bytes": sum(v for k, v in sections.items() if k.startswith(".rodata"))}
+
+
+# ----------------------------------------------------------------------------- checking the C
+# the compilers a check builds with: gcc as a robot's toolchain would, tcc as a second,
+# unrelated front end; a warning fails the check as an error does
+COMPILERS = {"gcc": ("gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic"),
+             "tcc": ("tcc", "-Wall")}
+
+# a driver reading binary rows on stdin: "states" uint32 indices -> int32 actions; "range lo
+# hi" -> the int32 actions of lo..hi-1 (no input); "points" float rows -> int32 (state index,
+# mirrored, decided action) per row
+PROBE = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "{p}.h"
+#define CHUNK 4096
+int main(int argc, char **argv)
+{{
+    static uint32_t s[CHUNK];
+    static int32_t out[3 * CHUNK];
+    static float x[CHUNK * {P}_N_DIMS];
+    size_t n, k;
+    if (argc == 2 && strcmp(argv[1], "states") == 0) {{
+        while ((n = fread(s, sizeof s[0], CHUNK, stdin)) > 0) {{
+            for (k = 0; k < n; k++) out[k] = (int32_t){p}_action(s[k]);
+            if (fwrite(out, sizeof out[0], n, stdout) != n) return 1;
+        }}
+        return 0;
+    }}
+    if (argc == 4 && strcmp(argv[1], "range") == 0) {{
+        uint32_t i = (uint32_t)strtoul(argv[2], NULL, 10), hi = (uint32_t)strtoul(argv[3], NULL, 10);
+        while (i < hi) {{
+            for (n = 0; n < CHUNK && i < hi; n++, i++) out[n] = (int32_t){p}_action(i);
+            if (fwrite(out, sizeof out[0], n, stdout) != n) return 1;
+        }}
+        return 0;
+    }}
+    if (argc == 2 && strcmp(argv[1], "points") == 0) {{
+        while ((n = fread(x, sizeof x[0] * {P}_N_DIMS, CHUNK, stdin)) > 0) {{
+            for (k = 0; k < n; k++) {{
+                int mirrored = 0;
+                out[3 * k] = {p}_state_index(&x[k * {P}_N_DIMS], &mirrored);
+                out[3 * k + 1] = mirrored;
+                out[3 * k + 2] = {p}_decide(&x[k * {P}_N_DIMS]);
+            }}
+            if (fwrite(out, sizeof out[0], 3 * n, stdout) != 3 * n) return 1;
+        }}
+        return 0;
+    }}
+    fprintf(stderr, "usage: %s states | range LO HI | points\n", argv[0]);
+    return 2;
+}}
+"""
+
+
+class CompileError(RuntimeError):
+    """The exported C did not compile cleanly (an error or a warning)."""
+
+
+@dataclass(frozen=True)
+class Probe:
+    """An exported map compiled with its driver (``PROBE``): runs the C on arrays."""
+
+    binary: Path
+    compiler: str
+
+    def _run(self, args, data: bytes = b"") -> bytes:
+        return subprocess.run([str(self.binary), *args], input=data, capture_output=True,
+                              check=True).stdout
+
+    def actions(self, states) -> np.ndarray:
+        """<prefix>_action of each uint32 state index."""
+        states = np.ascontiguousarray(states, dtype=np.uint32)
+        return np.frombuffer(self._run(["states"], states.tobytes()), dtype=np.int32)
+
+    def action_range(self, low: int, high: int) -> np.ndarray:
+        """<prefix>_action of the indices low .. high - 1."""
+        return np.frombuffer(self._run(["range", str(int(low)), str(int(high))]),
+                             dtype=np.int32)
+
+    def points(self, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(state index, mirrored, decided action) of float observations, one per row."""
+        points = np.ascontiguousarray(points, dtype=np.float32)
+        out = np.frombuffer(self._run(["points"], points.tobytes()), dtype=np.int32)
+        out = out.reshape(-1, 3)
+        return out[:, 0].astype(np.int64), out[:, 1].astype(bool), out[:, 2].astype(np.int64)
+
+
+def build_probe(source, prefix: str, compiler, work_dir) -> Probe:
+    """Compile ``source`` (with its header beside it) and the driver into ``work_dir``;
+    ``compiler`` is a name of ``COMPILERS`` or a command line. CompileError on an error or
+    any warning."""
+    command = list(COMPILERS[compiler] if isinstance(compiler, str) else compiler)
+    source, work_dir = Path(source), Path(work_dir)
+    work_dir.mkdir(parents=True, exist_ok=True)
+    driver = work_dir / f"{prefix}_probe.c"
+    driver.write_text(PROBE.format(p=prefix, P=prefix.upper()))
+    binary = work_dir / f"{prefix}_probe_{Path(command[0]).name}"
+    done = subprocess.run([*command, "-I", str(source.parent), str(driver), str(source), "-o",
+                           str(binary), "-lm"], capture_output=True, text=True)
+    if done.returncode != 0 or done.stderr.strip():
+        raise CompileError(f"{' '.join(command)} on {source}: exit {done.returncode}\n"
+                           f"{done.stderr.strip()}")
+    return Probe(binary, Path(command[0]).name)
+
+
+def random_observations(quantiser: Quantiser, n: int, seed: int = 0) -> np.ndarray:
+    """(n, ndim) float32 observations, in the observation's order: each coordinate uniform
+    over its axis and 10 % beyond (several turns on a periodic axis), every edge of every
+    axis itself among them."""
+    rng = np.random.default_rng(seed)
+    cols = []
+    for axis in quantiser.observed_axes:
+        span = axis.high - axis.low
+        margin = 2 * span if axis.periodic else 0.1 * span
+        c = rng.uniform(axis.low - margin, axis.high + margin, n)
+        c[: axis.edges.size] = axis.edges[:n]
+        cols.append(rng.permutation(c))
+    return np.stack(cols, axis=1).astype(np.float32)
+
+
+def _first_differences(got, want, where, limit: int = 5) -> list:
+    bad = np.flatnonzero(np.asarray(got) != np.asarray(want))[:limit]
+    return [{"at": int(where[k]), "c": int(got[k]), "python": int(want[k])} for k in bad]
+
+
+def check_c(source, prefix: str, lookup, quantiser: Quantiser, *, states="all",
+            points=None, simulator_index=None, compilers=("gcc", "tcc"), work_dir=None,
+            chunk: int = 1 << 22) -> dict:
+    """The exported C against Python, under each compiler: ``<prefix>_action`` of ``states``
+    ("all" or an array of indices) against ``lookup(states)`` (the map as Python reads it,
+    chunk by chunk), and of the index past the map (-1); for float ``points`` (rows in the
+    observation's order) ``<prefix>_state_index`` and the mirror flag against
+    ``Quantiser.index`` and, when given, the index ``simulator_index(points)`` (a task's own
+    lookup, -1 outside), and ``<prefix>_decide`` against ``lookup`` at Python's index (the
+    action mirrored back, -1 outside). A compiler that is not installed is reported
+    ``missing``. Returns {compiler: counts, mismatches and their first few cases}."""
+    n_states = quantiser.n_states
+    report = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for cc in compilers:
+            command = COMPILERS[cc] if isinstance(cc, str) else tuple(cc)
+            name = Path(command[0]).name
+            if shutil.which(command[0]) is None:
+                report[name] = {"missing": True}
+                continue
+            t0 = time.perf_counter()
+            probe = build_probe(source, prefix, command, Path(work_dir or tmp) / name)
+            compile_s = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            r = {"missing": False, "compile_seconds": round(compile_s, 2), "states": 0,
+                 "action_mismatches": 0, "first_action_mismatches": []}
+            every = isinstance(states, str)
+            if every and states != "all":
+                raise ValueError(f"states must be 'all' or an array of indices, got {states!r}")
+            total = n_states if every else len(states)
+            for lo in range(0, total, chunk):
+                hi = min(total, lo + chunk)
+                idx = np.arange(lo, hi, dtype=np.int64) if every else \
+                    np.asarray(states[lo:hi], dtype=np.int64)
+                got = probe.action_range(lo, hi) if every else probe.actions(idx)
+                want = np.asarray(lookup(idx), dtype=np.int64)
+                bad = got != want
+                r["states"] += int(idx.size)
+                r["action_mismatches"] += int(bad.sum())
+                if bad.any() and len(r["first_action_mismatches"]) < 5:
+                    r["first_action_mismatches"] += _first_differences(got, want, idx)
+            r["past_the_end"] = int(probe.actions([n_states])[0])
+            if points is not None:
+                pts = np.ascontiguousarray(points, dtype=np.float32)
+                s, mirrored, decided = probe.points(pts)
+                index, mirror = quantiser.index(pts.astype(np.float64))
+                inside = index >= 0
+                want = np.full(index.shape, -1, dtype=np.int64)
+                if inside.any():
+                    a = np.asarray(lookup(index[inside]), dtype=np.int64)
+                    if quantiser.mirror_actions is not None:
+                        a = np.where(mirror[inside], np.asarray(quantiser.mirror_actions)[a], a)
+                    want[inside] = a
+                rows = np.arange(len(pts))
+                r.update({"points": len(pts), "points_inside": int(inside.sum()),
+                          "index_mismatches": int((s != index).sum())
+                          + int((mirrored != mirror).sum()),
+                          "decide_mismatches": int((decided != want).sum()),
+                          "first_index_mismatches": _first_differences(s, index, rows),
+                          "first_decide_mismatches": _first_differences(decided, want, rows)})
+                if simulator_index is not None:
+                    sim = np.asarray(simulator_index(pts.astype(np.float64)), dtype=np.int64)
+                    r["simulator_index_mismatches"] = int((s != sim).sum())
+                    r["first_simulator_index_mismatches"] = _first_differences(s, sim, rows)
+            r["check_seconds"] = round(time.perf_counter() - t0, 2)
+            r["ok"] = (r["action_mismatches"] == 0 and r["past_the_end"] == -1
+                       and r.get("index_mismatches", 0) == 0
+                       and r.get("decide_mismatches", 0) == 0
+                       and r.get("simulator_index_mismatches", 0) == 0)
+            report[name] = r
+    return report

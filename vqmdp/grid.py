@@ -52,17 +52,19 @@ class Axis:
         w = self.widths
         return bool(np.allclose(w, w[0], rtol=1e-12, atol=0.0))
 
-    def interval(self, x) -> np.ndarray:
+    def interval(self, x, search: bool = False) -> np.ndarray:
         """Interval index of each coordinate; -1 / size for points below / above the axis.
 
         Periodic axes wrap first. Uniform axes use floor((x - low) / width) as the thesis's
-        formulas do (Eq. 2.15); uneven ones a binary search.
+        formulas do (Eq. 2.15); uneven ones, and every axis with ``search``, a binary search
+        over the edges (the RoboCup simulators' ``interval``: the two rules differ within
+        rounding below an edge, where floor(...) can round up into the upper cell).
         """
         x = np.asarray(x, dtype=np.float64)
         if self.periodic:
             span = self.high - self.low
             x = self.low + np.mod(x - self.low, span)
-        if self.is_uniform:
+        if self.is_uniform and not search:
             # floor((x - low) * cells / span): exactly floor(x sqrt N) of Eq. 2.15 on (0, 1)
             idx = np.floor((x - self.low) * (self.size / (self.high - self.low))).astype(np.int64)
         else:

@@ -266,6 +266,22 @@ def continuous_index8(ex, ey, et, er, ep, x1, y1, t1, x2, y2, t2, r, phi):
 
 
 @numba.njit(cache=True)
+def _continuous_indices8(ex, ey, et, er, ep, rows, out):
+    for n in range(rows.shape[0]):
+        v = rows[n]
+        out[n] = continuous_index8(ex, ey, et, er, ep, v[0], v[1], v[2], v[3], v[4], v[5],
+                                   v[6], v[7])
+
+
+def continuous_indices8(grid: ScoringGrid, rows) -> np.ndarray:
+    """``continuous_index8`` of each row (x1, y1, theta1, x2, y2, theta2, r, phi)."""
+    rows = np.ascontiguousarray(rows, dtype=np.float64).reshape(-1, 8)
+    out = np.empty(rows.shape[0], dtype=np.int64)
+    _continuous_indices8(*grid.edges5(), rows, out)
+    return out
+
+
+@numba.njit(cache=True)
 def continuous_index5(ex, ey, et, er, ep, x, y, t, r, phi):
     """The 5-D state (x2, y2, theta2, r, phi); -1 outside the grid."""
     ix, iy, ir, ip = interval(ex, x), interval(ey, y), interval(er, r), interval(ep, phi)
