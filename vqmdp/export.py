@@ -13,13 +13,19 @@ kappa and iota are integer code with the grid's constants folded in, as Sec. 3.3
     int <prefix>_decide(const float *x)          the action to take at x (mirror undone)
 
 The quantiser repeats ``Grid.index`` (and its ``clip``) in double precision on the float
-observation: uniform axes by floor((x - low) * cells / span), uneven ones by a binary search
-over a static edges table, periodic axes wrapped as numpy's ``mod`` does. A NaN coordinate, or
+observation: uniform axes by floor((x - low) * cells / span), uneven ones (and every axis of
+a ``search`` quantiser, the scoring map's, as its simulator reads cells) by a binary search
+over a static edges table, periodic axes wrapped as numpy's ``mod`` does; the observation's
+coordinates may come in another order than the grid's axes (``inputs``). A NaN coordinate, or
 an infinite angle, is outside (-1) whatever the axis's ends. Constants are written as C99
 hexadecimal floats, so both sides compute with the same doubles. A mirror
 (the Acrobot map, Sec. 5.3.1) stores only the cells whose first axis is in its lower half; a
 cell in the upper half is read as its mirror cell (every axis index k -> n_k - 1 - k) with the
 action mapped back through ``mirror_actions`` -- what ``acrobot_grid.torque_index`` does.
+
+``check_c`` compiles the written files with a driver (``build_probe``) under gcc and tcc and
+compares every state's action (or a sample's) and random observations' cells and decisions
+with Python's map and quantiser, a million states in about a second of C.
 """
 from __future__ import annotations
 
@@ -676,14 +682,18 @@ def check_c(source, prefix: str, lookup, quantiser: Quantiser, *, states="all",
             chunk: int = 1 << 22) -> dict:
     """The exported C against Python, under each compiler: ``<prefix>_action`` of ``states``
     ("all" or an array of indices) against ``lookup(states)`` (the map as Python reads it,
-    chunk by chunk), and of the index past the map (-1); for float ``points`` (rows in the
-    observation's order) ``<prefix>_state_index`` and the mirror flag against
-    ``Quantiser.index`` and, when given, the index ``simulator_index(points)`` (a task's own
-    lookup, -1 outside), and ``<prefix>_decide`` against ``lookup`` at Python's index (the
-    action mirrored back, -1 outside). A compiler that is not installed is reported
-    ``missing``. Returns {compiler: counts, mismatches and their first few cases}."""
+    chunk by chunk, once for all compilers), and of the index past the map (-1); for float
+    ``points`` (rows in the observation's order) ``<prefix>_state_index`` and the mirror flag
+    against ``Quantiser.index`` and, when given, the index ``simulator_index(points)`` (a
+    task's own lookup, -1 outside), and ``<prefix>_decide`` against ``lookup`` at Python's
+    index (the action mirrored back, -1 outside). A compiler that is not installed is
+    reported ``missing``. Returns {compiler: counts, mismatches and their first few cases}."""
+    every = isinstance(states, str)
+    if every and states != "all":
+        raise ValueError(f"states must be 'all' or an array of indices, got {states!r}")
     n_states = quantiser.n_states
-    report = {}
+    total = n_states if every else len(states)
+    report, probes = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
         for cc in compilers:
             command = COMPILERS[cc] if isinstance(cc, str) else tuple(cc)
@@ -692,53 +702,58 @@ def check_c(source, prefix: str, lookup, quantiser: Quantiser, *, states="all",
                 report[name] = {"missing": True}
                 continue
             t0 = time.perf_counter()
-            probe = build_probe(source, prefix, command, Path(work_dir or tmp) / name)
-            compile_s = time.perf_counter() - t0
+            probes[name] = build_probe(source, prefix, command, Path(work_dir or tmp) / name)
+            report[name] = {"missing": False, "compile_seconds": round(time.perf_counter() - t0, 2),
+                            "states": 0, "action_mismatches": 0, "first_action_mismatches": [],
+                            "check_seconds": 0.0}
+        python_s = 0.0
+        for lo in range(0, total, chunk):
+            hi = min(total, lo + chunk)
+            idx = np.arange(lo, hi, dtype=np.int64) if every else \
+                np.asarray(states[lo:hi], dtype=np.int64)
             t0 = time.perf_counter()
-            r = {"missing": False, "compile_seconds": round(compile_s, 2), "states": 0,
-                 "action_mismatches": 0, "first_action_mismatches": []}
-            every = isinstance(states, str)
-            if every and states != "all":
-                raise ValueError(f"states must be 'all' or an array of indices, got {states!r}")
-            total = n_states if every else len(states)
-            for lo in range(0, total, chunk):
-                hi = min(total, lo + chunk)
-                idx = np.arange(lo, hi, dtype=np.int64) if every else \
-                    np.asarray(states[lo:hi], dtype=np.int64)
+            want = np.asarray(lookup(idx), dtype=np.int64)
+            python_s += time.perf_counter() - t0
+            for name, probe in probes.items():
+                r, t0 = report[name], time.perf_counter()
                 got = probe.action_range(lo, hi) if every else probe.actions(idx)
-                want = np.asarray(lookup(idx), dtype=np.int64)
                 bad = got != want
                 r["states"] += int(idx.size)
                 r["action_mismatches"] += int(bad.sum())
                 if bad.any() and len(r["first_action_mismatches"]) < 5:
                     r["first_action_mismatches"] += _first_differences(got, want, idx)
+                r["check_seconds"] += time.perf_counter() - t0
+        if points is not None:
+            pts = np.ascontiguousarray(points, dtype=np.float32)
+            index, mirror = quantiser.index(pts.astype(np.float64))
+            inside = index >= 0
+            decide = np.full(index.shape, -1, dtype=np.int64)
+            if inside.any():
+                a = np.asarray(lookup(index[inside]), dtype=np.int64)
+                if quantiser.mirror_actions is not None:
+                    a = np.where(mirror[inside], np.asarray(quantiser.mirror_actions)[a], a)
+                decide[inside] = a
+            sim = None if simulator_index is None else \
+                np.asarray(simulator_index(pts.astype(np.float64)), dtype=np.int64)
+            rows = np.arange(len(pts))
+        for name, probe in probes.items():
+            r, t0 = report[name], time.perf_counter()
             r["past_the_end"] = int(probe.actions([n_states])[0])
             if points is not None:
-                pts = np.ascontiguousarray(points, dtype=np.float32)
                 s, mirrored, decided = probe.points(pts)
-                index, mirror = quantiser.index(pts.astype(np.float64))
-                inside = index >= 0
-                want = np.full(index.shape, -1, dtype=np.int64)
-                if inside.any():
-                    a = np.asarray(lookup(index[inside]), dtype=np.int64)
-                    if quantiser.mirror_actions is not None:
-                        a = np.where(mirror[inside], np.asarray(quantiser.mirror_actions)[a], a)
-                    want[inside] = a
-                rows = np.arange(len(pts))
                 r.update({"points": len(pts), "points_inside": int(inside.sum()),
                           "index_mismatches": int((s != index).sum())
                           + int((mirrored != mirror).sum()),
-                          "decide_mismatches": int((decided != want).sum()),
+                          "decide_mismatches": int((decided != decide).sum()),
                           "first_index_mismatches": _first_differences(s, index, rows),
-                          "first_decide_mismatches": _first_differences(decided, want, rows)})
-                if simulator_index is not None:
-                    sim = np.asarray(simulator_index(pts.astype(np.float64)), dtype=np.int64)
+                          "first_decide_mismatches": _first_differences(decided, decide, rows)})
+                if sim is not None:
                     r["simulator_index_mismatches"] = int((s != sim).sum())
                     r["first_simulator_index_mismatches"] = _first_differences(s, sim, rows)
-            r["check_seconds"] = round(time.perf_counter() - t0, 2)
+            r["check_seconds"] = round(r["check_seconds"] + time.perf_counter() - t0, 2)
+            r["python_seconds"] = round(python_s, 2)
             r["ok"] = (r["action_mismatches"] == 0 and r["past_the_end"] == -1
                        and r.get("index_mismatches", 0) == 0
                        and r.get("decide_mismatches", 0) == 0
                        and r.get("simulator_index_mismatches", 0) == 0)
-            report[name] = r
     return report

@@ -277,3 +277,22 @@ def check_export(path, out_dir, prefix: str = "vqmap", n_codewords=None, n_parts
             "points": int(n_points), "seed": seed, "compilers": by_compiler,
             "ok": bool(present) and all(r["ok"] for r in present)}
 
+
+
+def export_and_check(path, out_dir, report_path, prefix: str = "vqmap", states="all",
+                     n_points: int = CHECK_POINTS, seed: int = 0,
+                     compilers=("gcc", "tcc")) -> dict:
+    """The workflow's job: ``export_store`` into ``out_dir``, then ``check_export`` (every
+    state by default); both reports in one JSON file. Raises when the check fails, after
+    writing the report."""
+    exported = export_store(path, out_dir, prefix)
+    check = check_export(path, out_dir, prefix, states=states, n_points=n_points, seed=seed,
+                         compilers=compilers)
+    limit = exported["limit_bits"]
+    report = {"export": {**exported, "fits_limit": None if limit is None
+                         else exported["size_bits"] <= limit}, "check": check}
+    Path(report_path).write_text(json.dumps(store.jsonable(report), indent=1))
+    if not check["ok"]:
+        raise RuntimeError(f"the C export of {path} differs from the map or did not compile "
+                           f"under any of {list(compilers)}: see {report_path}")
+    return report

@@ -80,10 +80,14 @@ class VQMap:
 
     def lookup(self, i):
         """Fig. 3.6 lines 6-9 for state index (or indices) i."""
-        i_nu = self.blocking.nu(i)
-        i_nu_omega = self.omega[i_nu]
-        i_eps = self.blocking.epsilon(i)
-        return self.codebook[i_nu_omega, i_eps]
+        if self.blocking.contiguous:    # nu(i), epsilon(i) = divmod(i, N_eps) (Eq. 6.21)
+            i = np.asarray(i, dtype=np.int64)
+            if np.any(i < 0) or np.any(i >= self.n_states):
+                raise ValueError(f"state index outside 0..{self.n_states - 1}")
+            i_nu, i_eps = np.divmod(i, self.blocking.n_elements)
+        else:
+            i_nu, i_eps = self.blocking.nu(i), self.blocking.epsilon(i)
+        return self.codebook[self.omega[i_nu], i_eps]
 
     def to_policy(self) -> np.ndarray:
         """The action of every state (the map pi' that the VQ map stands for)."""

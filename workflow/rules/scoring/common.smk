@@ -49,7 +49,8 @@ if SCORING:
     SCORING_VQ8_TARGETS = [f"{SCORING_DIR}/{name}" for name in
                            ["vq8_sizes.csv", "fig6_30.csv", "fig6_30.png", "table6_17.csv",
                             "fig7_5.csv", "fig7_5.png", "table7_6.csv", "fig6_31.png",
-                            "fig6_32.png", "fig6_33.png", "vq8_map.bin", "vq8_map.json"]]
+                            "fig6_32.png", "fig6_33.png", "vq8_map.bin", "vq8_map.json",
+                            "vq8_c_check.json"]]
     # Table 6.14's 8-D row needs the 8-D map: only when the config says it is to be made
     SCORING_VI8_INPUT = ({"vi8": f"{SCORING_DIR}/vi8.json"} if SCORING["vi8"]["in_tables"]
                          else {})

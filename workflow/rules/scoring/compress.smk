@@ -192,3 +192,32 @@ if SCORING:
             benchfile("scoring/vq8_export")
         script:
             "../../scripts/scoring_vq8_export.py"
+
+    # the same map as C99 for a robot (vqmdp export: the packed map, Eq. 6.21's lookup, the
+    # quantiser of continuous_index8), compiled by gcc and tcc and checked against the Lloyd
+    # run's stored map on every state and against the simulator's index on random
+    # observations; refused above the 10 MB of Sec. 6.5.1
+    rule scoring_vq8_c:
+        input:
+            json=f"{SCORING_DIR}/vq8_map.json",
+            bin=f"{SCORING_DIR}/vq8_map.bin",
+            vq8=f"{SCORING_DIR}/vq8_state_value_{VQ8['start']}.json",
+        output:
+            header=f"{SCORING_DIR}/vq8_c/vq8.h",
+            source=f"{SCORING_DIR}/vq8_c/vq8.c",
+            check=reported(f"{SCORING_DIR}/vq8_c_check.json", "6.5-6.6 Compression of the 8-D map"),
+        params:
+            n_points=100_000,
+            code=code_hash("vqmdp.experiments.export_store"),
+        threads: 1
+        resources:
+            # gcc on the thesis grid's 8.6 MB array: 1.1 GB resident, 36-43 s; the check
+            # reads every state, 4 M at a time, in C and in Python (about 5 min)
+            mem_mb=mem_mb(1.2e9 * SCORING_SHARE + 3e8),
+            runtime=runtime(600 * SCORING_SHARE),
+        log:
+            logfile("scoring/vq8_c"),
+        benchmark:
+            benchfile("scoring/vq8_c")
+        script:
+            "../../scripts/scoring_vq8_c.py"
