@@ -211,8 +211,8 @@ if SCORING:
             code=code_hash("vqmdp.experiments.export_store"),
         threads: 1
         resources:
-            # gcc on the thesis grid's 8.6 MB array: 1.1 GB resident, 36-43 s; the check
-            # reads every state, 4 M at a time, in C and in Python (about 5 min)
+            # gcc on the thesis grid's 8.6 MB array: 1.1 GB resident; the check reads every
+            # state, 4 M at a time, in C and in Python: 7 min at load 11 (measured_peaks.tsv)
             mem_mb=mem_mb(1.2e9 * SCORING_SHARE + 3e8),
             runtime=runtime(600 * SCORING_SHARE),
         log:
