@@ -495,6 +495,7 @@ def test_cli_exports_and_checks_the_scoring_vq8_map(tmp_path, scoring_vq8, capsy
     every state and random observations against the stored map and the simulator."""
     from vqmdp.cli import main
 
+    compiler("gcc")
     d, info = scoring_vq8
     out, report = tmp_path / "c", tmp_path / "check.json"
     assert main(["export", str(d / "vq8_map.json"), "--out", str(out), "--prefix", "vq8",
@@ -532,6 +533,7 @@ def test_the_check_finds_a_wrong_byte_and_a_wrong_map(tmp_path, scoring_vq8):
 
     from vqmdp.experiments import export_store as xs
 
+    compiler("gcc")
     d, info = scoring_vq8
     out = xs.export_store(d / "vq8_map.json", tmp_path, "vq8")
     source = tmp_path / "vq8.c"
