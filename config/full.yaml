@@ -34,6 +34,7 @@ puddle:
     distortions: [state_value, difference_count, control_input]
     other_measures_starts_per_axis: null   # every measure's maps from 10^6 starts, as the thesis
     n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
+    pilot: null                    # every VQ map from all its starts, broken or not, as the thesis
     lloyd_max_iterations: 1000
     checkpoint_every_seconds: 60
     vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)

@@ -16,6 +16,7 @@ puddle:
     blockings: [[0, 1]]
     distortions: [state_value, difference_count, control_input]
     n_codewords: [1, 2, 3, 4, 8]
+    pilot: {stride: 4, max_capped_share: 0.01}
     lloyd_max_iterations: 20
     checkpoint_every_seconds: 60
     vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)

@@ -50,15 +50,19 @@ def test_shipped_configs_pass():
 
 def test_only_fig7_1s_other_measures_run_from_fewer_starts(full):
     # the default: Fig. 7.1's difference-count and control-input maps from 250^2 starts, every
-    # state-value map (Fig. 3.10, 3.11, Table 3.1) from the thesis's 10^6; full.yaml: all 10^6
+    # state-value map (Fig. 3.10, 3.11, Table 3.1) from the thesis's 10^6, a broken map from
+    # its pilot (every 4th start per axis); full.yaml: all 10^6, no pilot
     puddle = full["puddle"]
-    assert puddle_vq_evaluation(puddle, "state_value") == puddle["evaluation"]
+    pilot = {"stride": 4, "max_capped_share": 0.01}
+    assert puddle_vq_evaluation(puddle, "state_value") == {**puddle["evaluation"], "pilot": pilot}
     for measure in ("difference_count", "control_input"):
         assert puddle_vq_evaluation(puddle, measure) == {**puddle["evaluation"],
-                                                         "starts_per_axis": 250}
+                                                         "starts_per_axis": 250, "pilot": pilot}
     thesis = load_config(ROOT / "config" / "full.yaml")["puddle"]
-    assert puddle_vq_evaluation(thesis, "control_input")["starts_per_axis"] == 1000
-    assert puddle_vq_evaluation(full["puddle"], "state_value") is not puddle["evaluation"]
+    assert puddle_vq_evaluation(thesis, "control_input") == {**thesis["evaluation"],
+                                                             "pilot": None}
+    assert thesis["evaluation"]["starts_per_axis"] == 1000
+    assert "pilot" not in puddle["evaluation"]       # the config's own dict is left alone
 
 
 def _merged(base, overlay):

@@ -127,21 +127,23 @@ def test_fig4_15_table_and_table4_2(tmp_path):
 
 # ----------------------------------------------------------------------------- Table 4.3
 TUNED_COLUMNS = ["N", "target_N", "target_minus_J_steps", "n_codewords", "size_bits",
-                 "before_minus_J_steps", "before_capped_runs", "after_minus_J_steps",
-                 "best_method", "dlvq_size_bits", "meets_target", "selected"]
+                 "before_minus_J_steps", "before_n_runs", "before_capped_runs",
+                 "after_minus_J_steps", "best_method", "dlvq_size_bits", "meets_target",
+                 "selected"]
 
 
 def test_table4_3(tmp_path):
+    # before value iteration the N_c = 1 ... 3 maps are broken: run from a pilot's 2,500 starts
     t100 = pd.DataFrame([
-        (400, 100, 21.29, 1, 40, 250.0, 900, 40.2, "monotone", 24, False, False),
-        (400, 100, 21.29, 2, 100, 240.0, 800, 40.1, "monotone", 66, False, False),
-        (400, 100, 21.29, 3, 160, 190.0, 700, 21.04, "monotone", 132, True, True),
-        (400, 100, 21.29, 4, 200, 191.0, 650, 20.8, "free", 188, True, False),
+        (400, 100, 21.29, 1, 40, 250.0, 2500, 900, 40.2, "monotone", 24, False, False),
+        (400, 100, 21.29, 2, 100, 240.0, 2500, 800, 40.1, "monotone", 66, False, False),
+        (400, 100, 21.29, 3, 160, 190.0, 2500, 700, 21.04, "monotone", 132, True, True),
+        (400, 100, 21.29, 4, 200, 191.0, 40000, 650, 20.8, "free", 188, True, False),
     ], columns=TUNED_COLUMNS)
     t400 = pd.DataFrame([
-        (1600, 400, 20.87, 1, 80, 700.0, 7000, 40.7, "monotone", 44, False, False),
-        (1600, 400, 20.87, 2, 200, 500.0, 5000, 39.9, "free", 123, False, False),
-        (1600, 400, 20.87, 3, 320, 20.97, 0, 20.96, "free", 232, False, False),
+        (1600, 400, 20.87, 1, 80, 700.0, 2500, 7000, 40.7, "monotone", 44, False, False),
+        (1600, 400, 20.87, 2, 200, 500.0, 2500, 5000, 39.9, "free", 123, False, False),
+        (1600, 400, 20.87, 3, 320, 20.97, 40000, 0, 20.96, "free", 232, False, False),
     ], columns=TUNED_COLUMNS)
     p100, p400 = tmp_path / "n10.csv", tmp_path / "n20.csv"
     t100.to_csv(p100, index=False)
@@ -152,7 +154,7 @@ def test_table4_3(tmp_path):
     assert a["candidates_tried"] == 4 and b["candidates_tried"] == 3
     assert (a["vq_N"], a["vq_n_codewords"], a["vq_size_bits"], a["dlvq_size_bits"]) == \
         (400, 3, 160, 132)
-    assert (a["vq_minus_J_steps"], a["vq_capped_runs"]) == (190.0, 700)
+    assert (a["vq_minus_J_steps"], a["vq_n_runs"], a["vq_capped_runs"]) == (190.0, 2500, 700)
     assert (a["after_vi_minus_J_steps"], a["after_vi_method"]) == (21.04, "monotone")
     assert a["compression_ratio"] == pytest.approx(132 / 200)
     assert (a["size_bits"], a["minus_J_steps"]) == (200, 21.29)
@@ -446,3 +448,30 @@ def test_vqvi_evaluation_runs_each_distinct_map_once(tmp_path, model10, vi10, mo
         vqmap = VQMap(before[c].omega, codebooks[(c, m)], before[c].blocking, 4)
         ev = real(vqmap.to_policy(), 10, sim.start_points(40), seed=3, max_steps=300).summary()
         assert row["minus_J_steps"] == ev["minus_J_steps"] and row["capped_runs"] == ev["capped_runs"]
+
+
+def test_vq_evaluations_run_a_broken_map_from_its_pilot(tmp_path, model10, vi10):
+    """puddle.vq.pilot: a VQ map whose pilot (every 4th start per axis) caps more than 1 % of
+    its runs is reported from the pilot's starts (n_runs 100 of 1,600), as sim.evaluate runs
+    them; every other map is the evaluation from all the starts."""
+    _vq_value_iterated(tmp_path, model10, vi10, [1, 2, 3, 6])
+    run = {"starts_per_axis": 40, "seed": 3, "max_steps": 300}
+    pilot = {"stride": 4, "max_capped_share": 0.01}
+    plain = puddle_vq.evaluate(tmp_path / "vq.zarr", tmp_path / "all.csv", **run)
+    got = puddle_vq.evaluate(tmp_path / "vq.zarr", tmp_path / "piloted.csv", **run, pilot=pilot)
+    idx = sim.pilot_indices(40, 4)
+    broken = []
+    for (c, vqmap), row, whole in zip(puddle_vq.load_vqmaps(tmp_path / "vq.zarr").items(),
+                                      got.to_dict("records"), plain.to_dict("records")):
+        full = sim.evaluate(vqmap.to_policy(), 10, sim.start_points(40), seed=3, max_steps=300)
+        if full.capped[idx].mean() > 0.01:
+            broken.append(c)
+            assert row["n_runs"] == 100 and row["capped_runs"] == full.capped[idx].sum()
+            assert row["minus_J_steps"] == -full.return_reached[idx].mean()
+        else:
+            assert row == whole and row["n_runs"] == 1600
+    assert broken and len(broken) < 4, broken
+    after = puddle_vqvi.evaluate_vqvi(tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
+                                      tmp_path / "after.csv", **run, pilot=pilot)
+    assert set(after["n_runs"]) <= {100, 1600}
+    assert (after[after["n_runs"] == 100]["capped_runs"] > 1).all()

@@ -159,6 +159,50 @@ def test_step_cap_respected(policy10, starts):
         sim.evaluate(policy10, 10, starts, max_steps=0)
 
 
+# ----------------------------------------------------------------------------- screened runs
+FIELDS = ("return_reached", "return_left", "steps", "capped", "starts_in_goal")
+
+
+def test_pilot_indices_are_a_regular_sub_lattice():
+    pts = sim.start_points(40)[sim.pilot_indices(40, 4)]
+    centres = (4 * np.arange(10) + 2 + 0.5) / 40       # every 4th point, from the 3rd
+    assert_allclose(pts, np.stack(np.meshgrid(centres, centres, indexing="xy"), -1).reshape(-1, 2))
+    assert_array_equal(sim.pilot_indices(3, 1), np.arange(9))
+
+
+def test_screened_map_that_finishes_is_evaluate_bit_for_bit(policy10):
+    full = sim.evaluate(policy10, 10, sim.start_points(40), seed=5, max_steps=300)
+    got = sim.evaluate_screened(policy10, 10, 40, seed=5, max_steps=300, stride=4,
+                                max_capped_share=0.0)
+    assert full.capped.sum() == 0
+    for name in FIELDS:
+        assert_array_equal(getattr(got, name), getattr(full, name), err_msg=name)
+    assert got.summary() == full.summary()
+
+
+def test_screened_broken_map_is_the_pilot_of_evaluate():
+    """Always left traps most agents at x = 0 until the cap: past the pilot's share of capped
+    runs the map is reported from the pilot's 10 x 10 starts, each run as in evaluate."""
+    pol = np.full(100, LEFT)
+    full = sim.evaluate(pol, 10, sim.start_points(40), seed=9, max_steps=200)
+    pilot = sim.pilot_indices(40, 4)
+    share = full.capped[pilot].mean()
+    assert 0.9 <= share < 1.0                        # the goal's starts end at once
+    got = sim.evaluate_screened(pol, 10, 40, seed=9, max_steps=200, stride=4,
+                                max_capped_share=share - 1e-9)
+    assert got.n_runs == 100
+    for name in FIELDS:
+        assert_array_equal(getattr(got, name), getattr(full, name)[pilot], err_msg=name)
+    # at the share itself the map is not broken: all 1,600 starts, as evaluate
+    at = sim.evaluate_screened(pol, 10, 40, seed=9, max_steps=200, stride=4,
+                               max_capped_share=share)
+    assert at.summary() == full.summary()
+    with pytest.raises(ValueError, match="stride"):
+        sim.evaluate_screened(pol, 10, 40, stride=41, max_capped_share=0.01)
+    with pytest.raises(ValueError, match="max_capped_share"):
+        sim.evaluate_screened(pol, 10, 40, stride=4, max_capped_share=1.5)
+
+
 def test_deterministic_path_to_goal():
     """sigma = 0, always up then right along the top: a hand-countable path."""
     n = 10

@@ -190,13 +190,17 @@ def _check_puddle(cfg: dict) -> None:
 
 
 def puddle_vq_evaluation(puddle_cfg: dict, distortion: str) -> dict:
-    """The runs of a VQ store's maps: the thesis's 10^6 starts (puddle.evaluation), except for
-    the two measures only Fig. 7.1 compares, whose maps puddle.vq.other_measures_starts_per_axis
-    may run from fewer starts: they were the main job's largest cost for the least."""
-    fewer = puddle_cfg.get("vq", {}).get("other_measures_starts_per_axis")
-    if distortion == "state_value" or fewer is None:
-        return dict(puddle_cfg["evaluation"])
-    return {**puddle_cfg["evaluation"], "starts_per_axis": int(fewer)}
+    """The runs of a VQ map (experiments.puddle_vq.run_vq_map): the thesis's 10^6 starts
+    (puddle.evaluation), except for the two measures only Fig. 7.1 compares, whose maps
+    puddle.vq.other_measures_starts_per_axis may run from fewer starts, and except for broken
+    maps, which puddle.vq.pilot (null: none) runs from its pilot's starts only: both were the
+    main job's largest costs for the least."""
+    vq = puddle_cfg.get("vq", {})
+    fewer = vq.get("other_measures_starts_per_axis")
+    runs = {**puddle_cfg["evaluation"], "pilot": vq.get("pilot")}
+    if distortion != "state_value" and fewer is not None:
+        runs["starts_per_axis"] = int(fewer)
+    return runs
 
 
 def load_config(path) -> dict:

@@ -112,13 +112,14 @@ def fig4_7(vi_path, vq_path, vqvi_path, evaluation_csv, before_csv, n_codewords:
     prior = pd.read_csv(before_csv).set_index("n_codewords").loc[c]
     maps = [(before.to_policy(), n, terminal,
              f"(a) PNN + Lloyd: {before.size_bits} bit, -J = {prior['minus_J_steps']:.2f}, "
-             f"{int(prior['capped_runs'])} capped")]
+             f"{int(prior['capped_runs'])} of {int(prior['n_runs'])} runs capped")]
     for label, method in (("(b) Fig. 4.4 (free)", "free"), ("(c) Fig. 4.5 (monotone)", "monotone")):
         vqmap = VQMap(before.omega, store.read_array(vqvi_path, f"codebook_{method}_{c}"),
                       before.blocking, before.n_actions)
         row = after[(after["n_codewords"] == c) & (after["method"] == method)].iloc[0]
         maps.append((vqmap.to_policy(), n, terminal,
-                     f"{label}: -J = {row['minus_J_steps']:.2f}, {int(row['capped_runs'])} capped"))
+                     f"{label}: -J = {row['minus_J_steps']:.2f}, {int(row['capped_runs'])} of "
+                     f"{int(row['n_runs'])} runs capped"))
     return puddle_plots.map_row(maps, png, f"The N = {n}$^2$, N_c = {c} VQ map before and after "
                                            "value iteration (Fig. 4.7)")
 

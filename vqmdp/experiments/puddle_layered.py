@@ -22,7 +22,6 @@ import pandas as pd
 from .. import store
 from ..checkpoint import Checkpoint, fingerprint
 from ..mdp.stored import load_mdp
-from ..sim import puddle as sim
 from ..vq import multilayer
 from ..vq.blocking import Blocking
 from ..vq.lloyd import lloyd
@@ -30,7 +29,7 @@ from ..vq.pnn import pnn
 from ..vq.vqmap import VQMap
 from ..vq.vqvi import METHODS, vq_value_iteration
 from .puddle import load_solution
-from .puddle_vq import load_vqmaps
+from .puddle_vq import load_vqmaps, run_vq_map
 
 log = logging.getLogger(__name__)
 
@@ -133,33 +132,37 @@ def table4_2(fig4_15: pd.DataFrame, plain: pd.DataFrame, path) -> pd.DataFrame:
 
 
 def _candidate(model, V, table, blocking, c, lloyd_max_iterations, vqvi_max_sweeps,
-               theta, n, starts, evaluation, n_layers):
+               theta, n, evaluation, n_layers):
     M = model.n_actions
     start = pnn(table, [c])[c]
     refined = lloyd(table, start.codebook, max_iterations=lloyd_max_iterations).clustering
     vqmap = VQMap.from_clustering(refined, blocking, M)
-    ev = sim.evaluate(vqmap.to_policy(), n, starts, **evaluation).summary()
+    ev = run_vq_map(vqmap.to_policy(), n, **evaluation)
     row = {"n_codewords": c, "size_bits": vqmap.size_bits,
-           "before_minus_J_steps": ev["minus_J_steps"], "before_capped_runs": ev["capped_runs"]}
+           "before_minus_J_steps": ev["minus_J_steps"], "before_n_runs": ev["n_runs"],
+           "before_capped_runs": ev["capped_runs"]}
     improved = {}
     for method in METHODS:
         res = vq_value_iteration(model, vqmap, V0=V, method=method, theta=theta,
                                  max_sweeps=vqvi_max_sweeps)
-        e = sim.evaluate(res.vqmap.to_policy(), n, starts, **evaluation).summary()
+        e = run_vq_map(res.vqmap.to_policy(), n, **evaluation)
         improved[method] = res.vqmap
-        row.update({f"{method}_minus_J_steps": e["minus_J_steps"],
+        row.update({f"{method}_minus_J_steps": e["minus_J_steps"], f"{method}_n_runs": e["n_runs"],
                     f"{method}_capped_runs": e["capped_runs"], f"{method}_sweeps": res.sweeps})
     method = min(METHODS, key=lambda m: row[f"{m}_minus_J_steps"])
     layered, layer_row = _layer_row(improved[method], n_layers)
     row.update(best_method=method, after_minus_J_steps=row[f"{method}_minus_J_steps"],
+               after_n_runs=row[f"{method}_n_runs"],
                after_capped_runs=row[f"{method}_capped_runs"], **layer_row)
     return row, improved[method], layered
 
 
 def tune(mdp_path, vi_path, dist_path, target_eval_json, path, csv_path, n_codewords,
          lloyd_max_iterations: int, vqvi_max_sweeps: int, theta: float, starts_per_axis: int,
-         seed: int, max_steps: int, n_layers: int = 2, code: str = "") -> pd.DataFrame:
-    """Table 4.3's N_c search on one finer map against one uncompressed map's -J."""
+         seed: int, max_steps: int, pilot: dict | None = None, n_layers: int = 2,
+         code: str = "") -> pd.DataFrame:
+    """Table 4.3's N_c search on one finer map against one uncompressed map's -J (each
+    candidate run by run_vq_map: a broken one from ``pilot``'s starts only)."""
     with open(target_eval_json) as f:
         target = json.load(f)
     model = load_mdp(mdp_path)
@@ -171,13 +174,13 @@ def tune(mdp_path, vi_path, dist_path, target_eval_json, path, csv_path, n_codew
     if not grid:
         raise ValueError(f"no n_codewords {sorted(n_codewords)} is at most the {blocking.n_vectors} "
                          f"vectors of the finer map")
-    evaluation = {"seed": seed, "max_steps": max_steps}
-    starts = sim.start_points(starts_per_axis)
+    evaluation = {"starts_per_axis": starts_per_axis, "seed": seed, "max_steps": max_steps,
+                  "pilot": pilot}
     goal = target["minus_J_steps"]
     ckpt = Checkpoint(path, fingerprint(distortion=attrs, target=goal, grid=grid, code=code,
                                         lloyd=lloyd_max_iterations, sweeps=vqvi_max_sweeps,
                                         theta=theta, starts=starts_per_axis, seed=seed,
-                                        max_steps=max_steps, n_layers=n_layers))
+                                        max_steps=max_steps, pilot=pilot, n_layers=n_layers))
     saved = ckpt.load()
     arrays, rows = ({}, []) if saved is None else (dict(saved[0]), saved[1]["rows"])
     done = {r["n_codewords"]: r for r in rows}
@@ -186,7 +189,7 @@ def tune(mdp_path, vi_path, dist_path, target_eval_json, path, csv_path, n_codew
         if c in done:
             return done[c]
         row, vqmap, _ = _candidate(model, V, table, blocking, c, lloyd_max_iterations,
-                                   vqvi_max_sweeps, theta, n, starts, evaluation, n_layers)
+                                   vqvi_max_sweeps, theta, n, evaluation, n_layers)
         row["meets_target"] = bool(row["after_minus_J_steps"] <= goal)
         arrays[f"omega_{c}"] = vqmap.omega.astype(np.uint32)
         arrays[f"codebook_{c}"] = vqmap.codebook.astype(np.uint8)
@@ -258,6 +261,7 @@ def table4_3(tuned_csvs, plain: pd.DataFrame, path) -> pd.DataFrame:
             row.update(vq_N=int(s["N"]), vq_n_codewords=int(s["n_codewords"]),
                        vq_size_bits=int(s["size_bits"]),
                        vq_minus_J_steps=s["before_minus_J_steps"],
+                       vq_n_runs=int(s["before_n_runs"]),
                        vq_capped_runs=int(s["before_capped_runs"]),
                        after_vi_minus_J_steps=s["after_minus_J_steps"],
                        after_vi_method=s["best_method"], dlvq_size_bits=int(s["dlvq_size_bits"]),

@@ -134,22 +134,40 @@ def load_vqmaps(path) -> dict[int, VQMap]:
                      blocking, attrs["n_actions"]) for c in attrs["n_codewords"]}
 
 
-def evaluate(vq_path, path, starts_per_axis: int, seed: int, max_steps: int) -> pd.DataFrame:
-    """Every VQ map of a store run in the continuous world, as the uncompressed maps are."""
+def run_vq_map(policy, n: int, starts_per_axis: int, seed: int, max_steps: int,
+               pilot: dict | None = None) -> dict:
+    """A VQ map's run summary from the start_points(starts_per_axis) lattice: every start, or
+    with ``pilot`` ({stride, max_capped_share}, puddle.vq.pilot) a broken map's pilot starts
+    only (sim.evaluate_screened; n_runs says which). The same seed either way, so a map that
+    is not broken gets the same summary, bit for bit."""
+    if pilot is None:
+        ev = sim.evaluate(policy, n, sim.start_points(starts_per_axis), seed=seed,
+                          max_steps=max_steps)
+    else:
+        ev = sim.evaluate_screened(policy, n, starts_per_axis, seed=seed, max_steps=max_steps,
+                                   stride=int(pilot["stride"]),
+                                   max_capped_share=float(pilot["max_capped_share"]))
+    return ev.summary()
+
+
+def evaluate(vq_path, path, starts_per_axis: int, seed: int, max_steps: int,
+             pilot: dict | None = None) -> pd.DataFrame:
+    """Every VQ map of a store run in the continuous world, as the uncompressed maps are
+    (a broken one from the pilot's starts only, with ``pilot``: run_vq_map)."""
     attrs = store.read_attrs(vq_path)
     n = int(attrs["n"])
-    starts = sim.start_points(starts_per_axis)
     summary = {r["n_codewords"]: r for r in attrs["summary"]}
     rows = []
     for c, vqmap in load_vqmaps(vq_path).items():
-        ev = sim.evaluate(vqmap.to_policy(), n, starts, seed=seed, max_steps=max_steps).summary()
+        ev = run_vq_map(vqmap.to_policy(), n, starts_per_axis, seed, max_steps, pilot)
         rows.append({"N": n * n, "w_x": attrs["blocking"]["widths"][1],
                      "w_y": attrs["blocking"]["widths"][0], "distortion": attrs["measure"],
                      **summary[c], "minus_J_steps": ev["minus_J_steps"],
                      "minus_J_stderr": ev["minus_J_stderr"], "n_runs": ev["n_runs"],
                      "capped_runs": ev["capped_runs"],
                      "minus_J_steps_penalty_left": ev["minus_J_steps_penalty_left"]})
-        log.info("N_c=%d: -J = %.3f, %d capped", c, ev["minus_J_steps"], ev["capped_runs"])
+        log.info("N_c=%d: -J = %.3f, %d of %d runs capped", c, ev["minus_J_steps"],
+                 ev["capped_runs"], ev["n_runs"])
     df = pd.DataFrame(rows)
     df.to_csv(path, index=False, float_format="%.6g")
     return df
@@ -180,9 +198,9 @@ def fig3_11_table(vq: pd.DataFrame, plain: pd.DataFrame, path, measure="state_va
         sel = horizontal_rows(sel)
     out = pd.concat([plain.assign(kind="uncompressed", n_codewords=np.nan),
                      sel.assign(kind="vq")[["N", "n_codewords", "size_bits", "minus_J_steps",
-                                            "minus_J_stderr", "capped_runs", "kind"]]],
+                                            "minus_J_stderr", "n_runs", "capped_runs", "kind"]]],
                     ignore_index=True)[["kind", "N", "n_codewords", "size_bits", "minus_J_steps",
-                                        "minus_J_stderr", "capped_runs"]]
+                                        "minus_J_stderr", "n_runs", "capped_runs"]]
     out.to_csv(path, index=False, float_format="%.6g")
     return out
 
@@ -277,7 +295,8 @@ def blocking_comparison(eval_csvs, plain: pd.DataFrame, path) -> pd.DataFrame:
                               np.where((vq["w_x"] == 1) & (vq["w_y"] == n), "vertical", "other"))
     out = pd.concat([plain.assign(blocking="uncompressed", n_codewords=np.nan), vq],
                     ignore_index=True)[["blocking", "N", "w_x", "w_y", "n_codewords", "size_bits",
-                                        "minus_J_steps", "minus_J_stderr", "capped_runs"]]
+                                        "minus_J_steps", "minus_J_stderr", "n_runs",
+                                        "capped_runs"]]
     out = out.sort_values(["blocking", "N", "n_codewords"])
     out.to_csv(path, index=False, float_format="%.6g")
     return out

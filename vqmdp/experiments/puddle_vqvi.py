@@ -12,11 +12,10 @@ import pandas as pd
 from .. import store
 from ..checkpoint import Checkpoint, fingerprint
 from ..mdp.stored import load_mdp
-from ..sim import puddle as sim
 from ..vq.vqmap import VQMap
 from ..vq.vqvi import METHODS, vq_value_iteration
 from .puddle import load_solution
-from .puddle_vq import horizontal_rows, load_vqmaps
+from .puddle_vq import horizontal_rows, load_vqmaps, run_vq_map
 
 log = logging.getLogger(__name__)
 
@@ -76,11 +75,10 @@ def vq_value_iterate(mdp_path, vi_path, vq_path, path, max_sweeps: int, theta: f
 
 
 def evaluate_vqvi(vq_path, vqvi_path, path, starts_per_axis: int, seed: int,
-                  max_steps: int) -> pd.DataFrame:
-    """The VQ maps after value iteration, run as every other map is."""
+                  max_steps: int, pilot: dict | None = None) -> pd.DataFrame:
+    """The VQ maps after value iteration, run as every other VQ map is (run_vq_map)."""
     attrs = store.read_attrs(vqvi_path)
     n = int(attrs["n"])
-    starts = sim.start_points(starts_per_axis)
     before = load_vqmaps(vq_path)
     summary = {(r["n_codewords"], r["method"]): r for r in attrs["summary"]}
     rows, runs = [], {}
@@ -91,13 +89,12 @@ def evaluate_vqvi(vq_path, vqvi_path, path, starts_per_axis: int, seed: int,
         # map from the same starts and seed runs the same, so it is run once
         key = (c, vqmap.codebook.tobytes())
         if key not in runs:
-            runs[key] = sim.evaluate(vqmap.to_policy(), n, starts, seed=seed,
-                                     max_steps=max_steps).summary()
+            runs[key] = run_vq_map(vqmap.to_policy(), n, starts_per_axis, seed, max_steps, pilot)
         ev = runs[key]
         rows.append({"N": n * n, "n_codewords": c, "method": method, "size_bits": vqmap.size_bits,
                      "sweeps": info["sweeps"], "converged": info["converged"],
                      "minus_J_steps": ev["minus_J_steps"], "minus_J_stderr": ev["minus_J_stderr"],
-                     "capped_runs": ev["capped_runs"]})
+                     "n_runs": ev["n_runs"], "capped_runs": ev["capped_runs"]})
     df = pd.DataFrame(rows)
     df.to_csv(path, index=False, float_format="%.6g")
     return df
@@ -107,14 +104,13 @@ def vqvi_table(vq: pd.DataFrame, after_paths, path) -> pd.DataFrame:
     """Fig. 4.6: each VQ map before and after both algorithms; 'best' is the better -J."""
     after = pd.concat([pd.read_csv(p) for p in after_paths], ignore_index=True)
     before = horizontal_rows(vq[vq["distortion"] == "state_value"])[
-        ["N", "n_codewords", "size_bits", "minus_J_steps", "capped_runs"]]
+        ["N", "n_codewords", "size_bits", "minus_J_steps", "n_runs", "capped_runs"]]
     wide = before.rename(columns={"minus_J_steps": "before_minus_J_steps",
-                                  "capped_runs": "before_capped_runs"})
+                                  "n_runs": "before_n_runs", "capped_runs": "before_capped_runs"})
     for method in METHODS:
-        a = after[after["method"] == method][["N", "n_codewords", "minus_J_steps", "capped_runs",
-                                              "sweeps", "converged"]]
-        wide = wide.merge(a.rename(columns={k: f"{method}_{k}" for k in
-                                            ("minus_J_steps", "capped_runs", "sweeps", "converged")}),
+        columns = ["minus_J_steps", "n_runs", "capped_runs", "sweeps", "converged"]
+        a = after[after["method"] == method][["N", "n_codewords", *columns]]
+        wide = wide.merge(a.rename(columns={k: f"{method}_{k}" for k in columns}),
                           on=["N", "n_codewords"])
     wide["best_minus_J_steps"] = wide[[f"{m}_minus_J_steps" for m in METHODS]].min(axis=1)
     wide["best_method"] = np.where(wide["free_minus_J_steps"] <= wide["monotone_minus_J_steps"],

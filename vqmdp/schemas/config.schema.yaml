@@ -380,6 +380,14 @@ $defs:
         type: [integer, "null"]
         minimum: 1
         maximum: 10000
+      pilot:
+        description: "Broken VQ maps run from a pilot only (sim.puddle.evaluate_screened): every stride-th start point of each axis runs first, and a map that leaves more than max_capped_share of those runs at the step cap is reported from them (n_runs says so); every other map runs all its starts, with the same result as without a pilot. null: every map from all its starts."
+        type: [object, "null"]
+        additionalProperties: false
+        required: [stride, max_capped_share]
+        properties:
+          stride: {type: integer, minimum: 1}
+          max_capped_share: {type: number, minimum: 0, maximum: 1}
       vqvi:
         description: Value iteration for VQ maps (Sec. 4.1.2) on the state-value, horizontal VQ maps.
         type: object

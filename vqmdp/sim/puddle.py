@@ -242,16 +242,22 @@ def _check_map(policy, n):
     return policy
 
 
-def evaluate(policy, n: int, starts=None, seed: int = 0, max_steps: int = 1000,
-             params: PuddleParams = PuddleParams()) -> Evaluation:
-    """Run the map ``policy`` (n*n action indices) from every start point (x, y)."""
-    policy = _check_map(policy, int(n))
+def _keys(seed: int, n_starts: int) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 2**63, size=n_starts, dtype=np.uint64)
+
+
+def _checked_starts(starts, max_steps):
     starts = start_points() if starts is None else np.ascontiguousarray(starts, dtype=np.float64)
     if starts.ndim != 2 or starts.shape[1] != 2:
         raise ValueError(f"starts must have shape (K, 2), got {starts.shape}")
     if max_steps < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps}")
-    keys = np.random.default_rng(seed).integers(0, 2**63, size=starts.shape[0], dtype=np.uint64)
+    return starts
+
+
+def _runs(policy, n, starts, keys, max_steps, params) -> Evaluation:
+    """The runs from ``starts``, the k-th fed by ``keys[k]``: each run depends on its own start
+    and key only, so any subset of starts runs as it does among all of them."""
     K = starts.shape[0]
     ret_reached, ret_left = np.empty(K), np.empty(K)
     steps = np.empty(K, dtype=np.int64)
@@ -260,6 +266,58 @@ def evaluate(policy, n: int, starts=None, seed: int = 0, max_steps: int = 1000,
          params.puddle_radius, params.puddle_penalty, int(max_steps), ret_reached, ret_left, steps, capped)
     in_goal = (starts[:, 0] > params.goal_low) & (starts[:, 1] > params.goal_low)
     return Evaluation(ret_reached, ret_left, steps, capped, in_goal)
+
+
+def evaluate(policy, n: int, starts=None, seed: int = 0, max_steps: int = 1000,
+             params: PuddleParams = PuddleParams()) -> Evaluation:
+    """Run the map ``policy`` (n*n action indices) from every start point (x, y)."""
+    policy = _check_map(policy, int(n))
+    starts = _checked_starts(starts, max_steps)
+    return _runs(policy, n, starts, _keys(seed, starts.shape[0]), max_steps, params)
+
+
+def pilot_indices(per_axis: int, stride: int) -> np.ndarray:
+    """Indices into ``start_points(per_axis)`` of a pilot: the points (i, j) with
+    i, j = stride // 2 (mod stride), a regular sub-lattice spread over the whole world."""
+    axis = np.arange(stride // 2, per_axis, stride)
+    return (axis[:, None] * per_axis + axis[None, :]).ravel()
+
+
+def evaluate_screened(policy, n: int, starts_per_axis: int, seed: int = 0,
+                      max_steps: int = 1000, params: PuddleParams = PuddleParams(), *,
+                      stride: int, max_capped_share: float) -> Evaluation:
+    """``evaluate`` from the start_points(starts_per_axis) lattice, except for a broken map.
+
+    The pilot (``pilot_indices``: every ``stride``-th point of each axis) runs first. A map
+    that leaves more than ``max_capped_share`` of the pilot's runs at the step cap is broken:
+    its agents cycle between cells until the cap, which is what a 10^6-start evaluation of it
+    spends its time on, and the capped runs alone put its -J above max_capped_share *
+    max_steps (10 steps at 1 %, 1000), besides the finished runs' 20-odd steps: far above every
+    target of the thesis's tables (its uncompressed maps' -J, 20.3-21.5). Its Evaluation is
+    the pilot's (n_runs says how many). Any other map runs the remaining starts too; each run
+    depends only on its own start and key (``_runs``), so its Evaluation is ``evaluate``'s from
+    all the starts with the same seed, bit for bit.
+    """
+    if stride < 1 or stride > starts_per_axis:
+        raise ValueError(f"stride must be in 1..{starts_per_axis}, got {stride}")
+    if not 0.0 <= max_capped_share <= 1.0:
+        raise ValueError(f"max_capped_share must be in [0, 1], got {max_capped_share}")
+    policy = _check_map(policy, int(n))
+    starts = _checked_starts(start_points(starts_per_axis), max_steps)
+    keys = _keys(seed, starts.shape[0])
+    pilot = pilot_indices(starts_per_axis, stride)
+    first = _runs(policy, n, starts[pilot], keys[pilot], max_steps, params)
+    if first.capped.mean() > max_capped_share or pilot.size == starts.shape[0]:
+        return first
+    rest = np.ones(starts.shape[0], dtype=bool)
+    rest[pilot] = False
+    second = _runs(policy, n, starts[rest], keys[rest], max_steps, params)
+    fields = {}
+    for name in ("return_reached", "return_left", "steps", "capped", "starts_in_goal"):
+        a = np.empty(starts.shape[0], dtype=getattr(first, name).dtype)
+        a[pilot], a[rest] = getattr(first, name), getattr(second, name)
+        fields[name] = a
+    return Evaluation(**fields)
 
 
 def trajectory(policy, n: int, start, seed: int = 0, max_steps: int = 1000,
@@ -310,7 +368,7 @@ def visit_counts(policy, n: int, starts=None, seed: int = 0, max_steps: int = 10
     """
     policy = _check_map(policy, int(n))
     starts = start_points() if starts is None else np.ascontiguousarray(starts, dtype=np.float64)
-    keys = np.random.default_rng(seed).integers(0, 2**63, size=starts.shape[0], dtype=np.uint64)
+    keys = _keys(seed, starts.shape[0])
     counts = np.zeros(cells_per_axis * cells_per_axis, dtype=np.int64)
     _visits(policy, int(n), starts, keys, params.controls(), params.sigma, params.goal_low,
             int(max_steps), int(cells_per_axis), counts)

@@ -53,7 +53,7 @@ if VQVI:
         output:
             horizontal_state_value("{n}", "vqvi_evaluation.csv"),
         params:
-            evaluation=PUDDLE["evaluation"],
+            evaluation=puddle_vq_evaluation(PUDDLE, "state_value"),
             code=code_hash("vqmdp.experiments.puddle_vqvi"),
         threads: 2
         resources:

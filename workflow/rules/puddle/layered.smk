@@ -65,7 +65,7 @@ if LAYERED:
             lloyd_max_iterations=VQ["lloyd_max_iterations"],
             vqvi_max_sweeps=VQVI["max_sweeps"],
             theta=VQVI["theta"],
-            evaluation=PUDDLE["evaluation"],
+            evaluation=puddle_vq_evaluation(PUDDLE, "state_value"),
             n_layers=LAYERED["n_layers"],
             code=code_hash("vqmdp.experiments.puddle_layered"),
         threads: 2
