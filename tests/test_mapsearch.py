@@ -68,8 +68,8 @@ def test_budget_mode_fits_and_is_near_the_exhaustive_best(solved, budget):
     fast, full = run(solved, False, budget=budget), run(solved, True, budget=budget)
     assert fast["chosen"]["size_bits"] <= budget
     assert full["chosen"]["minus_J"] <= fast["chosen"]["minus_J"]
-    # measured: 0.7 % worse at 100 bit (4 of 15 blockings searched, the 3 largest maps of a
-    # kind that fit evaluated), equal at 150 bit
+    # measured: 0.7 % worse at 100 bit, 0.03 % at 150 (4 of 15 blockings searched, the 3 maps
+    # of a kind that fit and lose least value evaluated)
     assert fast["chosen"]["minus_J"] <= 1.01 * full["chosen"]["minus_J"]
 
 
@@ -79,3 +79,34 @@ def test_a_mode_is_required_and_kinds_are_checked(solved):
         ms.search(mdp, V, policy, shape)
     with pytest.raises(ValueError, match="unknown map kinds"):
         ms.search(mdp, V, policy, shape, budget=100, kinds=("vq", "octree"))
+
+
+def _within_one_grid_step(fast, full, grid):
+    """The fast pick's -J is no worse than the best the exhaustive search found among maps
+    that fit with N_c at most one grid step below the N_c of its best map."""
+    grid = sorted(grid)
+    c = int(full["chosen"]["params"].split("N_c=")[1])
+    lower = grid[max(0, grid.index(c) - 1)]
+    t = full["tried"]
+    n_c = t["params"].str.split("N_c=").str[1].astype(int)
+    ok = t[(t["size_bits"] <= full["limit"]) & (n_c <= lower)]
+    return fast["chosen"]["minus_J"] <= float(ok["minus_J"].min()) + 1e-12
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("budget", [200, 300, 500])
+def test_budget_mode_is_within_one_grid_step_of_the_full_search(tmp_path, budget):
+    """On the 20 x 20 puddle world's VQ kinds, 8 blockings: the budget pick's -J is no worse
+    than the exhaustive search's best among maps one N_c grid step below its best, at a tenth
+    of its evaluations."""
+    from vqmdp.experiments import puddle as P
+
+    P.transitions(20, tmp_path / "mdp.zarr", 1e-7, True, 4)
+    P.value_iterate(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", 1e-6, 100000, "ascending")
+    mdp, V, policy, shape, _ = ms.load_solved(tmp_path / "vi.zarr")
+    kinds = ("vq", "vq_vi", "dlvq")
+    fast = ms.search(mdp, V, policy, shape, budget=budget, kinds=kinds, top_blockings=8)
+    full = ms.search(mdp, V, policy, shape, budget=budget, kinds=kinds, full=True)
+    assert fast["chosen"]["size_bits"] <= budget
+    assert _within_one_grid_step(fast, full, ms.DEFAULT_N_CODEWORDS)
+    assert fast["cost"]["evaluations"] * 10 <= full["cost"]["evaluations"]

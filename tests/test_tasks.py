@@ -186,20 +186,3 @@ def test_gym_maps_reach_the_solved_threshold_over_100_episodes(env, counts, samp
     task = gym_task(env, counts=counts, samples_per_axis=samples)
     res = dp.value_iteration(build_mdp(task), theta=1e-6)
     assert sg.evaluate_map(task, res.policy, episodes=100, seed=0)["mean_return"] >= goal
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("budget", [200, 300, 500])
-def test_budget_mode_is_within_one_grid_step_of_the_full_search(tmp_path, budget):
-    """On the 20 x 20 puddle world: the budget pick's -J is no worse than the full search's
-    best among maps one N_c grid step below its best, at a fraction of its Lloyd runs."""
-    from vqmdp.experiments import budget as B
-    from vqmdp.experiments import puddle as P
-
-    P.transitions(20, tmp_path / "mdp.zarr", 1e-7, True, 4)
-    P.value_iterate(tmp_path / "mdp.zarr", tmp_path / "vi.zarr", 1e-6, 100000, "ascending")
-    mdp, V, policy, shape, _ = B.load_solved(tmp_path / "vi.zarr")
-    fast = B.search(mdp, V, policy, shape, budget)
-    full = B.search(mdp, V, policy, shape, budget, full=True)
-    assert B.within_one_grid_step(fast, full)
-    assert fast["cost"]["lloyd_runs"] * 10 <= full["cost"]["lloyd_runs"]

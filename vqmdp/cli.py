@@ -134,10 +134,9 @@ def _export(args) -> int:
 
 def _compress(args) -> int:
     from .experiments import mapsearch
-    from .experiments.budget import DEFAULT_N_CODEWORDS
 
     grid = ([int(c) for c in args.n_codewords.split(",")] if args.n_codewords
-            else DEFAULT_N_CODEWORDS)
+            else mapsearch.DEFAULT_N_CODEWORDS)
     kinds = mapsearch.KINDS if args.kinds == "all" else tuple(args.kinds.split(","))
     leaves = ([int(c) for c in args.leaf_counts.split(",")] if args.leaf_counts
               else mapsearch.DEFAULT_LEAF_COUNTS)

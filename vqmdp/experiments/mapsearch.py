@@ -30,11 +30,13 @@ and vq_vi and kdtree_vi, which need VQ value iteration on rows, have no candidat
 The search builds each kind's candidates (cheap next to their evaluation), sorts them by size
 and evaluates them in that order: in quality mode each kind stops at its first map that meets
 the target, which is then exactly the smallest of that kind's candidates; in budget mode the
-``refine`` largest that fit are evaluated per kind. ``full=True`` is the exhaustive search it
+``refine`` that fit and lose least value (Eq. 3.28: the summed state-value distortion of the
+map, or of its PNN start before Lloyd) are evaluated per kind. ``full=True`` is the exhaustive search it
 is checked against: every blocking, every candidate evaluated.
 """
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import time
@@ -45,19 +47,21 @@ import numpy as np
 import pandas as pd
 
 from .. import dp, kdtree, store
+from ..mdp.stored import load_mdp
 from ..samap import StateActionMap
 from ..vq import distortion as vqd
-from ..vq import multilayer
+from ..vq import entropy, multilayer
 from ..vq.blocking import Blocking
 from ..vq.lloyd import lloyd
 from ..vq.partition import Partition, PartitionedMap
 from ..vq.pnn import pnn
 from ..vq.vqmap import VQMap, vq_size_bits
 from ..vq.vqvi import vq_value_iteration
-from .budget import DEFAULT_N_CODEWORDS, load_solved, pareto_front, ranked_blockings
 
 log = logging.getLogger(__name__)
 
+DEFAULT_N_CODEWORDS = (1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 96, 128, 192,
+                       256)
 KINDS = ("plain", "vq", "vq_vi", "dlvq", "partitioned", "cart", "kdtree", "kdtree_vi")
 DEFAULT_LEAF_COUNTS = tuple(sorted({int(k * 10 ** m) for m in range(5) for k in (1, 1.5, 2, 3, 5, 7)
                                     if 2 <= k * 10 ** m <= 20000}))
@@ -82,6 +86,67 @@ def minus_J(mdp, policy) -> float:
     return m if np.isfinite(m) else float("inf")
 
 
+def divisors(n: int) -> list[int]:
+    return [d for d in range(1, n + 1) if n % d == 0]
+
+
+def all_blockings(shape, max_vectors: int = 4096) -> list[Blocking]:
+    """Every rectangular blocking with 2 ... max_vectors vectors."""
+    out = []
+    for widths in itertools.product(*[divisors(s) for s in shape]):
+        b = Blocking(tuple(shape), widths)
+        if 2 <= b.n_vectors <= max_vectors:
+            out.append(b)
+    return out
+
+
+def ranked_blockings(policy, shape, n_actions, max_vectors=4096) -> pd.DataFrame:
+    """Blockings with their mean (Eq. 4.3) and normalised (Eq. 4.4) entropy, lowest first:
+    the lowest compress best (Sec. 4.2)."""
+    rows = []
+    for b in all_blockings(shape, max_vectors):
+        rows.append({"widths": b.widths, "n_vectors": b.n_vectors, "n_elements": b.n_elements,
+                     "mean_entropy": entropy.mean_entropy(policy, b, n_actions),
+                     "normalised_entropy": entropy.normalised_entropy(policy, b, n_actions)})
+    df = pd.DataFrame(rows)
+    return df.sort_values(["normalised_entropy", "n_elements"], kind="stable").reset_index(
+        drop=True)
+
+
+def pareto_front(tried: pd.DataFrame) -> pd.DataFrame:
+    """The maps no other beats in both size and -J (smaller is better in both)."""
+    if tried.empty:
+        return tried
+    t = tried.sort_values(["size_bits", "minus_J"]).reset_index(drop=True)
+    keep, best = [], np.inf
+    for i, r in t.iterrows():
+        if r["minus_J"] < best:
+            keep.append(i)
+            best = r["minus_J"]
+    return t.loc[keep].reset_index(drop=True)
+
+
+def load_solved(vi_path):
+    """(mdp, V, policy, grid shape, attrs) of a value-iteration store with its mdp.zarr
+    beside it (the puddle world's or any task's)."""
+    vi_path = Path(vi_path)
+    mdp_path = vi_path.parent / "mdp.zarr"
+    if not mdp_path.is_dir():
+        raise ValueError(f"{vi_path}: the map search needs the MDP beside it ({mdp_path})")
+    attrs = store.read_attrs(vi_path)
+    if attrs.get("kind") not in ("value_iteration", "task_value_iteration"):
+        raise ValueError(f"{vi_path}: a store of kind {attrs.get('kind')!r}, not a value "
+                         f"iteration")
+    mdp = load_mdp(mdp_path)
+    V = store.read_array(vi_path, "V")
+    policy = store.read_array(vi_path, "policy").astype(np.int64)
+    if "n" in attrs and attrs.get("task") == "puddle":
+        shape = (int(attrs["n"]), int(attrs["n"]))
+    else:
+        shape = tuple(len(a["edges"]) - 1 for a in attrs["grid"]["axes"])
+    return mdp, V, policy, shape, attrs
+
+
 def fanout_as_sparse(mdp):
     """A fan-out MDP (the Acrobot's, Sec. 5.3.1) as a ``SparseMDP`` over the same states: a
     successor that leaves the velocity range ends in the absorbing failure state worth
@@ -103,7 +168,7 @@ def fanout_as_sparse(mdp):
 
 def load_store(vi_path, model_options=None):
     """(mdp, V, policy, grid shape, attrs) of a solved store: the puddle world's or a task's
-    (``budget.load_solved``), the Acrobot's (its fan-out transitions as rows), or going to
+    (``load_solved``), the Acrobot's (its fan-out transitions as rows), or going to
     ball's (a ``FactoredModel`` for mdp, V None: its tables.zarr beside vi.zarr;
     ``model_options``: its VQ maps' options)."""
     vi_path = Path(vi_path)
@@ -276,6 +341,7 @@ class Candidate:
     params: str
     size_bits: int
     build: object            # () -> map with to_policy()
+    lost: object = None      # () -> the value its map loses (Eq. 3.28) before it is built
     minus_J: float | None = None
     map: object = None
     simulated: dict | None = None
@@ -348,14 +414,29 @@ class _Kinds:
             return self._ball_vq("vq")
         return [Candidate("vq", f"{'-'.join(map(str, b.widths))} N_c={c}",
                           vq_size_bits(b, c, self.M),
-                          lambda b=b, c=c: self._vqmap(b, c))
+                          lambda b=b, c=c: self._vqmap(b, c),
+                          lambda b=b, c=c: self._pnn_lost(b, c))
                 for b in self.blockings for c in self._grid(b)]
+
+    def _pnn_lost(self, blocking, c):
+        """The value PNN's map of N_c = c loses (Eq. 3.28): Lloyd only lowers it."""
+        return float(self._pnn(self.d, blocking, ("pnn", blocking.widths))[1][c].total)
+
+    def value_lost(self, c: Candidate) -> float:
+        """The value a candidate's map loses (Eq. 3.28, its summed distortion), the cheap
+        ranking of budget mode; before a VQ map is built, its PNN start's."""
+        if c.map is None and c.lost is not None:
+            return c.lost()
+        if c.map is None:
+            c.map = c.build()
+        pol = policy_of(c.map)
+        return float(self.d[np.arange(pol.size), pol].sum())
 
     def vq_vi(self):
         if self.factored:
             return []
         return [Candidate("vq_vi", c.params, c.size_bits,
-                          lambda b=b, k=k: self._vq_vi(b, k))
+                          lambda b=b, k=k: self._vq_vi(b, k), c.lost)
                 for c, (b, k) in zip(self.vq(), [(b, k) for b in self.blockings
                                                  for k in self._grid(b)])]
 
@@ -493,7 +574,10 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
         cands.sort(key=lambda c: (c.size_bits, c.params))
         if budget is not None:
             fit = [c for c in cands if c.size_bits <= budget]
-            todo = fit if full else fit[-int(refine):]
+            # the refine that lose least value (Eq. 3.28), the larger first on ties: the
+            # largest that fit come from whichever blocking has the most vectors
+            todo = fit if full else sorted(fit, key=lambda c: (gen.value_lost(c),
+                                                               -c.size_bits))[: int(refine)]
         else:
             todo = cands
         for c in todo:

@@ -1,4 +1,4 @@
-"""Figures of any task (vqmdp.experiments.task_vq, budget): size against return."""
+"""Figures of any task (vqmdp.experiments.task_vq): size against return."""
 from __future__ import annotations
 
 import numpy as np
@@ -30,22 +30,3 @@ def size_return(vq, plain, random, score, threshold, path, title):
     ax.set_title(title, fontsize=10)
     return save_figure(fig, path)
 
-
-def pareto(front, all_rows, chosen, budget, path, title, score="model_value"):
-    """Budget mode: every map tried (size, score), the Pareto front, the budget and the map
-    chosen."""
-    fig, (ax,) = panel_grid(1, width=5.5, height=4.0)
-    ax.scatter(all_rows["size_bits"], all_rows[score], s=8, c="grey", alpha=0.5,
-               label="maps tried")
-    f = front.sort_values("size_bits")
-    ax.step(f["size_bits"], f[score], where="post", color="tab:blue", label="Pareto front")
-    ax.axvline(budget, color="tab:red", ls="--", lw=1, label=f"budget {budget:,} bit")
-    if chosen is not None:
-        ax.plot([chosen["size_bits"]], [chosen[score]], "r*", ms=12, label="chosen")
-    ax.set_xscale("log")
-    ax.set_xlabel("L [bit]")
-    ax.set_ylabel(score.replace("_", " "))
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title(title, fontsize=10)
-    return save_figure(fig, path)
