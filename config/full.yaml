@@ -81,6 +81,7 @@ puddle:
       maps: [10, 20, 40, 100, 200, 400]
       max_leaf_nodes: 9000         # CART trees of n 10^m leaves (2 .. this)
       compressors: [zlib, lzma, zstd]
+      search: {top_blockings: 8, full_up_to: 20}   # the map search's kinds in the simulator
     targets_minus_J_steps: [20.3, 20.35, 20.4, 20.5, 20.6, 20.8, 21.0, 21.5, 22.0, 25.0]
 acrobot:                         # the height task, thesis ch. 5: made on demand
   in_all: true
@@ -99,6 +100,7 @@ acrobot:                         # the height task, thesis ch. 5: made on demand
     map: normal
     n_codewords: [1, 2, 4, 8, 16, 32, 64, 128, 256]
     lloyd_max_iterations: 100
+  mapsearch: {maps: [coarse_b], losses: [1.0]}   # on demand: snakemake mapsearch_acrobot
   figures:                       # Fig. 5.14 draws the map beside its VQ map of this N_c
     fig5_14: {n_codewords: 1}
 ball:                              # going to ball, thesis Sec. 6.2: made on demand
@@ -111,6 +113,7 @@ ball:                              # going to ball, thesis Sec. 6.2: made on dem
     - {states: forbid, test: corners}
     - {states: forbid, test: centre}
     - {states: teleport, test: corners}
+  mapsearch: {losses: [1.0]}      # on demand: snakemake mapsearch_ball
   thesis_map: {blocking: w1-1-3-9-15, n_codewords: 8, n_trials: 5000}   # Sec. 6.2.6's VQ map
   tables: {robot_samples: 100000, ball_samples: 10000, cutoff: 0.01, seed: 0}
   initial_values: zero             # Fig. 2.5 from V = 0; 'saturated' starts at 655.35 steps

@@ -77,6 +77,7 @@ acrobot:                         # a coarse-velocity grid: the whole chain in se
     map: normal
     n_codewords: [1, 2, 4, 8, 16, 32, 64, 128]
     lloyd_max_iterations: 20
+  mapsearch: {maps: [coarse_b], losses: [1.0]}   # on demand: snakemake mapsearch_acrobot
   figures: {fig5_14: {n_codewords: 1}}
 ball:                              # the coarse grid (6,300 states): the whole chain in seconds
   in_all: false
@@ -88,6 +89,7 @@ ball:                              # the coarse grid (6,300 states): the whole c
     - {states: forbid, test: corners}
     - {states: forbid, test: centre}
     - {states: teleport, test: corners}
+  mapsearch: {losses: [1.0]}      # on demand: snakemake mapsearch_ball
   thesis_map: {blocking: w1-1-2-3-5, n_codewords: 8, n_trials: 300}   # Sec. 6.2.6's VQ map
   tables: {robot_samples: 4000, ball_samples: 2000, cutoff: 0.01, seed: 0}
   initial_values: zero

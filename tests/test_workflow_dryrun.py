@@ -76,6 +76,7 @@ def test_dry_run_plans_the_baseline_targets(planned, tmp_path):
     assert count("puddle_value_function_agents") == 5
     assert count("puddle_tile_values") == 1
     assert count("puddle_trees") == 2 and count("puddle_peers") == 2
+    assert count("puddle_kdtree") == 2 and count("puddle_searched") == 2
     for rule in ("puddle_fig2_15_17", "puddle_fig2_18", "puddle_fig3_16", "puddle_fig3_17_18",
                  "puddle_table3_2", "puddle_peers_compare", "compile_baseline_kernels"):
         assert count(rule) == 1, rule

@@ -360,6 +360,10 @@ def _check_acrobot(cfg: dict) -> None:
         if c > n_vectors:
             raise ConfigError(f"config key 'acrobot.vq.n_codewords': {c} exceeds the {n_vectors} "
                               f"(theta1, theta2) slices of map {vq['map']!r}")
+    for name in cfg.get("mapsearch", {}).get("maps", []):
+        if name not in cfg["maps"]:
+            raise ConfigError(f"config key 'acrobot.mapsearch.maps': {name!r} is not one of "
+                              f"acrobot.maps = {sorted(cfg['maps'])}")
     fig5_14 = cfg["figures"]["fig5_14"]["n_codewords"]
     if fig5_14 not in vq["n_codewords"]:
         raise ConfigError(f"config key 'acrobot.figures.fig5_14.n_codewords': {fig5_14} is not "

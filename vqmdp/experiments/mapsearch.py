@@ -347,11 +347,17 @@ class Candidate:
     simulated: dict | None = None
 
 
-class _Kinds:
-    """The candidates of every kind for one solved map."""
+class Kinds:
+    """The candidates of every kind for one solved map: ``getattr(kinds, kind)()`` is the
+    list of a kind's ``Candidate`` (``KINDS``), each built lazily and cached.
+    ``occupancy``: the visits that weight the k-d trees' distortion (default: counted on the
+    model where its rows are at hand, ``kdtree.occupancy``)."""
 
-    def __init__(self, mdp, V, policy, shape, n_codewords, leaf_counts, top_blockings,
-                 n_parts, lloyd_max_iterations, vqvi_sweeps, full, max_vectors=4096):
+    def __init__(self, mdp, V, policy, shape, n_codewords=DEFAULT_N_CODEWORDS,
+                 leaf_counts=DEFAULT_LEAF_COUNTS, top_blockings=4, n_parts=(2, 4),
+                 lloyd_max_iterations=50, vqvi_sweeps=20, full=False, max_vectors=4096,
+                 occupancy=None):
+        self.occupancy = occupancy
         self.mdp, self.V, self.policy, self.shape = mdp, V, policy, tuple(shape)
         self.M = mdp.n_actions
         self.factored = isinstance(mdp, FactoredModel)
@@ -497,7 +503,9 @@ class _Kinds:
             # the visits weight the distortion where the model's rows are at hand
             rows = not self.factored and (hasattr(self.mdp, "indptr")
                                           or self.mdp.n_states <= OCCUPANCY_LIMIT)
-            rho = kdtree.occupancy(self.mdp, self.policy) if rows else None
+            rho = self.occupancy
+            if rho is None and rows:
+                rho = kdtree.occupancy(self.mdp, self.policy)
             self._vq["grown"] = kdtree.grow(self.d, self.shape, self.policy, occupancy=rho)
         return self._vq["grown"]
 
@@ -559,7 +567,7 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
         plain_sim = check(policy)
         sim_threshold = (plain_sim["quality"] + float(max_loss) if max_loss is not None
                          else -float(target_return))
-    gen = _Kinds(mdp, V, policy, shape, n_codewords, leaf_counts, top_blockings, n_parts,
+    gen = Kinds(mdp, V, policy, shape, n_codewords, leaf_counts, top_blockings, n_parts,
                  lloyd_max_iterations, vqvi_sweeps, full)
     rows, best, inapplicable = [], {}, []
     evaluations = 0

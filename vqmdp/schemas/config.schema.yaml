@@ -210,6 +210,12 @@ $defs:
       n_dtheta1: {type: integer, minimum: 1, maximum: 2880}
       n_dtheta2: {type: integer, minimum: 1, maximum: 6480}
       final_rule: {enum: [whole, centre], description: "Final cell: y2 >= h on the whole cell, or at its median angles."}
+  mapsearch_losses:
+    description: "Quality-mode targets of the on-demand map search (vqmdp compress --max-loss L with the search's default candidate grid): -J at most L above the plain map's, on the model and in the task's simulator."
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: number, minimum: 0}
   acrobot:
     description: Acrobot height task, thesis ch. 5.
     type: object
@@ -245,6 +251,18 @@ $defs:
             uniqueItems: true
             items: {type: integer, minimum: 1}
           lloyd_max_iterations: {type: integer, minimum: 1}
+      mapsearch:
+        description: "On demand (snakemake mapsearch_acrobot): every map kind searched on these maps for each loss [s of -J], the chosen map run from Sec. 5.3.4's starts."
+        type: object
+        additionalProperties: false
+        required: [maps, losses]
+        properties:
+          maps:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, description: "One of acrobot.maps."}
+          losses: {$ref: "#/$defs/mapsearch_losses"}
       figures:
         type: object
         additionalProperties: false
@@ -336,6 +354,13 @@ $defs:
             type: array
             uniqueItems: true
             items: {enum: [zlib, lzma, zstd]}
+          search:
+            description: "The map search's kinds on each map, run in the simulator (results/puddle/baselines/searched/): every blocking up to full_up_to cells per axis, else the top_blockings of least normalised entropy (Eq. 4.4)."
+            type: object
+            additionalProperties: false
+            properties:
+              top_blockings: {type: integer, minimum: 1}
+              full_up_to: {type: integer, minimum: 0}
       targets_minus_J_steps:
         description: -J levels [step] at which peers_smallest.csv gives each kind's smallest policy.
         type: array
@@ -563,6 +588,13 @@ $defs:
           properties:
             states: {enum: [leave, forbid, teleport]}
             test: {enum: [corners, centre]}
+      mapsearch:
+        description: "On demand (snakemake mapsearch_ball): every map kind searched on the map for each loss [steps of -J], the chosen map checked in the ball's simulator."
+        type: object
+        additionalProperties: false
+        required: [losses]
+        properties:
+          losses: {$ref: "#/$defs/mapsearch_losses"}
       thesis_map:
         description: "The thesis's VQ map (Sec. 6.2.6) evaluated as a target (results/ball/thesis_map.csv)."
         type: object

@@ -1,6 +1,7 @@
 # Every map kind in one search on an Acrobot map (vqmdp.experiments.mapsearch), the map that
 # meets the target on the model then run in the Acrobot's simulator. On demand:
-# results/acrobot/mapsearch/map~{map}/loss~{loss}/fronts.png (config/test.yaml's maps: minutes).
+# results/acrobot/mapsearch/map~{map}/loss~{loss}/fronts.png, or `snakemake mapsearch_acrobot`
+# for each map and loss of acrobot.mapsearch, with the search's default candidate grid.
 
 
 rule acrobot_mapsearch:
@@ -22,3 +23,11 @@ rule acrobot_mapsearch:
         benchfile(f"{ACROBOT_DIR}/mapsearch/map~{{map}}/loss~{{loss}}/mapsearch")
     script:
         "../../scripts/acrobot_mapsearch.py"
+
+
+if ACROBOT and "mapsearch" in ACROBOT:
+
+    rule mapsearch_acrobot:
+        input:
+            [f"{ACROBOT_DIR}/mapsearch/map~{m}/loss~{loss:g}/fronts.png"
+             for m in ACROBOT["mapsearch"]["maps"] for loss in ACROBOT["mapsearch"]["losses"]],

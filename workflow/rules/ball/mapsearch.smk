@@ -1,7 +1,8 @@
 # Every map kind in one search on going to ball's map (vqmdp.experiments.mapsearch with its
 # FactoredModel: -J by policy evaluation on the factored MDP), the map that meets the target
 # on the model then run in the ball's simulator. On demand:
-# results/ball/mapsearch/loss~{loss}/fronts.png (config/test.yaml's coarse grid: minutes).
+# results/ball/mapsearch/loss~{loss}/fronts.png (config/test.yaml's coarse grid: minutes), or
+# `snakemake mapsearch_ball` for each loss of ball.mapsearch, with the default candidate grid.
 
 if BALL:
 
@@ -27,3 +28,10 @@ if BALL:
             benchfile(f"{BALL_DIR}/mapsearch/loss~{{loss}}/mapsearch")
         script:
             "../../scripts/ball_mapsearch.py"
+
+    if "mapsearch" in BALL:
+
+        rule mapsearch_ball:
+            input:
+                [f"{BALL_DIR}/mapsearch/loss~{loss:g}/fronts.png"
+                 for loss in BALL["mapsearch"]["losses"]],

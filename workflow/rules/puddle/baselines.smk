@@ -257,10 +257,41 @@ if BASELINES:
         script:
             "../../scripts/puddle_kdtree.py"
 
+    rule puddle_searched:
+        # the map search's kinds (vqmdp.experiments.mapsearch) on map n, in the simulator
+        input:
+            vi=map_store("{n}", "vi.zarr"),
+            mdp=map_store("{n}", "mdp.zarr"),
+            kernels=rules.compile_kernels.output,
+        output:
+            store=directory(baseline_store("searched", "{n}", "zarr")),
+            csv=baseline_store("searched", "{n}", "csv"),
+            screened=baseline_store("searched", "{n}", "screened.csv"),
+        params:
+            max_leaf_nodes=PEERS["max_leaf_nodes"],
+            n_codewords=VQ["n_codewords"],
+            lloyd_max_iterations=VQ["lloyd_max_iterations"],
+            vqvi_sweeps=VQVI["max_sweeps"],
+            vqvi_maps=VQVI["maps"],
+            search=PEERS.get("search", {}),
+            evaluation=PUDDLE["evaluation"],
+            code=code_hash("vqmdp.experiments.puddle_searched"),
+        threads: 1
+        resources:
+            mem_mb=puddle_mem_mb,
+            runtime=JOB_MIN,
+        log:
+            logfile("puddle/baselines/searched/n~{n}/searched"),
+        benchmark:
+            benchfile("puddle/baselines/searched/n~{n}/searched")
+        script:
+            "../../scripts/puddle_searched.py"
+
     rule puddle_peers_compare:
         input:
             peers=[baseline_store("peers", n, "csv") for n in PEERS["maps"]],
             kdtree=[baseline_store("kdtree", n, "csv") for n in PEERS["maps"]],
+            searched=[baseline_store("searched", n, "csv") for n in PEERS["maps"]],
             trees=f"{PUDDLE_DIR}/fig3_17.csv",
             value_functions=f"{PUDDLE_DIR}/fig2_18.csv",
             plain=f"{PUDDLE_DIR}/fig2_13.csv",
