@@ -53,17 +53,23 @@ def test_vq_sizes_are_eq_3_35(searched):
         assert r["size_bits"] == vq_size_bits(b, int(c), 4)
 
 
-def test_a_candidate_left_at_its_screen_is_far_or_beaten_by_a_smaller_one(searched):
+def test_a_candidate_left_at_a_screen_is_far_or_beaten_by_a_smaller_one(searched):
     d, _, screened, policy = searched
-    screen = sim.evaluate(policy, 10, sim.start_points(10), seed=3, max_steps=400).summary()
+    first = S.screen_lattices(40)[0]
+    plain = sim.evaluate(policy, 10, sim.start_points(first), seed=3, max_steps=400).summary()
     s = screened.reset_index(drop=True)
     assert s["size_bits"].is_monotonic_increasing
+    assert (s["screens_run"] == 2).any() and (s["screens_run"] == 1).any()
     for i, r in s[~s["run_from_every_start"]].iterrows():
-        far = r["screen_minus_J_steps"] > screen["minus_J_steps"] + S.SCREEN_STEPS
-        earlier = s.iloc[:i]
-        gap = r["screen_minus_J_steps"] - earlier["screen_minus_J_steps"]
-        se = np.hypot(r["screen_minus_J_stderr"], earlier["screen_minus_J_stderr"])
+        k = int(r["screens_run"])
+        col = f"screen{k}_minus_J_steps"
+        far = k == 1 and r[col] > plain["minus_J_steps"] + S.SCREEN_STEPS
+        earlier = s.iloc[:i][s.iloc[:i]["screens_run"] >= k]
+        gap = r[col] - earlier[col]
+        se = np.hypot(r[f"screen{k}_minus_J_stderr"], earlier[f"screen{k}_minus_J_stderr"])
         assert far or bool(np.any(gap > S.SCREEN_SIGMAS * se)), r.to_dict()
+    # a row run from every start passed both screens
+    assert (s[s["run_from_every_start"]]["screens_run"] == 2).all()
 
 
 def test_dominated_by_hand():

@@ -6,11 +6,12 @@ iteration; DLVQ; partitioned VQ; our k-d trees after VQ value iteration -- so th
 target, each measured from the maps' 10^6 starts.
 
 Screening, in order of size: each distinct policy runs from (starts_per_axis / 10)^2 starts
-first, and from every start only if it may be on the size-quality front: its screened -J
-within ``SCREEN_STEPS`` of the map's, and no smaller candidate (any of these kinds) screened
-better by more than ``SCREEN_SIGMAS`` standard errors of the difference. The trees' visits
-are the k-d tree rule's (``puddle_kdtree.visits``), so ``kdtree_vi`` of k leaves is that
-rule's tree of k leaves with its leaves' actions re-chosen.
+(10^4 of 10^6), then about a tenth of the starts (``screen_lattices``), and from every start
+only if it passes both screens: it may be on the size-quality front, its first screen's -J
+within ``SCREEN_STEPS`` of the map's and, at each screen, no smaller candidate (any of these
+kinds) screened better by more than ``SCREEN_SIGMAS`` standard errors of the difference.
+The trees' visits are the k-d tree rule's (``puddle_kdtree.visits``), so ``kdtree_vi`` of k
+leaves is that rule's tree of k leaves with its leaves' actions re-chosen.
 """
 from __future__ import annotations
 
@@ -34,6 +35,12 @@ ROW_KIND = {"vq": "searched_vq", "vq_vi": "searched_vq_after_vi", "dlvq": "searc
             "partitioned": "partitioned_vq", "kdtree_vi": "kdtree_vi"}
 VQVI_KINDS = ("vq_vi", "dlvq", "kdtree_vi")
 SCREEN_SIGMAS = 3.0
+
+
+def screen_lattices(starts_per_axis: int) -> list[int]:
+    """Starts per axis of the screens: a hundredth, then about a tenth of the starts."""
+    k = int(starts_per_axis)
+    return [max(10, k // SCREEN_FACTOR), max(10, int(round(k / np.sqrt(SCREEN_FACTOR))))]
 
 
 def _digest(policy) -> str:
@@ -82,8 +89,8 @@ def searched_maps(vi_path, path, csv_path, screened_csv_path, n_codewords, leaf_
             cands.append(c)
     cands.sort(key=lambda c: (c.size_bits, c.kind, c.params))
     starts = sim.start_points(starts_per_axis)
-    screen = sim.start_points(max(10, starts_per_axis // SCREEN_FACTOR))
-    plain = sim.evaluate(policy, n, screen, seed=seed, max_steps=max_steps).summary()
+    screens = [sim.start_points(k) for k in screen_lattices(starts_per_axis)]
+    plain = sim.evaluate(policy, n, screens[0], seed=seed, max_steps=max_steps).summary()
 
     fp = fingerprint(vi=attrs.get("created"), keys=[[c.kind, c.params] for c in cands],
                      starts=starts_per_axis, seed=seed, max_steps=max_steps, code=code)
@@ -92,40 +99,55 @@ def searched_maps(vi_path, path, csv_path, screened_csv_path, n_codewords, leaf_
     arrays, rows = ({}, []) if saved is None else (dict(saved[0]), list(saved[1]["rows"]))
     if rows:
         log.info("resuming with %d of %d candidates done", len(rows), len(cands))
-    runs = {}                             # policy digest -> (screened, full) summaries
+    runs = {}                             # policy digest -> its screens' summaries, then full
     for r in rows:
-        runs[r["digest"]] = (r["screen"], r.get("full"))
+        had = r["screens"] + ([r["full"]] if r["full"] else [])
+        if len(had) > len(runs.get(r["digest"], [])):
+            runs[r["digest"]] = had
     for c in cands[len(rows):]:
         if c.map is None:
             c.map = c.build()
         pol = mapsearch.policy_of(c.map)
         key = _digest(pol)
-        if key not in runs:
-            runs[key] = (sim.evaluate(pol, n, screen, seed=seed, max_steps=max_steps).summary(),
-                         None)
-        scr, ev = runs[key]
-        near = scr["minus_J_steps"] <= plain["minus_J_steps"] + SCREEN_STEPS
-        front = near and not dominated(
-            c.size_bits, scr["minus_J_steps"], scr["minus_J_stderr"],
-            [r["size_bits"] for r in rows], [r["screen"]["minus_J_steps"] for r in rows],
-            [r["screen"]["minus_J_stderr"] for r in rows])
-        if front and ev is None:
-            ev = sim.evaluate(pol, n, starts, seed=seed, max_steps=max_steps).summary()
-            runs[key] = (scr, ev)
+        done = runs.setdefault(key, [])
+
+        def run(stage):
+            if len(done) <= stage:
+                lattice = screens[stage] if stage < len(screens) else starts
+                done.append(sim.evaluate(pol, n, lattice, seed=seed,
+                                         max_steps=max_steps).summary())
+            return done[stage]
+
+        passed = 0
+        for stage in range(len(screens)):
+            scr = run(stage)
+            if stage == 0 and scr["minus_J_steps"] > plain["minus_J_steps"] + SCREEN_STEPS:
+                break
+            seen = [r for r in rows if len(r["screens"]) > stage]
+            if dominated(c.size_bits, scr["minus_J_steps"], scr["minus_J_stderr"],
+                         [r["size_bits"] for r in seen],
+                         [r["screens"][stage]["minus_J_steps"] for r in seen],
+                         [r["screens"][stage]["minus_J_stderr"] for r in seen]):
+                break
+            passed += 1
+        ev = run(len(screens)) if passed == len(screens) else None
+        if ev is not None:
             log.info("N=%d^2 %s %s: %d bit, -J %.3f (screened %.3f)", n, c.kind, c.params,
-                     c.size_bits, ev["minus_J_steps"], scr["minus_J_steps"])
-        row = {"kind": ROW_KIND[c.kind], "params": c.params, "size_bits": int(c.size_bits),
-               "digest": key, "screen": scr, "full": ev if front else None}
-        if front:
+                     c.size_bits, ev["minus_J_steps"], done[0]["minus_J_steps"])
             arrays[f"policy_{len(rows)}"] = pol.astype(np.int8)
-        rows.append(row)
+        rows.append({"kind": ROW_KIND[c.kind], "params": c.params,
+                     "size_bits": int(c.size_bits), "digest": key,
+                     "screens": done[:min(passed + 1, len(screens))], "full": ev})
         ckpt.maybe_save(len(rows), lambda: dict(arrays), {"rows": rows})
 
     def flat(r, ev):
-        return {"kind": r["kind"], "N": n * n, "parameter": r["params"],
-                "size_bits": r["size_bits"], "random_access": True,
-                "screen_minus_J_steps": r["screen"]["minus_J_steps"],
-                "screen_minus_J_stderr": r["screen"]["minus_J_stderr"], **(ev or {})}
+        out = {"kind": r["kind"], "N": n * n, "parameter": r["params"],
+               "size_bits": r["size_bits"], "random_access": True,
+               "screens_run": len(r["screens"])}
+        for k, scr in enumerate(r["screens"], 1):
+            out.update({f"screen{k}_{q}": scr[q] for q in ("n_runs", "minus_J_steps",
+                                                            "minus_J_stderr")})
+        return {**out, **(ev or {})}
 
     table = pd.DataFrame([flat(r, r["full"]) for r in rows if r["full"] is not None])
     screened = pd.DataFrame([{**flat(r, None), "run_from_every_start": r["full"] is not None}
