@@ -110,3 +110,13 @@ def test_budget_mode_is_within_one_grid_step_of_the_full_search(tmp_path, budget
     assert fast["chosen"]["size_bits"] <= budget
     assert _within_one_grid_step(fast, full, ms.DEFAULT_N_CODEWORDS)
     assert fast["cost"]["evaluations"] * 10 <= full["cost"]["evaluations"]
+
+
+def test_partitioned_sizes_are_known_before_building(solved):
+    """Eq. 4.14 from the slabs' Eq. 3.18 sizes equals the built map's size, so quality mode
+    builds partitioned maps only as far as its scan goes."""
+    mdp, V, policy, shape = solved
+    cands = ms.Kinds(mdp, V, policy, shape, n_codewords=N_C, leaf_counts=LEAVES).partitioned()
+    assert len(cands) > 10
+    for c in cands:
+        assert c.size_bits == c.build().size_bits, c.params

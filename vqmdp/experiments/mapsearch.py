@@ -36,6 +36,7 @@ is checked against: every blocking, every candidate evaluated.
 """
 from __future__ import annotations
 
+import hashlib
 import itertools
 import json
 import logging
@@ -473,9 +474,12 @@ class Kinds:
                 for c in self.n_codewords:
                     if int(c) > nv:
                         continue
+                    # Eq. 4.14: the slabs' VQ sizes (Eq. 3.18), known before any is built
+                    size = sum(vq_size_bits(Blocking(part.part_shape(j), widths), int(c), self.M)
+                               for j in range(part.n_parts))
                     out.append(Candidate(
                         "partitioned", f"axis {axis} x{p} {'-'.join(map(str, widths))} N_c={c}",
-                        -1, lambda part=part, widths=widths, c=int(c): self._partitioned(
+                        size, lambda part=part, widths=widths, c=int(c): self._partitioned(
                             part, widths, c)))
         return out
 
@@ -571,6 +575,15 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
                  lloyd_max_iterations, vqvi_sweeps, full)
     rows, best, inapplicable = [], {}, []
     evaluations = 0
+    known, simulated = {}, {}          # by policy: a DLVQ map acts as its VQ map, kinds agree
+
+    def quality(pol):
+        nonlocal evaluations
+        key = hashlib.sha1(np.ascontiguousarray(pol, dtype=np.int16).tobytes()).digest()
+        if key not in known:
+            known[key] = evaluate(pol)
+            evaluations += 1
+        return key, known[key]
     for kind in kinds:
         cands = getattr(gen, kind)()
         if not cands:
@@ -591,14 +604,16 @@ def search(mdp, V, policy, shape, budget: int | None = None, max_loss: float | N
         for c in todo:
             if c.map is None:
                 c.map = c.build()
-            c.minus_J = evaluate(policy_of(c.map))
-            evaluations += 1
+            pol = policy_of(c.map)
+            key, c.minus_J = quality(pol)
             row = {"kind": kind, "params": c.params, "size_bits": c.size_bits,
                    "minus_J": c.minus_J}
             rows.append(row)
             meets = threshold is not None and _meets(c.minus_J, threshold)
             if meets and sim_threshold is not None:
-                c.simulated = check(policy_of(c.map))
+                if key not in simulated:
+                    simulated[key] = check(pol)
+                c.simulated = simulated[key]
                 row["simulated"] = c.simulated["quality"]
                 meets = _meets(c.simulated["quality"], sim_threshold)
             if meets:
