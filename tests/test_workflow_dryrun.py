@@ -51,7 +51,16 @@ def planned(tmp_path_factory):
                     ["all", "ball", "scoring", "goalkeeper", "summary", "thesis_figures",
                      *CHAPTER4_TARGETS,
                      *BASELINE_TARGETS,
-                     *ACROBOT_TARGETS])
+                     *ACROBOT_TARGETS, "mapsearch_acrobot", "mapsearch_ball"])
+
+
+@needs_snakemake
+def test_the_quality_mode_targets_plan_each_map_and_loss(planned):
+    """mapsearch_acrobot and mapsearch_ball: one search per map and loss of the config."""
+    out, count = planned
+    assert count("acrobot_mapsearch") == 1 and count("ball_mapsearch") == 1
+    assert "results/acrobot/mapsearch/map~coarse_b/loss~1/fronts.png" in out
+    assert "results/ball/mapsearch/loss~1/fronts.png" in out
 
 
 @needs_snakemake
