@@ -65,14 +65,14 @@ def test_a_candidate_left_at_a_screen_is_far_or_beaten_by_a_smaller_one(searched
         col = f"screen{k}_minus_J_steps"
         far = k == 1 and r[col] > plain["minus_J_steps"] + S.SCREEN_STEPS
         earlier = s.iloc[:i][s.iloc[:i]["screens_run"] >= k]
-        gap = r[col] - earlier[col]
-        se = np.hypot(r[f"screen{k}_minus_J_stderr"], earlier[f"screen{k}_minus_J_stderr"])
-        assert far or bool(np.any(gap > S.SCREEN_SIGMAS * se)), r.to_dict()
+        beaten = np.any(earlier[col] < r[col] - S.SCREEN_SLACKS[k - 1])
+        assert far or bool(beaten), r.to_dict()
     # a row run from every start passed both screens
     assert (s[s["run_from_every_start"]]["screens_run"] == 2).all()
 
 
 def test_dominated_by_hand():
-    assert S.dominated(10, 21.0, 0.1, [5, 12], [20.0, 19.0], [0.1, 0.1])     # 1.0 > 3 * 0.14
-    assert not S.dominated(10, 21.0, 0.1, [5, 12], [20.7, 19.0], [0.1, 0.1])  # 0.3 < 0.42
-    assert not S.dominated(10, 21.0, 0.1, [], [], [])
+    assert S.dominated(10, 21.0, [5, 12], [20.85, 19.0], 0.1)        # smaller, 0.15 better
+    assert not S.dominated(10, 21.0, [5, 12], [20.95, 19.0], 0.1)    # 0.05: within the slack
+    assert not S.dominated(10, 21.0, [11, 12], [20.0, 19.0], 0.1)    # better but larger
+    assert not S.dominated(10, 21.0, [], [], 0.1)

@@ -9,7 +9,11 @@ Screening, in order of size: each distinct policy runs from (starts_per_axis / 1
 (10^4 of 10^6), then about a tenth of the starts (``screen_lattices``), and from every start
 only if it passes both screens: it may be on the size-quality front, its first screen's -J
 within ``SCREEN_STEPS`` of the map's and, at each screen, no smaller candidate (any of these
-kinds) screened better by more than ``SCREEN_SIGMAS`` standard errors of the difference.
+kinds) screened better by more than that screen's ``SCREEN_SLACKS``. Every policy runs from
+the same starts with the same seed, so a screen orders two policies far more finely than its
+standard error (about 0.1 and 0.04 steps): on the 10^2 map the offsets from screen to every
+start spread by 0.006 and 0.003 steps (sd over 342 maps, measured), and the slacks are 16 and
+6 of those.
 The trees' visits are the k-d tree rule's (``puddle_kdtree.visits``), so ``kdtree_vi`` of k
 leaves is that rule's tree of k leaves with its leaves' actions re-chosen.
 """
@@ -34,7 +38,7 @@ KINDS = ("vq", "vq_vi", "dlvq", "partitioned", "kdtree_vi")
 ROW_KIND = {"vq": "searched_vq", "vq_vi": "searched_vq_after_vi", "dlvq": "searched_dlvq",
             "partitioned": "partitioned_vq", "kdtree_vi": "kdtree_vi"}
 VQVI_KINDS = ("vq_vi", "dlvq", "kdtree_vi")
-SCREEN_SIGMAS = 3.0
+SCREEN_SLACKS = (0.1, 0.02)   # [steps] by which a smaller candidate must screen better
 
 
 def screen_lattices(starts_per_axis: int) -> list[int]:
@@ -47,14 +51,11 @@ def _digest(policy) -> str:
     return hashlib.sha1(np.ascontiguousarray(policy, dtype=np.int8).tobytes()).hexdigest()
 
 
-def dominated(size, minus_J, stderr, sizes, minus_Js, stderrs, sigmas=SCREEN_SIGMAS) -> bool:
-    """Whether a candidate of ``size`` screened at ``minus_J`` +- ``stderr`` is beaten by one
-    of at most its size by more than ``sigmas`` standard errors of the difference."""
-    sizes, minus_Js, stderrs = (np.asarray(a, dtype=np.float64) for a in (sizes, minus_Js,
-                                                                          stderrs))
-    ok = sizes <= size
-    gap = minus_J - minus_Js[ok]
-    return bool(np.any(gap > sigmas * np.sqrt(stderr ** 2 + stderrs[ok] ** 2)))
+def dominated(size, minus_J, sizes, minus_Js, slack) -> bool:
+    """Whether a candidate of ``size`` screened at ``minus_J`` is beaten by one of at most its
+    size screened more than ``slack`` steps better."""
+    sizes, minus_Js = np.asarray(sizes, dtype=np.float64), np.asarray(minus_Js, dtype=np.float64)
+    return bool(np.any(minus_Js[sizes <= size] < minus_J - slack))
 
 
 def searched_maps(vi_path, path, csv_path, screened_csv_path, n_codewords, leaf_counts,
@@ -124,10 +125,9 @@ def searched_maps(vi_path, path, csv_path, screened_csv_path, n_codewords, leaf_
             if stage == 0 and scr["minus_J_steps"] > plain["minus_J_steps"] + SCREEN_STEPS:
                 break
             seen = [r for r in rows if len(r["screens"]) > stage]
-            if dominated(c.size_bits, scr["minus_J_steps"], scr["minus_J_stderr"],
-                         [r["size_bits"] for r in seen],
+            if dominated(c.size_bits, scr["minus_J_steps"], [r["size_bits"] for r in seen],
                          [r["screens"][stage]["minus_J_steps"] for r in seen],
-                         [r["screens"][stage]["minus_J_stderr"] for r in seen]):
+                         SCREEN_SLACKS[stage]):
                 break
             passed += 1
         ev = run(len(screens)) if passed == len(screens) else None
