@@ -51,7 +51,16 @@ def planned(tmp_path_factory):
                     ["all", "ball", "scoring", "goalkeeper", "summary", "thesis_figures",
                      *CHAPTER4_TARGETS,
                      *BASELINE_TARGETS,
-                     *ACROBOT_TARGETS])
+                     *ACROBOT_TARGETS, "mapsearch_acrobot", "mapsearch_ball"])
+
+
+@needs_snakemake
+def test_the_quality_mode_targets_plan_each_map_and_loss(planned):
+    """mapsearch_acrobot and mapsearch_ball: one search per map and loss of the config."""
+    out, count = planned
+    assert count("acrobot_mapsearch") == 1 and count("ball_mapsearch") == 1
+    assert "results/acrobot/mapsearch/map~coarse_b/loss~1/fronts.png" in out
+    assert "results/ball/mapsearch/loss~1/fronts.png" in out
 
 
 @needs_snakemake
@@ -76,6 +85,7 @@ def test_dry_run_plans_the_baseline_targets(planned, tmp_path):
     assert count("puddle_value_function_agents") == 5
     assert count("puddle_tile_values") == 1
     assert count("puddle_trees") == 2 and count("puddle_peers") == 2
+    assert count("puddle_kdtree") == 2 and count("puddle_searched") == 2
     for rule in ("puddle_fig2_15_17", "puddle_fig2_18", "puddle_fig3_16", "puddle_fig3_17_18",
                  "puddle_table3_2", "puddle_peers_compare", "compile_baseline_kernels"):
         assert count(rule) == 1, rule
