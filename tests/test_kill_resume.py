@@ -3,9 +3,11 @@ power cut or the out-of-memory killer does), then the README's recipe followed l
 same ``vqmdp run`` command again) finishes the run, and every result table (CSV, and the JSON
 summaries beside them) is byte for byte that of an uninterrupted run.
 
-The fast version kills a run of the smallest targets while a map is evaluated, at a random
-moment of that job (with -m slow: five runs, each while a job of a chosen stage runs: value
-iteration, clustering, evaluation of a map or of a VQ map); the slow one kills runs of the whole test config at random wall-clock moments."""
+The fast version kills a run of Fig. 2.13's table (both maps' chains, 10 jobs) while a map is
+evaluated, at a random moment of that job (with -m slow: five runs of the smallest targets,
+that table and a VQ store, each while a job of a chosen stage runs: value iteration,
+clustering, evaluation of a map or of a VQ map); the slow one kills runs of the whole test
+config at random wall-clock moments."""
 from __future__ import annotations
 
 import importlib.util
@@ -27,6 +29,9 @@ from vqmdp import rerun
 ROOT = Path(__file__).resolve().parent.parent
 SMALL_TARGETS = ["results/puddle/fig2_13.csv",
                  "results/puddle/vq/n~10/wx~10/wy~1/distortion~state_value/evaluation.csv"]
+# the fast version's: without the VQ store (its 3 jobs are a quarter of each run's CPU; the
+# cluster test compares that store's tables between two runs)
+FAST_TARGETS = SMALL_TARGETS[:1]
 # stage of each fast seed: its rule and how many of its jobs the small targets hold
 STAGES = [("puddle_value_iteration", 2), ("puddle_cluster", 1), ("puddle_evaluate_vq", 1),
           ("puddle_evaluate", 2), ("puddle_value_iteration", 2)]
@@ -149,16 +154,24 @@ def check_resume(directory, targets, when, reference):
 
 
 @pytest.fixture(scope="module")
-def small_reference(tmp_path_factory):
-    directory = tmp_path_factory.mktemp("reference")
-    finish(directory, SMALL_TARGETS)
-    tables = result_tables(directory)
-    assert "puddle/fig2_13.csv" in tables and len(tables) == 6  # 2 CSVs, 4 JSON
-    return tables
+def references(tmp_path_factory):
+    """The tables of an uninterrupted run of each target list, made when first asked for."""
+    made = {}
+
+    def reference(targets):
+        key = tuple(targets)
+        if key not in made:
+            directory = tmp_path_factory.mktemp("reference")
+            finish(directory, targets)
+            made[key] = result_tables(directory)
+            # a CSV a target; both maps' grid.json and evaluation.json
+            assert "puddle/fig2_13.csv" in made[key] and len(made[key]) == len(targets) + 4
+        return made[key]
+    return reference
 
 
-# by default one kill, during a map's evaluation (the longest job of the default run's chain);
-# every stage with -m slow
+# by default one kill, during a map's evaluation (the longest job of the default run's chain),
+# in the run of the fast targets; every stage, in runs of the small targets, with -m slow
 FAST_STAGE_SEEDS = (3,)
 
 
@@ -166,22 +179,23 @@ FAST_STAGE_SEEDS = (3,)
 @pytest.mark.parametrize("seed", [s if s in FAST_STAGE_SEEDS else
                                   pytest.param(s, marks=pytest.mark.slow)
                                   for s in range(len(STAGES))])
-def test_recipe_resumes_after_sigkill_during_a_stage(seed, small_reference, tmp_path):
+def test_recipe_resumes_after_sigkill_during_a_stage(seed, references, tmp_path):
     rule, jobs = STAGES[seed]
+    targets = FAST_TARGETS if seed in FAST_STAGE_SEEDS else SMALL_TARGETS
+    reference = references(targets)
     rng = random.Random(seed)
     occurrence, delay_s = rng.randint(1, jobs), rng.uniform(0.0, 1.0)
-    text = check_resume(tmp_path, SMALL_TARGETS, at_job(rule, occurrence, delay_s),
-                        small_reference)
+    text = check_resume(tmp_path, targets, at_job(rule, occurrence, delay_s), reference)
     assert JOB_START.findall(text).count(rule) >= occurrence
 
 
-def test_no_wall_clock_column_in_the_result_tables(small_reference):
+def test_no_wall_clock_column_in_the_result_tables(references):
     """A rerun writes the same tables only if none holds a time of the run itself."""
     from io import StringIO
 
     import pandas as pd
 
-    for name, data in small_reference.items():
+    for name, data in references(FAST_TARGETS).items():
         if name.endswith(".csv"):
             columns = pd.read_csv(StringIO(data.decode())).columns
             assert not [c for c in columns if re.search(r"_s$|seconds|elapsed", c)], name
