@@ -27,6 +27,22 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 # Snakemake run and job a test starts would compile every module again
 compile_bytecode()
 
+MAX_WORKERS = 4          # the suite's files are few and uneven: more workers wait on the longest
+WORKER_GIB = 4           # a worker's peak (the default suite's largest: 2 GiB), room for -m slow
+
+
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto`` (pyproject addopts): one worker a core this process may run on, at most
+    ``MAX_WORKERS`` and one per ``WORKER_GIB`` of memory. Workers share numba's on-disk cache;
+    it writes each file under a temporary name and renames it, so two workers that compile
+    the same kernel at once only do the work twice."""
+    cores = len(os.sched_getaffinity(0))
+    try:
+        memory_gib = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 30
+    except (ValueError, OSError):
+        memory_gib = WORKER_GIB * MAX_WORKERS
+    return max(1, min(cores, MAX_WORKERS, int(memory_gib // WORKER_GIB)))
+
 
 # ----------------------------------------------------------------------------- puddle geometry
 L1 = (0.45, 0.4, 0.45, 0.8)   # x0, y0, x1, y1 (Sec. 2.3.1)
