@@ -44,6 +44,23 @@ def pytest_xdist_auto_num_workers(config):
     return max(1, min(cores, MAX_WORKERS, int(memory_gib // WORKER_GIB)))
 
 
+# The files that take longest (seconds summed over their tests, warm numba cache, measured on
+# 22 Dec 2026 with --durations=0), handed to the workers first: longest first, so that the
+# run does not end on one worker finishing a long file while the others wait. Only the
+# order changes, not what runs; a file not listed keeps its place after these.
+LONGEST_FILES = ("test_workflow_cluster.py", "test_ball_model.py", "test_kill_resume.py",
+                 "test_scoring_vq.py", "test_report_browser.py", "test_scoring_sweep.py",
+                 "test_resume.py", "test_kill_jobs.py", "test_scoring_kill.py",
+                 "test_rerun.py", "test_tasks.py", "test_scoring_vi.py",
+                 "test_ball_experiments.py", "test_acrobot_grid.py", "test_resources.py",
+                 "test_export_c.py", "test_vq_streaming.py")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    rank = {name: i for i, name in enumerate(LONGEST_FILES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))   # stable: file order kept
+
+
 # ----------------------------------------------------------------------------- puddle geometry
 L1 = (0.45, 0.4, 0.45, 0.8)   # x0, y0, x1, y1 (Sec. 2.3.1)
 L2 = (0.1, 0.75, 0.45, 0.75)
