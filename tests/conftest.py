@@ -27,6 +27,39 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 # Snakemake run and job a test starts would compile every module again
 compile_bytecode()
 
+MAX_WORKERS = 4          # the suite's files are few and uneven: more workers wait on the longest
+WORKER_GIB = 4           # a worker's peak (the default suite's largest: 2 GiB), room for -m slow
+
+
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto`` (pyproject addopts): one worker a core this process may run on, at most
+    ``MAX_WORKERS`` and one per ``WORKER_GIB`` of memory. Workers share numba's on-disk cache;
+    it writes each file under a temporary name and renames it, so two workers that compile
+    the same kernel at once only do the work twice."""
+    cores = len(os.sched_getaffinity(0))
+    try:
+        memory_gib = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 30
+    except (ValueError, OSError):
+        memory_gib = WORKER_GIB * MAX_WORKERS
+    return max(1, min(cores, MAX_WORKERS, int(memory_gib // WORKER_GIB)))
+
+
+# The files that take longest (seconds summed over their tests, warm numba cache, measured on
+# 22 Dec 2026 with --durations=0), handed to the workers first: longest first, so that the
+# run does not end on one worker finishing a long file while the others wait. Only the
+# order changes, not what runs; a file not listed keeps its place after these.
+LONGEST_FILES = ("test_workflow_cluster.py", "test_ball_model.py", "test_kill_resume.py",
+                 "test_scoring_vq.py", "test_report_browser.py", "test_scoring_sweep.py",
+                 "test_resume.py", "test_kill_jobs.py", "test_scoring_kill.py",
+                 "test_rerun.py", "test_tasks.py", "test_scoring_vi.py",
+                 "test_ball_experiments.py", "test_acrobot_grid.py", "test_resources.py",
+                 "test_export_c.py", "test_vq_streaming.py")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    rank = {name: i for i, name in enumerate(LONGEST_FILES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))   # stable: file order kept
+
 
 # ----------------------------------------------------------------------------- puddle geometry
 L1 = (0.45, 0.4, 0.45, 0.8)   # x0, y0, x1, y1 (Sec. 2.3.1)
