@@ -180,10 +180,22 @@ def test_factored_operator_equals_materialised():
     assert_array_equal(C1, C2.astype(np.uint16))
 
 
-def test_value_iteration_fixed_point(coarse_tables):
-    op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
+@pytest.fixture(scope="module")
+def solved(coarse_tables):
+    """Value iteration of the coarse grid from each start, on an operator of its own: the
+    operator as its run left it (the ascending sweeps' bounds, the blocks' stamps) and the
+    result. Shared by the tests below, which compare it with sweeps written out."""
+    out = {}
     for initial in bd.INITIAL_VALUES:
-        res = bd.value_iteration(op, initial)
+        op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
+        out[initial] = op, bd.value_iteration(op, initial)
+    return out
+
+
+def test_value_iteration_fixed_point(coarse_tables, solved):
+    for initial in bd.INITIAL_VALUES:
+        _, res = solved[initial]
+        op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
         assert res.converged and res.deltas[-1] == 0
         C = res.costs.copy()
         assert bd.sweep(op, C) == 0  # a fixed point of the rounded operator
@@ -196,11 +208,10 @@ def test_value_iteration_fixed_point(coarse_tables):
         assert (res.costs[~np.isfinite(best) & ~op.terminal] == bd.SATURATED).all()
 
 
-def test_skipping_settled_blocks_is_exact(coarse_tables):
+def test_skipping_settled_blocks_is_exact(solved):
     """Value iteration that skips robot blocks whose successors did not change equals full
     sweeps, sweep for sweep."""
-    op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
-    res = bd.value_iteration(op, "saturated")
+    op, res = solved["saturated"]
     C = bd.initial_costs(op, "saturated")
     deltas = []
     while not deltas or deltas[-1] > 0:
@@ -210,12 +221,11 @@ def test_skipping_settled_blocks_is_exact(coarse_tables):
     assert op.eval_stamp.max() >= 0
 
 
-def test_ascending_sweeps_equal_plain_sweeps(coarse_tables):
+def test_ascending_sweeps_equal_plain_sweeps(coarse_tables, solved):
     """From V = 0 the ascending sweeps (action-cost bounds, values only raised) give the costs
     of plain Gauss-Seidel sweeps sweep for sweep; from any start below the least fixed point
     they end on it."""
-    op = bd.FactoredMDP(coarse_tables, b.terminal_mask(COARSE))
-    res = bd.value_iteration(op, "zero")
+    op, res = solved["zero"]
     assert op.q_bound is not None and np.isfinite(op.q_bound).any()
     C = bd.initial_costs(op, "zero")
     plain = []
