@@ -33,9 +33,12 @@ WORKER_GIB = 4           # a worker's peak (the default suite's largest: 2 GiB),
 
 def pytest_xdist_auto_num_workers(config):
     """``-n auto`` (pyproject addopts): one worker a core this process may run on, at most
-    ``MAX_WORKERS`` and one per ``WORKER_GIB`` of memory. Workers share numba's on-disk cache;
-    it writes each file under a temporary name and renames it, so two workers that compile
-    the same kernel at once only do the work twice."""
+    ``MAX_WORKERS`` and one per ``WORKER_GIB`` of memory. Workers share numba's on-disk cache
+    as the workflow's parallel jobs do: a kernel's index and data are each written under a
+    temporary name and renamed, milliseconds apart, so two workers that compile the same
+    kernel at once mostly do the work twice; two signatures of one kernel saved in the same
+    milliseconds can be mixed up (index and data are separate files, the race numba#10128
+    reports for gufuncs)."""
     cores = len(os.sched_getaffinity(0))
     try:
         memory_gib = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 30
