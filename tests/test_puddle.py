@@ -40,6 +40,24 @@ def test_puddle_penalty_matches_reference():
     assert (got > 0).mean() > 0.1  # the sample does hit the puddle
 
 
+@pytest.mark.parametrize("radius", [0.1, 0.03, 0.25])
+def test_puddle_penalty_shortcut_is_exact(radius):
+    """Far from the segments' bounding box the penalty is 0.0 without the distances: the same
+    bits as the distance formula, also just inside and outside the box's reach."""
+    rng = np.random.default_rng(4)
+    offsets = np.array([-1e-7, -1e-12, 0.0, 1e-12, 1e-7])
+    near_x = np.concatenate([e + offsets for e in (0.1 - radius, 0.45 + radius)])
+    near_y = np.concatenate([e + offsets for e in (0.4 - radius, 0.8 + radius)])
+    free = rng.random(40)
+    pts = np.concatenate([rng.random((3000, 2)) * 1.2 - 0.1,
+                          np.stack(np.meshgrid(near_x, free), -1).reshape(-1, 2),
+                          np.stack(np.meshgrid(free, near_y), -1).reshape(-1, 2)])
+    for x, y in pts:
+        d = min(puddle._segment_distance(x, y, 0.45, 0.4, 0.45, 0.8),
+                puddle._segment_distance(x, y, 0.1, 0.75, 0.45, 0.75))
+        assert puddle.puddle_penalty(x, y, radius, 400.0) == 400.0 * max(radius - d, 0.0)
+
+
 @pytest.mark.parametrize("n, k", [(10, 1), (10, 4), (20, 3)])
 def test_cell_penalties_are_reticular_means(n, k):
     got = puddle.cell_penalties(n, k)

@@ -66,6 +66,11 @@ def _segment_distance(px, py, x0, y0, x1, y1):
 @numba.njit(cache=True)
 def puddle_penalty(x, y, radius, factor):
     """400 * max(0.1 - l(x), 0) of Eq. 2.14, l = distance to the centre segments L1, L2."""
+    # farther than the radius (and a rounding margin) from the segments' bounding box
+    # [0.1, 0.45] x [0.4, 0.8]: no penalty, the same 0.0 as below (8 % of a simulation's CPU)
+    reach = radius + 1e-9
+    if x > 0.45 + reach or x < 0.1 - reach or y > 0.8 + reach or y < 0.4 - reach:
+        return 0.0
     d = min(_segment_distance(x, y, 0.45, 0.4, 0.45, 0.8),
             _segment_distance(x, y, 0.1, 0.75, 0.45, 0.75))
     return factor * max(radius - d, 0.0)
