@@ -395,21 +395,25 @@ def _vq_value_iterated(tmp_path, model10, vi10, n_codewords):
 def test_dlvq_on_hand_built_inputs(tmp_path, model10, vi10):
     _vq_value_iterated(tmp_path, model10, vi10, [1, 2, 3, 4])
     # -J of each map after each algorithm: 1 free better, 2 monotone better, 3 a tie (goes to
-    # free), 4 monotone better
+    # free), 4 monotone lower but free marked better (as a pilot may rank them): dlvq takes
+    # the row evaluate_vqvi marks ``better``
     scores = {(1, "free"): 30.0, (1, "monotone"): 31.0, (2, "free"): 25.0, (2, "monotone"): 24.0,
               (3, "free"): 22.5, (3, "monotone"): 22.5, (4, "free"): 23.0, (4, "monotone"): 21.5}
     capped = {k: 10 * k[0] + (k[1] == "monotone") for k in scores}
+    better = {(c, min(METHODS, key=lambda m: (scores[(c, m)], m != "free"))) for c in (1, 2, 3, 4)}
+    better ^= {(4, "free"), (4, "monotone")}   # at 4 evaluate_vqvi's pilot ranked free better
     ev = pd.DataFrame([{"N": 100, "n_codewords": c, "method": m, "size_bits": 0, "sweeps": 1,
-                        "converged": True, "minus_J_steps": J, "minus_J_stderr": 0.1,
-                        "capped_runs": capped[(c, m)]} for (c, m), J in scores.items()])
+                        "converged": True, "better": (c, m) in better, "minus_J_steps": J,
+                        "minus_J_stderr": 0.1, "capped_runs": capped[(c, m)]}
+                       for (c, m), J in scores.items()])
     ev.to_csv(tmp_path / "vqvi_evaluation.csv", index=False)
     df = puddle_layered.dlvq(tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
                              tmp_path / "vqvi_evaluation.csv", tmp_path / "dlvq.zarr",
                              tmp_path / "dlvq.csv", n_layers=2)
     assert list(df["n_codewords"]) == [1, 2, 3, 4]
-    assert list(df["method"]) == ["free", "monotone", "free", "monotone"]
-    assert list(df["minus_J_steps"]) == [30.0, 24.0, 22.5, 21.5]
-    assert list(df["capped_runs"]) == [10, 21, 30, 41]
+    assert list(df["method"]) == ["free", "monotone", "free", "free"]   # the ``better`` rows
+    assert list(df["minus_J_steps"]) == [30.0, 24.0, 22.5, 23.0]
+    assert list(df["capped_runs"]) == [10, 21, 30, 40]
     assert (df["N"] == 100).all()
     before = puddle_vq.load_vqmaps(tmp_path / "vq.zarr")
     arrays, attrs = store.read_store(tmp_path / "dlvq.zarr")
@@ -448,6 +452,47 @@ def test_vqvi_evaluation_runs_each_distinct_map_once(tmp_path, model10, vi10, mo
         vqmap = VQMap(before[c].omega, codebooks[(c, m)], before[c].blocking, 4)
         ev = real(vqmap.to_policy(), 10, sim.start_points(40), seed=3, max_steps=300).summary()
         assert row["minus_J_steps"] == ev["minus_J_steps"] and row["capped_runs"] == ev["capped_runs"]
+    # without a pilot every map runs every start; the better is the lower -J, ties to free
+    for c, g in df.groupby("n_codewords"):
+        J = dict(zip(g["method"], g["minus_J_steps"]))
+        assert list(g[g["better"]]["method"]) == [min(METHODS, key=lambda m: (J[m], m != "free"))]
+
+
+def test_vqvi_evaluation_with_a_pilot_runs_only_the_better_map_fully(tmp_path, model10, vi10):
+    """With puddle.vq.pilot the two algorithms' maps are ranked on the pilot's starts and
+    only the better runs every start; the other's row is its pilot's runs."""
+    _vq_value_iterated(tmp_path, model10, vi10, [1, 2, 3, 4, 6])
+    run = {"starts_per_axis": 40, "seed": 3, "max_steps": 300}
+    pilot = {"stride": 4, "max_capped_share": 0.5}
+    df = puddle_vqvi.evaluate_vqvi(tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
+                                   tmp_path / "ev.csv", **run, pilot=pilot)
+    before = puddle_vq.load_vqmaps(tmp_path / "vq.zarr")
+    idx = sim.pilot_indices(40, 4)
+    lost = 0
+    for c, g in df.groupby("n_codewords"):
+        full = {}
+        for m in METHODS:
+            vqmap = VQMap(before[c].omega, store.read_array(tmp_path / "vqvi.zarr",
+                                                            f"codebook_{m}_{c}"), before[c].blocking, 4)
+            full[m] = (vqmap.codebook.tobytes(), sim.evaluate(vqmap.to_policy(), 10,
+                                                              sim.start_points(40), seed=3,
+                                                              max_steps=300))
+        J = {m: -ev.return_reached[idx].mean() for m, (_, ev) in full.items()}
+        same = full["free"][0] == full["monotone"][0]
+        best = "free" if same else min(METHODS, key=lambda m: (J[m], m != "free"))
+        assert list(g[g["better"]]["method"]) == [best]
+        for _, row in g.iterrows():
+            ev = full[row["method"]][1]
+            if row["method"] == best or same:
+                whole = ev.capped[idx].mean() <= pilot["max_capped_share"]
+                assert row["n_runs"] == (1600 if whole else 100)
+                assert row["minus_J_steps"] == (ev.summary()["minus_J_steps"] if whole
+                                                else J[row["method"]])
+            else:
+                lost += 1
+                assert row["n_runs"] == 100 and row["minus_J_steps"] == J[row["method"]]
+                assert row["capped_runs"] == ev.capped[idx].sum()
+    assert lost, "some N_c must have two different maps"
 
 
 def test_vq_evaluations_run_a_broken_map_from_its_pilot(tmp_path, model10, vi10):
@@ -474,4 +519,31 @@ def test_vq_evaluations_run_a_broken_map_from_its_pilot(tmp_path, model10, vi10)
     after = puddle_vqvi.evaluate_vqvi(tmp_path / "vq.zarr", tmp_path / "vqvi.zarr",
                                       tmp_path / "after.csv", **run, pilot=pilot)
     assert set(after["n_runs"]) <= {100, 1600}
-    assert (after[after["n_runs"] == 100]["capped_runs"] > 1).all()
+    piloted = after[(after["n_runs"] == 100) & after["better"]]   # the others: beaten on the pilot
+    assert (piloted["capped_runs"] > 1).all()
+
+
+def test_fig4_6_table_draws_the_better_rows(tmp_path):
+    """Fig. 4.6's table: each VQ map before, both algorithms after, and 'best' the row
+    evaluate_vqvi marks ``better`` (here at N_c = 2 the higher -J, as a pilot may rank it)."""
+    vq = pd.DataFrame([{"N": 100, "w_x": 10, "w_y": 1, "distortion": "state_value",
+                        "n_codewords": c, "size_bits": 100 * c, "minus_J_steps": 30.0 - c,
+                        "n_runs": 1000, "capped_runs": 0} for c in (1, 2)]
+                      + [{"N": 100, "w_x": 1, "w_y": 10, "distortion": "state_value",
+                          "n_codewords": 1, "size_bits": 7, "minus_J_steps": 99.0,
+                          "n_runs": 1000, "capped_runs": 0}])
+    after = pd.DataFrame([{"N": 100, "n_codewords": c, "method": m, "sweeps": 3,
+                           "converged": True, "better": better, "minus_J_steps": J,
+                           "n_runs": runs, "capped_runs": 0}
+                          for c, m, better, J, runs in [(1, "free", False, 25.0, 100),
+                                                        (1, "monotone", True, 24.0, 1000),
+                                                        (2, "free", True, 23.5, 1000),
+                                                        (2, "monotone", False, 23.4, 100)]])
+    after.to_csv(tmp_path / "after.csv", index=False)
+    wide = puddle_vqvi.vqvi_table(vq, [tmp_path / "after.csv"], tmp_path / "fig4_6.csv")
+    assert list(wide["n_codewords"]) == [1, 2]
+    assert list(wide["before_minus_J_steps"]) == [29.0, 28.0]
+    assert list(wide["best_method"]) == ["monotone", "free"]
+    assert list(wide["best_minus_J_steps"]) == [24.0, 23.5]
+    assert list(wide["free_n_runs"]) == [100, 1000]
+    assert_array_equal(pd.read_csv(tmp_path / "fig4_6.csv")["best_method"], wide["best_method"])

@@ -203,6 +203,29 @@ def test_screened_broken_map_is_the_pilot_of_evaluate():
         sim.evaluate_screened(pol, 10, 40, stride=4, max_capped_share=1.5)
 
 
+def test_better_of_maps_runs_only_the_better_fully(policy10):
+    """sim.evaluate_better: each map runs the pilot; the lowest pilot -J (ties to the first)
+    runs every start, as evaluate does, bit for bit; the others are their pilot's runs."""
+    left = np.full(100, LEFT)
+    maps = [left, policy10, policy10.copy()]
+    pilot = sim.pilot_indices(40, 4)
+    full = [sim.evaluate(p, 10, sim.start_points(40), seed=5, max_steps=300) for p in maps]
+    better, got = sim.evaluate_better(maps, 10, 40, seed=5, max_steps=300, stride=4,
+                                      max_capped_share=0.5)
+    assert better == 1                     # the optimal map, tied with its copy: the first
+    assert got[1].summary() == full[1].summary()
+    for i in (0, 2):
+        assert got[i].n_runs == pilot.size
+        for name in FIELDS:
+            assert_array_equal(getattr(got[i], name), getattr(full[i], name)[pilot], err_msg=name)
+    # a broken better keeps its pilot: always left against itself
+    better, got = sim.evaluate_better([left, left], 10, 40, seed=5, max_steps=300, stride=4,
+                                      max_capped_share=0.01)
+    assert better == 0 and [ev.n_runs for ev in got] == [pilot.size, pilot.size]
+    with pytest.raises(ValueError, match="no maps"):
+        sim.evaluate_better([], 10, 40, stride=4, max_capped_share=0.01)
+
+
 def test_deterministic_path_to_goal():
     """sigma = 0, always up then right along the top: a hand-countable path."""
     n = 10

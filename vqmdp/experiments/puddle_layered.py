@@ -30,6 +30,7 @@ from ..vq.vqmap import VQMap
 from ..vq.vqvi import METHODS, vq_value_iteration
 from .puddle import load_solution
 from .puddle_vq import load_vqmaps, run_vq_map
+from .puddle_vqvi import run_better_method
 
 log = logging.getLogger(__name__)
 
@@ -65,14 +66,14 @@ def _layer_row(vqmap: VQMap, n_layers: int) -> tuple[multilayer.QuantisedTable, 
 
 def dlvq(vq_path, vqvi_path, vqvi_eval_csv, store_path, csv_path, n_layers: int = 2) -> pd.DataFrame:
     """The DLVQ map of every VQ map of one store after VQ value iteration (Fig. 4.15); of the
-    two algorithms the one with the better -J, ties to ``free`` as Fig. 4.6 draws them."""
+    two algorithms the better one as Fig. 4.6 draws it (``better`` of evaluate_vqvi)."""
     attrs = store.read_attrs(vqvi_path)
     n = int(attrs["n"])
     after = pd.read_csv(vqvi_eval_csv).set_index(["n_codewords", "method"])
     before = load_vqmaps(vq_path)
     arrays, structures, rows = {}, {}, []
     for c, vqmap in sorted(before.items()):
-        method = min(METHODS, key=lambda m: (after.loc[(c, m), "minus_J_steps"], m != "free"))
+        method = next(m for m in METHODS if after.loc[(c, m), "better"])
         improved = VQMap(vqmap.omega, store.read_array(vqvi_path, f"codebook_{method}_{c}"),
                          vqmap.blocking, vqmap.n_actions)
         layered, row = _layer_row(improved, n_layers)
@@ -141,15 +142,16 @@ def _candidate(model, V, table, blocking, c, lloyd_max_iterations, vqvi_max_swee
     row = {"n_codewords": c, "size_bits": vqmap.size_bits,
            "before_minus_J_steps": ev["minus_J_steps"], "before_n_runs": ev["n_runs"],
            "before_capped_runs": ev["capped_runs"]}
-    improved = {}
+    improved, sweeps = {}, {}
     for method in METHODS:
         res = vq_value_iteration(model, vqmap, V0=V, method=method, theta=theta,
                                  max_sweeps=vqvi_max_sweeps)
-        e = run_vq_map(res.vqmap.to_policy(), n, **evaluation)
-        improved[method] = res.vqmap
-        row.update({f"{method}_minus_J_steps": e["minus_J_steps"], f"{method}_n_runs": e["n_runs"],
-                    f"{method}_capped_runs": e["capped_runs"], f"{method}_sweeps": res.sweeps})
-    method = min(METHODS, key=lambda m: row[f"{m}_minus_J_steps"])
+        improved[method], sweeps[method] = res.vqmap, res.sweeps
+    method, evs = run_better_method(improved, n, **evaluation)   # as evaluate_vqvi ranks them
+    for m in METHODS:
+        e = evs[m]
+        row.update({f"{m}_minus_J_steps": e["minus_J_steps"], f"{m}_n_runs": e["n_runs"],
+                    f"{m}_capped_runs": e["capped_runs"], f"{m}_sweeps": sweeps[m]})
     layered, layer_row = _layer_row(improved[method], n_layers)
     row.update(best_method=method, after_minus_J_steps=row[f"{method}_minus_J_steps"],
                after_n_runs=row[f"{method}_n_runs"],

@@ -150,6 +150,22 @@ def run_vq_map(policy, n: int, starts_per_axis: int, seed: int, max_steps: int,
     return ev.summary()
 
 
+def run_better_vq_map(policies, n: int, starts_per_axis: int, seed: int, max_steps: int,
+                      pilot: dict | None = None) -> tuple[int, list[dict]]:
+    """The better of several maps (the lower -J, ties to the first) and their run summaries.
+    With ``pilot`` only the better runs every start (sim.evaluate_better: the maps are ranked
+    on the pilot's common starts); the others' summaries are the pilot's (n_runs says so).
+    Without it every map runs every start."""
+    if pilot is None:
+        summaries = [run_vq_map(p, n, starts_per_axis, seed, max_steps) for p in policies]
+        better = min(range(len(summaries)), key=lambda i: (summaries[i]["minus_J_steps"], i))
+        return better, summaries
+    better, evaluations = sim.evaluate_better(
+        policies, n, starts_per_axis, seed=seed, max_steps=max_steps,
+        stride=int(pilot["stride"]), max_capped_share=float(pilot["max_capped_share"]))
+    return better, [ev.summary() for ev in evaluations]
+
+
 def evaluate(vq_path, path, starts_per_axis: int, seed: int, max_steps: int,
              pilot: dict | None = None) -> pd.DataFrame:
     """Every VQ map of a store run in the continuous world, as the uncompressed maps are

@@ -15,7 +15,7 @@ from ..mdp.stored import load_mdp
 from ..vq.vqmap import VQMap
 from ..vq.vqvi import METHODS, vq_value_iteration
 from .puddle import load_solution
-from .puddle_vq import horizontal_rows, load_vqmaps, run_vq_map
+from .puddle_vq import horizontal_rows, load_vqmaps, run_better_vq_map
 
 log = logging.getLogger(__name__)
 
@@ -74,27 +74,47 @@ def vq_value_iterate(mdp_path, vi_path, vq_path, path, max_sweeps: int, theta: f
     return rows
 
 
+def run_better_method(maps: dict, n: int, starts_per_axis: int, seed: int, max_steps: int,
+                      pilot: dict | None = None) -> tuple[str, dict]:
+    """Of the maps of both algorithms ({method: VQMap}), the better (``run_better_vq_map``;
+    ties to the first of METHODS) and each method's run summary; a codebook both reach is
+    run once, under the first method that reached it."""
+    first = {m: next(o for o in METHODS if np.array_equal(maps[o].codebook, maps[m].codebook))
+             for m in METHODS}
+    distinct = [m for m in METHODS if first[m] == m]
+    better, runs = run_better_vq_map([maps[m].to_policy() for m in distinct], n,
+                                     starts_per_axis, seed, max_steps, pilot)
+    summaries = dict(zip(distinct, runs))
+    return distinct[better], {m: summaries[first[m]] for m in METHODS}
+
+
 def evaluate_vqvi(vq_path, vqvi_path, path, starts_per_axis: int, seed: int,
-                  max_steps: int, pilot: dict | None = None) -> pd.DataFrame:
-    """The VQ maps after value iteration, run as every other VQ map is (run_vq_map)."""
+                 max_steps: int, pilot: dict | None = None) -> pd.DataFrame:
+    """The VQ maps after value iteration, run as every other VQ map is; ``better`` marks, per
+    N_c, the algorithm whose map Fig. 4.6 draws (the lower -J, ties to ``free``).
+
+    Both algorithms often end on the same codebook (at n = 20: N_c = 4, 5, 6): the same map
+    from the same starts and seed runs the same, so it is run once. Otherwise, with ``pilot``,
+    the two maps are ranked on the pilot's starts and only the better runs them all
+    (run_better_vq_map): the other's row is the pilot's (its n_runs says so), which saves
+    about half the job's runs; every table takes the better's row."""
     attrs = store.read_attrs(vqvi_path)
     n = int(attrs["n"])
     before = load_vqmaps(vq_path)
     summary = {(r["n_codewords"], r["method"]): r for r in attrs["summary"]}
-    rows, runs = [], {}
-    for (c, method), info in summary.items():
-        vqmap = VQMap(before[c].omega, store.read_array(vqvi_path, f"codebook_{method}_{c}"),
-                      before[c].blocking, before[c].n_actions)
-        # both algorithms often end on the same codebook (at n = 20: N_c = 4, 5, 6); the same
-        # map from the same starts and seed runs the same, so it is run once
-        key = (c, vqmap.codebook.tobytes())
-        if key not in runs:
-            runs[key] = run_vq_map(vqmap.to_policy(), n, starts_per_axis, seed, max_steps, pilot)
-        ev = runs[key]
-        rows.append({"N": n * n, "n_codewords": c, "method": method, "size_bits": vqmap.size_bits,
-                     "sweeps": info["sweeps"], "converged": info["converged"],
-                     "minus_J_steps": ev["minus_J_steps"], "minus_J_stderr": ev["minus_J_stderr"],
-                     "n_runs": ev["n_runs"], "capped_runs": ev["capped_runs"]})
+    rows = []
+    for c in sorted({c for c, _ in summary}):
+        maps = {m: VQMap(before[c].omega, store.read_array(vqvi_path, f"codebook_{m}_{c}"),
+                         before[c].blocking, before[c].n_actions) for m in METHODS}
+        better, evs = run_better_method(maps, n, starts_per_axis, seed, max_steps, pilot)
+        for method in METHODS:
+            ev, info = evs[method], summary[(c, method)]
+            rows.append({"N": n * n, "n_codewords": c, "method": method,
+                         "size_bits": maps[method].size_bits, "sweeps": info["sweeps"],
+                         "converged": info["converged"], "better": method == better,
+                         "minus_J_steps": ev["minus_J_steps"],
+                         "minus_J_stderr": ev["minus_J_stderr"], "n_runs": ev["n_runs"],
+                         "capped_runs": ev["capped_runs"]})
     df = pd.DataFrame(rows)
     df.to_csv(path, index=False, float_format="%.6g")
     return df
@@ -112,9 +132,10 @@ def vqvi_table(vq: pd.DataFrame, after_paths, path) -> pd.DataFrame:
         a = after[after["method"] == method][["N", "n_codewords", *columns]]
         wide = wide.merge(a.rename(columns={k: f"{method}_{k}" for k in columns}),
                           on=["N", "n_codewords"])
-    wide["best_minus_J_steps"] = wide[[f"{m}_minus_J_steps" for m in METHODS]].min(axis=1)
-    wide["best_method"] = np.where(wide["free_minus_J_steps"] <= wide["monotone_minus_J_steps"],
-                                   "free", "monotone")
+    better = after[after["better"].astype(bool)][["N", "n_codewords", "method"]]
+    wide = wide.merge(better.rename(columns={"method": "best_method"}), on=["N", "n_codewords"])
+    wide["best_minus_J_steps"] = [row[f"{row['best_method']}_minus_J_steps"]
+                                  for _, row in wide.iterrows()]
     wide = wide.sort_values(["N", "n_codewords"])
     wide.to_csv(path, index=False, float_format="%.6g")
     return wide

@@ -287,6 +287,36 @@ def pilot_indices(per_axis: int, stride: int) -> np.ndarray:
     return (axis[:, None] * per_axis + axis[None, :]).ravel()
 
 
+def _pilot_runs(policy, n, starts_per_axis, seed, max_steps, params, stride, max_capped_share):
+    """The lattice, its keys, the pilot's indices and the pilot's runs of one map."""
+    if stride < 1 or stride > starts_per_axis:
+        raise ValueError(f"stride must be in 1..{starts_per_axis}, got {stride}")
+    if not 0.0 <= max_capped_share <= 1.0:
+        raise ValueError(f"max_capped_share must be in [0, 1], got {max_capped_share}")
+    policy = _check_map(policy, int(n))
+    starts = _checked_starts(start_points(starts_per_axis), max_steps)
+    keys = _keys(seed, starts.shape[0])
+    pilot = pilot_indices(starts_per_axis, stride)
+    return policy, starts, keys, pilot, _runs(policy, n, starts[pilot], keys[pilot], max_steps,
+                                              params)
+
+
+def _completed(policy, n, starts, keys, pilot, first, max_steps, params) -> Evaluation:
+    """The pilot's runs ``first`` joined by the runs of every other start: ``evaluate``'s
+    Evaluation from all the starts, bit for bit (each run depends on its start and key only)."""
+    if pilot.size == starts.shape[0]:
+        return first
+    rest = np.ones(starts.shape[0], dtype=bool)
+    rest[pilot] = False
+    second = _runs(policy, n, starts[rest], keys[rest], max_steps, params)
+    fields = {}
+    for name in ("return_reached", "return_left", "steps", "capped", "starts_in_goal"):
+        a = np.empty(starts.shape[0], dtype=getattr(first, name).dtype)
+        a[pilot], a[rest] = getattr(first, name), getattr(second, name)
+        fields[name] = a
+    return Evaluation(**fields)
+
+
 def evaluate_screened(policy, n: int, starts_per_axis: int, seed: int = 0,
                       max_steps: int = 1000, params: PuddleParams = PuddleParams(), *,
                       stride: int, max_capped_share: float) -> Evaluation:
@@ -302,26 +332,33 @@ def evaluate_screened(policy, n: int, starts_per_axis: int, seed: int = 0,
     depends only on its own start and key (``_runs``), so its Evaluation is ``evaluate``'s from
     all the starts with the same seed, bit for bit.
     """
-    if stride < 1 or stride > starts_per_axis:
-        raise ValueError(f"stride must be in 1..{starts_per_axis}, got {stride}")
-    if not 0.0 <= max_capped_share <= 1.0:
-        raise ValueError(f"max_capped_share must be in [0, 1], got {max_capped_share}")
-    policy = _check_map(policy, int(n))
-    starts = _checked_starts(start_points(starts_per_axis), max_steps)
-    keys = _keys(seed, starts.shape[0])
-    pilot = pilot_indices(starts_per_axis, stride)
-    first = _runs(policy, n, starts[pilot], keys[pilot], max_steps, params)
-    if first.capped.mean() > max_capped_share or pilot.size == starts.shape[0]:
+    policy, starts, keys, pilot, first = _pilot_runs(policy, n, starts_per_axis, seed, max_steps,
+                                                     params, stride, max_capped_share)
+    if first.capped.mean() > max_capped_share:
         return first
-    rest = np.ones(starts.shape[0], dtype=bool)
-    rest[pilot] = False
-    second = _runs(policy, n, starts[rest], keys[rest], max_steps, params)
-    fields = {}
-    for name in ("return_reached", "return_left", "steps", "capped", "starts_in_goal"):
-        a = np.empty(starts.shape[0], dtype=getattr(first, name).dtype)
-        a[pilot], a[rest] = getattr(first, name), getattr(second, name)
-        fields[name] = a
-    return Evaluation(**fields)
+    return _completed(policy, n, starts, keys, pilot, first, max_steps, params)
+
+
+def evaluate_better(policies, n: int, starts_per_axis: int, seed: int = 0,
+                    max_steps: int = 1000, params: PuddleParams = PuddleParams(), *,
+                    stride: int, max_capped_share: float) -> tuple[int, list[Evaluation]]:
+    """The better of several maps of one task, and each map's Evaluation, for the price of
+    about one ``evaluate_screened``: every map runs the pilot, the one with the lowest pilot
+    -J (ties to the first) is the better, and only it runs the remaining starts (unless it is
+    broken); the others keep the pilot's Evaluation (n_runs says so). All maps meet the same
+    starts and noise (the same keys), so the pilot ranks them by their differences, not by
+    luck of the draw. Returns (index of the better, Evaluations in the order given)."""
+    if not policies:
+        raise ValueError("no maps to compare")
+    pilots = [_pilot_runs(p, n, starts_per_axis, seed, max_steps, params, stride,
+                          max_capped_share) for p in policies]
+    firsts = [first for *_, first in pilots]
+    better = min(range(len(firsts)), key=lambda i: (-firsts[i].return_reached.mean(), i))
+    evaluations = list(firsts)
+    if firsts[better].capped.mean() <= max_capped_share:
+        policy, starts, keys, pilot, first = pilots[better]
+        evaluations[better] = _completed(policy, n, starts, keys, pilot, first, max_steps, params)
+    return better, evaluations
 
 
 def trajectory(policy, n: int, start, seed: int = 0, max_steps: int = 1000,
