@@ -324,3 +324,37 @@ def test_value_iteration_independent_of_thread_count(model10):
         numba.set_num_threads(before)
     assert_array_equal(one.V, two.V)
     assert_array_equal(one.residuals, two.residuals)
+
+
+def _ssp_system(n, seed=0):
+    """I - P of a random banded substochastic P (rows sum to 0.9: each state ends at rate 0.1);
+    banded, as a grid's, so that its LU stays cheap."""
+    import scipy.sparse as sp
+    rng = np.random.default_rng(seed)
+    k = 8
+    cols = (np.arange(n)[:, None] + rng.integers(-30, 31, size=(n, k))) % n
+    vals = rng.random((n, k))
+    vals *= 0.9 / vals.sum(axis=1, keepdims=True)
+    P = sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, n * k + 1, k)), shape=(n, n))
+    return (sp.identity(n, format="csc") - P.tocsc()).tocsc(), -1.0 - 400 * rng.random(n)
+
+
+def test_linear_solve_krylov_path_matches_lu_and_falls_back(monkeypatch):
+    import scipy.sparse.linalg as spla
+    A, b = _ssp_system(dp.KRYLOV_MIN_STATES + 500)
+    lu = spla.spsolve(A, b)
+    x = dp._linear_solve(A, b)
+    assert not np.array_equal(x, lu)                       # the iterative answer was kept
+    assert np.abs(A @ x - b).max() <= dp.KRYLOV_RESIDUAL * np.abs(b).max()
+    assert_allclose(x, lu, rtol=1e-11)
+    # an iteration that does not converge, or breaks down, leaves the LU solve's answer
+    monkeypatch.setattr(spla, "bicgstab", lambda A, b, **kw: (np.zeros_like(b), 7))
+    assert_array_equal(dp._linear_solve(A, b), lu)
+
+    def breaks(A, b, **kw):
+        raise FloatingPointError("divide by zero")
+    monkeypatch.setattr(spla, "bicgstab", breaks)
+    assert_array_equal(dp._linear_solve(A, b), lu)
+    # a small system is solved by LU at once
+    small_A, small_b = _ssp_system(50)
+    assert_array_equal(dp._linear_solve(small_A, small_b), spla.spsolve(small_A, small_b))

@@ -147,6 +147,31 @@ def _finite_states(csr, P):
     return ~_reaching(edges, stuck)        # cannot even reach such a state
 
 
+# Above this many unknowns BiCGSTAB is tried first; its answer is kept when its residual is
+# KRYLOV_RESIDUAL against b (max norms), where it differs from the LU solve's by about 1e-12
+# of the values. Smaller systems, whose LU costs milliseconds, keep the LU's answer.
+KRYLOV_MIN_STATES = 5_000
+KRYLOV_RESIDUAL = 1e-13
+
+
+def _linear_solve(A, b):
+    """x with A x = b (A = I - P on the states that reach a final state): on a large system
+    BiCGSTAB, 10-25 times less CPU than SuperLU's LU on a puddle map of 10^4 states (the fill-in
+    grows with the noise kernel's width), if it reaches KRYLOV_RESIDUAL; else the LU solve."""
+    import scipy.sparse.linalg as spla
+
+    if A.shape[0] < KRYLOV_MIN_STATES:
+        return spla.spsolve(A, b)
+    scale = max(1.0, float(np.abs(b).max()))
+    try:
+        x, info = spla.bicgstab(A, b, rtol=KRYLOV_RESIDUAL / 10, atol=0.0, maxiter=10 * A.shape[0])
+        if info == 0 and np.abs(A @ x - b).max() <= KRYLOV_RESIDUAL * scale:
+            return x
+    except FloatingPointError:          # a breakdown of the iteration, not of the system
+        pass
+    return spla.spsolve(A, b)
+
+
 def _direct_policy_values(mdp, policy, traps="raise"):
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
@@ -164,7 +189,7 @@ def _direct_policy_values(mdp, policy, traps="raise"):
     b = csr.reward[free, policy[free]] + P[free][:, fixed] @ csr.terminal_value[fixed]
     with np.errstate(all="raise"):
         try:
-            x = spla.spsolve(A, b) if free.size else np.zeros(0)
+            x = _linear_solve(A, b) if free.size else np.zeros(0)
         except (FloatingPointError, RuntimeError) as err:
             raise ValueError("policy does not reach a final state from every state") from err
     if not np.all(np.isfinite(x)):
