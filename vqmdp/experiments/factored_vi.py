@@ -7,7 +7,7 @@ import logging
 import time
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..checkpoint import ResumableSweeps, fingerprint

@@ -16,7 +16,7 @@ import logging
 import time
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..samap import StateActionMap

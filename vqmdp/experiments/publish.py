@@ -22,7 +22,7 @@ import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
-import pandas as pd
+from ..lazy import pandas as pd
 import yaml
 
 MANIFEST = "manifest.json"

@@ -10,7 +10,7 @@ import logging
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import dp, store
 from ..checkpoint import ResumableSweeps, fingerprint

@@ -13,7 +13,7 @@ import json
 import logging
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..baselines import interpolation, peers, tilecoding, tree, valuefn

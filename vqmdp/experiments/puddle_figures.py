@@ -4,7 +4,7 @@ the (saved, closed) matplotlib Figure."""
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..plots import puddle as puddle_plots

@@ -7,7 +7,7 @@ import json
 import logging
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import kdtree, store
 from ..checkpoint import fingerprint, resumable_steps

@@ -17,7 +17,7 @@ import json
 import logging
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..checkpoint import Checkpoint, fingerprint

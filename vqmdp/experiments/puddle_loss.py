@@ -13,7 +13,7 @@ may never reach the goal has value -inf, and its loss is infinite.
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import dp
 from ..mdp.stored import load_mdp

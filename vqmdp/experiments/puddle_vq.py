@@ -8,7 +8,7 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..checkpoint import Checkpoint, ChunkedBuild, fingerprint

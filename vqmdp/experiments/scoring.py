@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..checkpoint import fingerprint

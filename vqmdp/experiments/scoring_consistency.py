@@ -33,7 +33,7 @@ import logging
 
 import numba
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..mdp.factored import COST_UNIT, SATURATED

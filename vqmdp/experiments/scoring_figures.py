@@ -3,7 +3,7 @@ trajectories of the robots and the ball, and slices of the 5-D map."""
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..plots import scoring as plots

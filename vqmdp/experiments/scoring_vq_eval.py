@@ -14,7 +14,7 @@ import logging
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..samap import bits_per_action

@@ -43,7 +43,7 @@ import platform
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import store
 from ..tasks import acrobot_grid as ag

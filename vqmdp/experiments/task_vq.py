@@ -16,7 +16,7 @@ import logging
 import time
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from .. import dp, store
 from ..checkpoint import fingerprint, resumable_steps

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 OUT = -1   # the relative row of a successor outside the state space
 LOST = -2  # the relative row of a ball out of view: a ball-invisible state (FactoredMDP)

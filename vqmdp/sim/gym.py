@@ -8,7 +8,7 @@ so results do not depend on the batch size. A random policy draws its actions fr
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from ..tasks import gym as tg
 from ..tasks.task import MapPolicy

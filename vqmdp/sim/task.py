@@ -9,7 +9,7 @@ ended)`` where given, else ending before the step limit.
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
+from ..lazy import pandas as pd
 
 from ..tasks.task import MapPolicy
 
