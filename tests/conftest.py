@@ -5,7 +5,9 @@ code, so that tests compare the library against a second implementation.
 """
 from __future__ import annotations
 
+import fcntl
 import os
+import shutil
 
 import numpy as np
 import pytest
@@ -62,6 +64,50 @@ LONGEST_FILES = ("test_workflow_cluster.py", "test_ball_model.py", "test_kill_re
 def pytest_collection_modifyitems(session, config, items):
     rank = {name: i for i, name in enumerate(LONGEST_FILES)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))   # stable: file order kept
+
+
+# ----------------------------------------------------------------------------- shared builds
+def built_once(tmp_path_factory, name, build):
+    """The folder ``name``, made by ``build(folder)`` once per test run and shared by every
+    xdist worker (their base temporary folders are siblings; the first to come builds under a
+    lock, the others wait for it). Readers must not write into it: paths in it may be recorded
+    in its files (a vi8.json names its store), so it is read where it is, not copied."""
+    base = tmp_path_factory.getbasetemp()
+    root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    folder = root / f"shared-{name}"
+    with open(root / f"shared-{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (folder / ".complete").exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            (folder / ".complete").touch()
+    return folder
+
+
+def scoring_coarse_tables(tmp_path_factory):
+    """The coarse scoring grid's tables (``experiments.scoring.build_tables`` as config/test.yaml
+    builds them: 4,000 robot and 2,000 ball samples, cut-off 0.01, seed 0), with Table 6.13's
+    and the state counts' CSVs beside them: 10 s of CPU that five test files share."""
+    from vqmdp.experiments import scoring as es
+
+    def build(folder):
+        es.build_tables("coarse", folder / "tables.zarr", folder / "table6_13.csv",
+                        folder / "states.csv", 4000, 2000, 0.01, 0, 100)
+    return built_once(tmp_path_factory, "scoring-coarse-tables", build) / "tables.zarr"
+
+
+def scoring_coarse_vi8(tmp_path_factory):
+    """The coarse grid's 8-D map (``experiments.scoring_vi.value_iterate8`` from
+    ``scoring_coarse_tables`` to Delta <= 5 steps, 33 s of CPU): (tables, vi8.json)."""
+    from vqmdp.experiments import scoring_vi as vi
+
+    tables = scoring_coarse_tables(tmp_path_factory)
+
+    def build(folder):
+        vi.value_iterate8(tables, folder / "store", folder / "vi8.json", {"test": 1},
+                          stop_delta_steps=5.0)
+    return tables, built_once(tmp_path_factory, "scoring-coarse-vi8", build) / "vi8.json"
 
 
 # ----------------------------------------------------------------------------- puddle geometry

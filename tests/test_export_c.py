@@ -13,6 +13,7 @@ import shutil
 import numpy as np
 import pytest
 
+from conftest import scoring_coarse_vi8
 from vqmdp import dp
 from vqmdp import export as ex
 from vqmdp.grid import Grid
@@ -381,19 +382,15 @@ def scoring_vq8(tmp_path_factory):
     Lloyd job (N_c = 4, partition start), its half-steps evaluated from 20 starts and the
     chosen one exported as the workflow names it (vq8_map.json and .bin, the Lloyd manifest
     beside them)."""
-    from vqmdp.experiments import scoring as es
-    from vqmdp.experiments import scoring_vi as vi
     from vqmdp.experiments import scoring_vq as sv
     from vqmdp.experiments import scoring_vq_eval as ev
 
     d = tmp_path_factory.mktemp("scoring_vq8")
-    tables = d / "tables.zarr"
-    es.build_tables("coarse", tables, d / "t.csv", d / "s.csv", 4000, 2000, 0.01, 0, 100)
-    vi.value_iterate8(tables, d / "store", d / "vi8.json", {"test": 1}, stop_delta_steps=5.0)
+    tables, vi8 = scoring_coarse_vi8(tmp_path_factory)   # shared: read only
     manifest = d / "vq8_state_value_partition.json"
-    sv.compress8(d / "vi8.json", tables, d / "vq", manifest, n_codewords=4, start="partition",
+    sv.compress8(vi8, tables, d / "vq", manifest, n_codewords=4, start="partition",
                  max_iterations=3, checkpoint_seconds=1e9)
-    ev.half_step_table(tables, d / "vi8.json", manifest, d / "half_steps.csv", 20, 0, 60)
+    ev.half_step_table(tables, vi8, manifest, d / "half_steps.csv", 20, 0, 60)
     info = ev.export_chosen(manifest, d / "half_steps.csv", d / "vq8_map.bin",
                             d / "vq8_map.json")
     return d, info

@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 from numpy.testing import assert_array_equal
 
+from conftest import scoring_coarse_tables
 from vqmdp import store
 from vqmdp.experiments import scoring as es
 from vqmdp.mdp import factored as fm
@@ -15,11 +16,8 @@ COARSE = ts.GRIDS["coarse"]
 
 @pytest.fixture(scope="module")
 def tables(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("scoring")
-    path = tmp / "tables.zarr"
-    es.build_tables("coarse", path, tmp / "table6_13.csv", tmp / "states.csv", 4000, 2000,
-                    0.01, 0, 100)
-    return tmp, path
+    path = scoring_coarse_tables(tmp_path_factory)      # shared: read only
+    return path.parent, path
 
 
 def _dense_costs(grid, t, final, teleport):

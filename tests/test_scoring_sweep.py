@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
+from conftest import scoring_coarse_tables
 from vqmdp.experiments import scoring as es
 from vqmdp.mdp import factored as fm
 from vqmdp.tasks import scoring as ts
@@ -15,10 +16,7 @@ COARSE = ts.GRIDS["coarse"]
 
 @pytest.fixture(scope="module")
 def model(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("scoring8")
-    path = tmp / "tables.zarr"
-    es.build_tables("coarse", path, tmp / "t.csv", tmp / "s.csv", 4000, 2000, 0.01, 0, 100)
-    grid, arrays, _ = es.load_tables(path)
+    grid, arrays, _ = es.load_tables(scoring_coarse_tables(tmp_path_factory))
     return grid, arrays, sw.Sweep8.from_arrays(grid, arrays)
 
 

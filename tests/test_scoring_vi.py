@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
+from conftest import scoring_coarse_tables
 from vqmdp import store
 from vqmdp.experiments import scoring as es
 from vqmdp.experiments import scoring_vi as sv
@@ -18,10 +19,7 @@ PARTS = {"tables": "t", "code": "c", "config": {"stop": 0}}
 
 @pytest.fixture(scope="module")
 def tables(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("scoring_vi")
-    path = tmp / "tables.zarr"
-    es.build_tables("coarse", path, tmp / "t.csv", tmp / "s.csv", 4000, 2000, 0.01, 0, 100)
-    return path
+    return scoring_coarse_tables(tmp_path_factory)      # shared: read only
 
 
 def in_memory(tables_path, sweeps):

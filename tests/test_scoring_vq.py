@@ -16,9 +16,9 @@ import pandas as pd
 import pytest
 from numpy.testing import assert_array_equal
 
+from conftest import scoring_coarse_vi8
 from vqmdp import store
 from vqmdp.experiments import scoring as es
-from vqmdp.experiments import scoring_vi as vi
 from vqmdp.experiments import scoring_vq as sv
 from vqmdp.experiments.acrobot_vq import doubling_codebooks
 from vqmdp.tasks import scoring as ts
@@ -34,12 +34,8 @@ N_C = 16
 @pytest.fixture(scope="module")
 def coarse(tmp_path_factory):
     """The coarse grid's tables and its 8-D map (sweeps to Delta <= 5 steps)."""
-    tmp = tmp_path_factory.mktemp("scoring_vq")
-    tables = tmp / "tables.zarr"
-    es.build_tables("coarse", tables, tmp / "t.csv", tmp / "s.csv", 4000, 2000, 0.01, 0, 100)
-    vi.value_iterate8(tables, tmp / "store", tmp / "vi8.json", {"test": 1},
-                      stop_delta_steps=5.0)
-    return tmp, tables, tmp / "vi8.json"
+    tables, vi8 = scoring_coarse_vi8(tmp_path_factory)   # shared: read only
+    return tmp_path_factory.mktemp("scoring_vq"), tables, vi8
 
 
 def materialised(vi8, tables, measure):
