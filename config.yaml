@@ -31,7 +31,7 @@ puddle:
     distortions: [state_value, difference_count, control_input]
     other_measures_starts_per_axis: 250   # Fig. 7.1's other two measures from 62,500 starts (full.yaml: 10^6)
     n_codewords: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 32, 64, 128, 256]
-    pilot: {stride: 4, max_capped_share: 0.01}   # a map > 1 % capped on every 4th start: -J from those 62,500 (full.yaml: null)
+    pilot: {stride: 8, max_capped_share: 0.01}   # a map > 1 % capped on every 8th start: -J from those 15,625 (full.yaml: null)
     lloyd_max_iterations: 100
     checkpoint_every_seconds: 60
     vqvi:                          # value iteration for VQ maps, Sec. 4.1.2 (Fig. 4.4, 4.5)

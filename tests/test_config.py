@@ -51,9 +51,9 @@ def test_shipped_configs_pass():
 def test_only_fig7_1s_other_measures_run_from_fewer_starts(full):
     # the default: Fig. 7.1's difference-count and control-input maps from 250^2 starts, every
     # state-value map (Fig. 3.10, 3.11, Table 3.1) from the thesis's 10^6, a broken map from
-    # its pilot (every 4th start per axis); full.yaml: all 10^6, no pilot
+    # its pilot (every 8th start per axis); full.yaml: all 10^6, no pilot
     puddle = full["puddle"]
-    pilot = {"stride": 4, "max_capped_share": 0.01}
+    pilot = {"stride": 8, "max_capped_share": 0.01}
     assert puddle_vq_evaluation(puddle, "state_value") == {**puddle["evaluation"], "pilot": pilot}
     for measure in ("difference_count", "control_input"):
         assert puddle_vq_evaluation(puddle, measure) == {**puddle["evaluation"],
