@@ -38,8 +38,8 @@ def test_closure_follows_function_level_and_package_imports():
     # ``from .mdp import sparse`` names the package and its module; the package's
     # __init__ brings its own imports
     assert codehash.module_closure("vqmdp.dp") == [
-        "vqmdp.dp", "vqmdp.mdp", "vqmdp.mdp.base", "vqmdp.mdp.factored", "vqmdp.mdp.fanout",
-        "vqmdp.mdp.separable", "vqmdp.mdp.sparse"]
+        "vqmdp.dp", "vqmdp.lazy", "vqmdp.mdp", "vqmdp.mdp.base", "vqmdp.mdp.factored",
+        "vqmdp.mdp.fanout", "vqmdp.mdp.separable", "vqmdp.mdp.sparse"]
 
 
 def test_unknown_module():

@@ -13,7 +13,7 @@ ROOT = Path(vqmdp.__file__).resolve().parent
 # lowest first; a part of the package is a top-level module or subpackage of vqmdp
 LAYERS = (
     {"__init__"},                # the version
-    {"grid", "samap", "codehash", "jobs", "schemas"},
+    {"grid", "samap", "codehash", "jobs", "schemas", "lazy"},   # lazy: modules imported at first use
     {"store"},                   # zarr stores with checksums
     {"mdp", "checkpoint"},       # MDP kinds with their sweeps; checkpoints of long jobs
     {"dp"},                      # the front door of the sparse and separable solvers
