@@ -174,7 +174,6 @@ def _linear_solve(A, b):
 
 def _direct_policy_values(mdp, policy, traps="raise"):
     import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
 
     csr, P = _policy_rows(mdp, policy)
     N = csr.n_states
